@@ -1,0 +1,6 @@
+(define (problem porters-3)
+  (:domain porters)
+  (:objects hall lab store - room  p1 p2 p3 - parcel  left right - hand)
+  (:init (robot-at hall) (free left) (free right)
+         (at p1 hall) (at p2 hall) (at p3 lab))
+  (:goal (and (at p1 store) (at p2 store) (at p3 hall))))

@@ -1,0 +1,6 @@
+(define (problem porters-6)
+  (:domain porters)
+  (:objects r1 r2 r3 r4 - room  a b c d e f - parcel  left right - hand)
+  (:init (robot-at r1) (free left) (free right)
+         (at a r1) (at b r1) (at c r2) (at d r2) (at e r3) (at f r4))
+  (:goal (and (at a r4) (at b r3) (at c r1) (at d r4) (at e r1) (at f r2))))

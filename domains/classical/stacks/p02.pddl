@@ -1,0 +1,5 @@
+(define (problem reverse-six)
+  (:domain stacks)
+  (:objects a b c d e f - block)
+  (:init (ontable a) (on b a) (on c b) (on d c) (on e d) (on f e) (clear f) (handempty))
+  (:goal (and (on a b) (on b c) (on c d) (on d e) (on e f))))

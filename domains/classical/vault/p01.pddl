@@ -1,0 +1,5 @@
+(define (problem key-in-box)
+  (:domain vault)
+  (:objects k - key  b - box)
+  (:init (inside k b) (locked b) (opens k b))
+  (:goal (has k)))

@@ -1,0 +1,304 @@
+//! Consistency checks: every name used is declared, with the right arity and a known type.
+
+use crate::ast::{
+    Atom, Condition, Domain, Effect, InitItem, Name, NumExpr, Problem, Signature, Term, Typed,
+};
+use crate::errors::{PddlError, Result};
+use crate::source::Source;
+use crate::stream::StreamFile;
+use rustc_hash::{FxHashMap, FxHashSet};
+
+/// Names a domain declares, for checking its own bodies and its problems.
+struct Declarations<'a> {
+    source: &'a Source,
+    types: FxHashSet<&'a str>,
+    predicates: FxHashMap<&'a str, usize>,
+    functions: FxHashMap<&'a str, usize>,
+    objects: FxHashSet<&'a str>,
+}
+
+impl<'a> Declarations<'a> {
+    fn err(&self, name: &Name, message: String) -> PddlError {
+        self.source.error(name.span, message)
+    }
+
+    fn check_types(&self, typed: &[Typed]) -> Result<()> {
+        for t in typed {
+            for ty in &t.types {
+                if !self.types.contains(ty.text.as_str()) {
+                    return Err(self.err(ty, format!("unknown type `{ty}`")));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn check_atom(&self, atom: &Atom, scope: &[&str]) -> Result<()> {
+        let arity = self
+            .predicates
+            .get(atom.predicate.text.as_str())
+            .ok_or_else(|| {
+                self.err(
+                    &atom.predicate,
+                    format!("undeclared predicate `{}`", atom.predicate),
+                )
+            })?;
+        self.check_arity(atom, *arity, "predicate")?;
+        self.check_terms(&atom.args, scope)
+    }
+
+    fn check_arity(&self, atom: &Atom, arity: usize, what: &str) -> Result<()> {
+        if atom.args.len() != arity {
+            return Err(self.err(
+                &atom.predicate,
+                format!(
+                    "wrong arity: {what} `{}` takes {arity} argument(s), given {}",
+                    atom.predicate,
+                    atom.args.len()
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    fn check_terms(&self, terms: &[Term], scope: &[&str]) -> Result<()> {
+        for t in terms {
+            match t {
+                Term::Var(v) if !scope.contains(&v.text.as_str()) => {
+                    return Err(self.err(v, format!("variable `{v}` is not bound here")));
+                }
+                Term::Const(c) if !self.objects.contains(c.text.as_str()) => {
+                    return Err(self.err(c, format!("undefined object `{c}`")));
+                }
+                _ => {}
+            }
+        }
+        Ok(())
+    }
+
+    fn check_function(&self, f: &Atom, scope: &[&str]) -> Result<()> {
+        if f.predicate.text == "total-cost" && f.args.is_empty() {
+            return Ok(());
+        }
+        let arity = self
+            .functions
+            .get(f.predicate.text.as_str())
+            .ok_or_else(|| {
+                self.err(
+                    &f.predicate,
+                    format!("undeclared function `{}`", f.predicate),
+                )
+            })?;
+        self.check_arity(f, *arity, "function")?;
+        self.check_terms(&f.args, scope)
+    }
+
+    fn check_num(&self, e: &NumExpr, scope: &[&str]) -> Result<()> {
+        match e {
+            NumExpr::Number(_) => Ok(()),
+            NumExpr::Fluent(f) => self.check_function(f, scope),
+            NumExpr::Binary(_, a, b) => {
+                self.check_num(a, scope)?;
+                self.check_num(b, scope)
+            }
+            NumExpr::Neg(a) => self.check_num(a, scope),
+        }
+    }
+
+    fn with_vars<'s>(&self, scope: &[&'s str], vars: &'s [Typed]) -> Result<Vec<&'s str>> {
+        self.check_types(vars)?;
+        check_unique(self.source, vars.iter().map(|v| &v.name), "variable")?;
+        let mut s = scope.to_vec();
+        s.extend(vars.iter().map(|v| v.name.text.as_str()));
+        Ok(s)
+    }
+
+    fn check_condition(&self, c: &Condition, scope: &[&str]) -> Result<()> {
+        match c {
+            Condition::And(cs) | Condition::Or(cs) => {
+                cs.iter().try_for_each(|c| self.check_condition(c, scope))
+            }
+            Condition::Not(c) => self.check_condition(c, scope),
+            Condition::Imply(a, b) => {
+                self.check_condition(a, scope)?;
+                self.check_condition(b, scope)
+            }
+            Condition::Exists(vars, body) | Condition::Forall(vars, body) => {
+                let inner = self.with_vars(scope, vars)?;
+                self.check_condition(body, &inner)
+            }
+            Condition::Atom(a) => self.check_atom(a, scope),
+            Condition::Equals(a, b, _) => self.check_terms(&[a.clone(), b.clone()], scope),
+            Condition::Compare(_, a, b, _) => {
+                self.check_num(a, scope)?;
+                self.check_num(b, scope)
+            }
+        }
+    }
+
+    fn check_effect(&self, e: &Effect, scope: &[&str]) -> Result<()> {
+        match e {
+            Effect::And(es) => es.iter().try_for_each(|e| self.check_effect(e, scope)),
+            Effect::Forall(vars, body) => {
+                let inner = self.with_vars(scope, vars)?;
+                self.check_effect(body, &inner)
+            }
+            Effect::When(c, body) => {
+                self.check_condition(c, scope)?;
+                self.check_effect(body, scope)
+            }
+            Effect::Add(a) | Effect::Delete(a) => self.check_atom(a, scope),
+            Effect::Numeric(_, f, value, _) => {
+                self.check_function(f, scope)?;
+                self.check_num(value, scope)
+            }
+        }
+    }
+}
+
+fn check_unique<'a>(
+    source: &Source,
+    names: impl Iterator<Item = &'a Name>,
+    what: &str,
+) -> Result<()> {
+    let mut seen: FxHashMap<&str, &Name> = FxHashMap::default();
+    for n in names {
+        if let Some(first) = seen.insert(n.text.as_str(), n) {
+            let (line, column) = source.line_column(first.span.start);
+            return Err(source.error(
+                n.span,
+                format!("duplicate {what} `{n}` (first declared at {line}:{column})"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn declarations<'a>(domain: &'a Domain) -> Result<Declarations<'a>> {
+    let src = &*domain.source;
+    check_unique(src, domain.types.iter().map(|t| &t.name), "type")?;
+    check_unique(src, domain.constants.iter().map(|t| &t.name), "constant")?;
+    check_unique(src, domain.predicates.iter().map(|t| &t.name), "predicate")?;
+    check_unique(src, domain.functions.iter().map(|t| &t.name), "function")?;
+    check_unique(src, domain.actions.iter().map(|t| &t.name), "action")?;
+    let mut types: FxHashSet<&str> = domain.types.iter().map(|t| t.name.text.as_str()).collect();
+    types.insert("object");
+    let mut predicates: FxHashMap<&str, usize> = domain
+        .predicates
+        .iter()
+        .map(|p| (p.name.text.as_str(), p.params.len()))
+        .collect();
+    // Derived predicates should be declared, but PDDLStream domains sometimes only define them.
+    for d in &domain.derived {
+        predicates
+            .entry(d.head.name.text.as_str())
+            .or_insert(d.head.params.len());
+    }
+    let functions = domain
+        .functions
+        .iter()
+        .map(|f| (f.name.text.as_str(), f.params.len()))
+        .collect();
+    let objects = domain
+        .constants
+        .iter()
+        .map(|c| c.name.text.as_str())
+        .collect();
+    let decl = Declarations {
+        source: src,
+        types,
+        predicates,
+        functions,
+        objects,
+    };
+    decl.check_types(&domain.types)?;
+    decl.check_types(&domain.constants)?;
+    // Parameter names of predicate declarations are placeholders: IPC files repeat them.
+    for sig in domain.predicates.iter().chain(&domain.functions) {
+        decl.check_types(&sig.params)?;
+    }
+    Ok(decl)
+}
+
+fn check_signature(decl: &Declarations<'_>, sig: &Signature) -> Result<()> {
+    decl.check_types(&sig.params)?;
+    check_unique(decl.source, sig.params.iter().map(|v| &v.name), "parameter")
+}
+
+/// Checks a domain: declarations unique, types known, every atom declared with its arity,
+/// every variable bound, every constant defined.
+pub fn check_domain(domain: &Domain) -> Result<()> {
+    let decl = declarations(domain)?;
+    for a in &domain.actions {
+        let scope = decl.with_vars(&[], &a.params)?;
+        decl.check_condition(&a.precondition, &scope)?;
+        decl.check_effect(&a.effect, &scope)?;
+    }
+    for d in &domain.derived {
+        check_signature(&decl, &d.head)?;
+        let scope: Vec<&str> = d.head.params.iter().map(|p| p.name.text.as_str()).collect();
+        decl.check_condition(&d.body, &scope)?;
+    }
+    Ok(())
+}
+
+/// Checks a problem against its domain.
+pub fn check_problem(domain: &Domain, problem: &Problem) -> Result<()> {
+    let mut decl = declarations(domain)?;
+    decl.source = &problem.source;
+    decl.check_types(&problem.objects)?;
+    // An object may repeat a domain constant of the same type (IPC files do), not another object.
+    check_unique(
+        &problem.source,
+        problem.objects.iter().map(|o| &o.name),
+        "object",
+    )?;
+    for o in &problem.objects {
+        decl.objects.insert(o.name.text.as_str());
+    }
+    for item in &problem.init {
+        match item {
+            InitItem::Fact(a) => decl.check_atom(a, &[])?,
+            InitItem::Value(f, _) => decl.check_function(f, &[])?,
+        }
+    }
+    decl.check_condition(&problem.goal, &[])?;
+    if let Some(m) = &problem.metric {
+        decl.check_num(&m.expr, &[])?;
+    }
+    Ok(())
+}
+
+/// Checks a stream file against the domain whose facts it certifies: every predicate it
+/// names is declared in the domain (or certified by another stream) with the same arity.
+pub fn check_streams(domain: &Domain, streams: &StreamFile) -> Result<()> {
+    let mut decl = declarations(domain)?;
+    decl.source = &streams.source;
+    check_unique(
+        &streams.source,
+        streams.streams.iter().map(|s| &s.name),
+        "stream",
+    )?;
+    for s in &streams.streams {
+        let scope: Vec<&str> = s
+            .inputs
+            .iter()
+            .chain(&s.outputs)
+            .map(|v| v.text.as_str())
+            .collect();
+        for a in s.domain.iter().chain(&s.certified) {
+            decl.check_atom(a, &scope)?;
+        }
+    }
+    for r in &streams.rules {
+        let scope: Vec<&str> = r.inputs.iter().map(|v| v.text.as_str()).collect();
+        for a in r.domain.iter().chain(&r.certified) {
+            decl.check_atom(a, &scope)?;
+        }
+    }
+    for f in streams.functions.iter().chain(&streams.predicates) {
+        let scope: Vec<&str> = f.head.args.iter().map(|t| t.name().text.as_str()).collect();
+        decl.check_condition(&f.domain, &scope)?;
+    }
+    Ok(())
+}

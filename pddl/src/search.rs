@@ -1,0 +1,154 @@
+//! Heuristic search over ground tasks: lazy greedy best-first (FF with preferred
+//! operators, or LAMA's FF + landmark-count alternation) and A* with h_max.
+
+mod astar;
+mod lazy;
+mod registry;
+mod successors;
+
+pub use registry::StateRegistry;
+pub use successors::SuccessorGenerator;
+
+use crate::task::GroundTask;
+use serde::Serialize;
+use std::time::{Duration, Instant};
+
+/// Which search to run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Algorithm {
+    /// Lazy greedy search alternating FF and landmark-count, both with preferred-operator
+    /// queues, costs plus one in the heuristics (LAMA's first iteration). The default.
+    #[default]
+    Lama,
+    /// Lazy greedy search with FF and preferred operators.
+    LazyFf,
+    /// A* with h_max: optimal plans.
+    Astar,
+}
+
+impl std::str::FromStr for Algorithm {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "lama" => Ok(Algorithm::Lama),
+            "lazy-ff" => Ok(Algorithm::LazyFf),
+            "astar" => Ok(Algorithm::Astar),
+            _ => Err(format!(
+                "unknown search `{s}`: expected `lama`, `lazy-ff` or `astar`"
+            )),
+        }
+    }
+}
+
+/// Search settings.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct SearchConfig {
+    /// Which algorithm.
+    pub algorithm: Algorithm,
+    /// Stop after this long.
+    pub time_limit: Option<Duration>,
+    /// Stop after this many expansions.
+    pub max_expansions: Option<u64>,
+}
+
+/// How a search ended.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "status", rename_all = "kebab-case")]
+pub enum SearchOutcome {
+    /// A plan: operator indices into the task, in order.
+    Plan {
+        /// The operators.
+        operators: Vec<u32>,
+        /// Their total cost.
+        cost: u64,
+    },
+    /// The whole reachable space was searched: no plan exists.
+    Unsolvable,
+    /// The time limit was hit.
+    TimeLimit,
+    /// The expansion limit was hit.
+    ExpansionLimit,
+}
+
+/// Counters of one search.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct SearchStatistics {
+    /// States expanded.
+    pub expansions: u64,
+    /// Heuristic evaluations.
+    pub evaluations: u64,
+    /// Successors generated.
+    pub generated: u64,
+    /// States found to be dead ends.
+    pub dead_ends: u64,
+    /// Landmarks found (LAMA).
+    pub landmarks: usize,
+    /// Seconds spent searching.
+    pub search_seconds: f64,
+}
+
+/// The clock and counters shared by the searches.
+struct Limits {
+    start: Instant,
+    time_limit: Option<Duration>,
+    max_expansions: Option<u64>,
+}
+
+impl Limits {
+    fn new(cfg: &SearchConfig) -> Self {
+        Limits {
+            start: Instant::now(),
+            time_limit: cfg.time_limit,
+            max_expansions: cfg.max_expansions,
+        }
+    }
+
+    /// A limit outcome, checked every 256 expansions for time.
+    fn exceeded(&self, expansions: u64) -> Option<SearchOutcome> {
+        if self.max_expansions.is_some_and(|m| expansions >= m) {
+            return Some(SearchOutcome::ExpansionLimit);
+        }
+        if expansions % 256 == 0 && self.time_limit.is_some_and(|t| self.start.elapsed() >= t) {
+            return Some(SearchOutcome::TimeLimit);
+        }
+        None
+    }
+}
+
+/// Searches `task` for a plan.
+pub fn search(task: &GroundTask, cfg: &SearchConfig) -> (SearchOutcome, SearchStatistics) {
+    let limits = Limits::new(cfg);
+    let (outcome, mut stats) = match cfg.algorithm {
+        Algorithm::Lama => lazy::search(task, lazy::LazyConfig::lama(), &limits),
+        Algorithm::LazyFf => lazy::search(task, lazy::LazyConfig::ff(), &limits),
+        Algorithm::Astar => astar::search(task, &limits),
+    };
+    stats.search_seconds = limits.start.elapsed().as_secs_f64();
+    (outcome, stats)
+}
+
+/// Follows parent links from `state` back to the root, returning the operators in order.
+fn trace(parents: &[(u32, u32)], mut state: u32) -> Vec<u32> {
+    let mut ops = Vec::new();
+    while parents[state as usize].1 != u32::MAX {
+        let (p, op) = parents[state as usize];
+        ops.push(op);
+        state = p;
+    }
+    ops.reverse();
+    ops
+}
+
+/// The total model cost of a sequence of operators.
+pub fn plan_cost(task: &GroundTask, ops: &[u32]) -> u64 {
+    ops.iter()
+        .map(|&o| {
+            u64::from(if task.uses_costs {
+                task.operators[o as usize].cost
+            } else {
+                1
+            })
+        })
+        .sum()
+}

@@ -1,0 +1,147 @@
+//! Tasks built in code, as the TAMP solver builds them: no files, many small calls.
+
+use migu_pddl::ast::{Atom, Condition, InitItem, Name, Problem, Term, Typed};
+use migu_pddl::source::Source;
+use migu_pddl::task::{CondEffect, GroundTask, Literal, Operator};
+use migu_pddl::{SearchConfig, SearchOutcome, parse_domain, solve, solve_ground};
+
+fn atom(pred: &str, args: &[&str]) -> Atom {
+    Atom {
+        predicate: Name::new(pred),
+        args: args.iter().map(|a| Term::Const(Name::new(*a))).collect(),
+        span: Default::default(),
+    }
+}
+
+#[test]
+fn problem_built_in_code_is_solved() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../domains/classical/stacks/domain.pddl"
+    ))
+    .unwrap();
+    let domain = parse_domain("stacks", &text).unwrap();
+    let blocks = ["a", "b", "c", "d"];
+    let mut init = vec![InitItem::Fact(atom("handempty", &[]))];
+    for b in blocks {
+        init.push(InitItem::Fact(atom("ontable", &[b])));
+        init.push(InitItem::Fact(atom("clear", &[b])));
+    }
+    let goal = Condition::And(vec![
+        Condition::Atom(atom("on", &["a", "b"])),
+        Condition::Atom(atom("on", &["b", "c"])),
+        Condition::Atom(atom("on", &["c", "d"])),
+    ]);
+    let problem = Problem {
+        name: Name::new("tower"),
+        domain: Name::new("stacks"),
+        requirements: vec![],
+        objects: blocks.iter().map(|b| Typed::of(*b, "block")).collect(),
+        init,
+        goal,
+        metric: None,
+        source: Source::memory(),
+    };
+    let plan = solve(&domain, &problem, &SearchConfig::default())
+        .unwrap()
+        .plan
+        .expect("a plan");
+    assert!(
+        migu_pddl::validate::validate(&domain, &problem, &plan)
+            .unwrap()
+            .is_ok()
+    );
+    let optimal = SearchConfig {
+        algorithm: migu_pddl::Algorithm::Astar,
+        ..SearchConfig::default()
+    };
+    assert_eq!(
+        solve(&domain, &problem, &optimal)
+            .unwrap()
+            .plan
+            .map(|p| p.len()),
+        Some(6)
+    );
+}
+
+#[test]
+fn undefined_object_in_code_is_an_error_not_a_panic() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../domains/classical/stacks/domain.pddl"
+    ))
+    .unwrap();
+    let domain = parse_domain("stacks", &text).unwrap();
+    let problem = Problem {
+        name: Name::new("bad"),
+        domain: Name::new("stacks"),
+        requirements: vec![],
+        objects: vec![Typed::of("a", "block")],
+        init: vec![InitItem::Fact(atom("clear", &["zz"]))],
+        goal: Condition::truth(),
+        metric: None,
+        source: Source::memory(),
+    };
+    let err = solve(&domain, &problem, &SearchConfig::default()).unwrap_err();
+    assert!(err.to_string().contains("undefined object `zz`"), "{err}");
+}
+
+/// A chain of ten ground actions, plan length 5: the shape of the benchmark task.
+pub fn chain_task() -> GroundTask {
+    let n = 6u32;
+    let mut t = GroundTask {
+        facts: (0..n).map(|i| format!("(at s{i})")).collect(),
+        num_base: n as usize,
+        init: vec![0],
+        goal: vec![Literal::pos(n - 1)],
+        layer_starts: vec![0, 0],
+        ..GroundTask::default()
+    };
+    for i in 0..n - 1 {
+        for (from, to) in [(i, i + 1), (i + 1, i)] {
+            t.operators.push(Operator {
+                name: "go".into(),
+                args: vec![format!("s{from}"), format!("s{to}")],
+                pre: vec![Literal::pos(from)],
+                effects: vec![
+                    CondEffect {
+                        condition: vec![],
+                        fact: to,
+                        add: true,
+                    },
+                    CondEffect {
+                        condition: vec![],
+                        fact: from,
+                        add: false,
+                    },
+                ],
+                cost: 1,
+            });
+        }
+    }
+    t
+}
+
+#[test]
+fn ground_task_built_in_code_is_solved_by_every_search() {
+    let t = chain_task();
+    assert_eq!(t.operators.len(), 10);
+    for algorithm in [
+        migu_pddl::Algorithm::Lama,
+        migu_pddl::Algorithm::LazyFf,
+        migu_pddl::Algorithm::Astar,
+    ] {
+        let sol = solve_ground(
+            &t,
+            &SearchConfig {
+                algorithm,
+                ..SearchConfig::default()
+            },
+        );
+        assert!(
+            matches!(sol.outcome, SearchOutcome::Plan { cost: 5, .. }),
+            "{algorithm:?}: {:?}",
+            sol.outcome
+        );
+    }
+}

@@ -1,0 +1,285 @@
+//! `migu pddl ...`: parse, plan, validate and benchmark classical planning tasks.
+
+use super::CliError;
+use super::bench::{BenchArgs, run_bench};
+use super::output::write_atomic;
+use clap::{Args, Subcommand};
+use migu_pddl::plan::{format_plan, parse_plan};
+use migu_pddl::{Algorithm, PddlFile, SearchConfig, SearchOutcome, check, read_file, solve};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Duration;
+
+/// The `pddl` subcommands.
+#[derive(Debug, Subcommand)]
+pub enum PddlCommand {
+    /// Parse and check files (domains, problems, stream declarations); one line per file.
+    Parse {
+        /// Files to read. A problem is checked against a domain given here or beside it.
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+    },
+    /// Find a plan; prints it in IPC format, its cost and statistics on stderr.
+    Plan(PlanArgs),
+    /// Check a plan against a domain and problem by re-simulating the lifted model.
+    Validate {
+        /// The domain file.
+        domain: PathBuf,
+        /// The problem file.
+        problem: PathBuf,
+        /// The plan file (IPC format).
+        plan: PathBuf,
+    },
+    /// Run and validate every problem under a folder laid out like the IPC suites.
+    Bench(BenchArgs),
+}
+
+/// Arguments of `migu pddl plan`.
+#[derive(Debug, Args)]
+pub struct PlanArgs {
+    /// The domain file (default: the built-in porters demo).
+    #[arg(requires = "problem")]
+    domain: Option<PathBuf>,
+    /// The problem file.
+    problem: Option<PathBuf>,
+    /// Search algorithm: lama (default), lazy-ff, or astar (optimal).
+    #[arg(long, default_value = "lama")]
+    search: Algorithm,
+    /// Time limit in seconds.
+    #[arg(long, value_name = "S")]
+    time_limit: Option<f64>,
+    /// Expansion limit.
+    #[arg(long, value_name = "N")]
+    max_expansions: Option<u64>,
+    /// Also write the plan to this file.
+    #[arg(long, value_name = "PLAN")]
+    out: Option<PathBuf>,
+    /// Write the statistics as JSON to this file.
+    #[arg(long, value_name = "FILE")]
+    stats_json: Option<PathBuf>,
+}
+
+/// Runs a `pddl` subcommand.
+pub fn run(cmd: PddlCommand) -> Result<ExitCode, CliError> {
+    match cmd {
+        PddlCommand::Parse { files } => parse(&files),
+        PddlCommand::Plan(args) => plan(&args),
+        PddlCommand::Validate {
+            domain,
+            problem,
+            plan,
+        } => validate(&domain, &problem, &plan),
+        PddlCommand::Bench(args) => run_bench(&args),
+    }
+}
+
+/// Reads a domain file (and refuses other kinds).
+pub fn load_domain(path: &Path) -> Result<migu_pddl::ast::Domain, CliError> {
+    match read_file(path)? {
+        PddlFile::Domain(d) => Ok(d),
+        _ => Err(CliError::Input(format!(
+            "{}: expected a domain file `(define (domain ...))`",
+            path.display()
+        ))),
+    }
+}
+
+/// Reads a problem file (and refuses other kinds).
+pub fn load_problem(path: &Path) -> Result<migu_pddl::ast::Problem, CliError> {
+    match read_file(path)? {
+        PddlFile::Problem(p) => Ok(p),
+        _ => Err(CliError::Input(format!(
+            "{}: expected a problem file `(define (problem ...))`",
+            path.display()
+        ))),
+    }
+}
+
+/// The domain file of a problem laid out as in the IPC suites: `domain.pddl` beside it,
+/// or `PREFIX-domain.pddl` / `domain_STEM.pddl` / `STEM-domain.pddl` per problem.
+pub fn domain_for(problem: &Path) -> Option<PathBuf> {
+    let dir = problem.parent().unwrap_or(Path::new("."));
+    let stem = problem.file_stem()?.to_string_lossy().into_owned();
+    let prefix = stem.split('-').next().unwrap_or(&stem).to_string();
+    [
+        "domain.pddl".to_string(),
+        format!("{prefix}-domain.pddl"),
+        format!("domain_{stem}.pddl"),
+        format!("{stem}-domain.pddl"),
+    ]
+    .into_iter()
+    .map(|n| dir.join(n))
+    .find(|p| p.is_file() && p != problem)
+}
+
+fn parse(files: &[PathBuf]) -> Result<ExitCode, CliError> {
+    let mut parsed = Vec::new();
+    for f in files {
+        parsed.push((f, read_file(f)?));
+    }
+    let given_domain = parsed.iter().rev().find_map(|(_, p)| match p {
+        PddlFile::Domain(d) => Some(d.clone()),
+        _ => None,
+    });
+    for (path, file) in &parsed {
+        let line = match file {
+            PddlFile::Domain(d) => {
+                check::check_domain(d)?;
+                format!(
+                    "domain {}: {} types, {} constants, {} predicates, {} functions, {} actions, {} derived",
+                    d.name,
+                    d.types.len(),
+                    d.constants.len(),
+                    d.predicates.len(),
+                    d.functions.len(),
+                    d.actions.len(),
+                    d.derived.len()
+                )
+            }
+            PddlFile::Problem(p) => {
+                let domain = match &given_domain {
+                    Some(d) => Some(d.clone()),
+                    None => domain_for(path).map(|d| load_domain(&d)).transpose()?,
+                };
+                let checked = match &domain {
+                    Some(d) => {
+                        check::check_problem(d, p)?;
+                        format!(", checked against domain {}", d.name)
+                    }
+                    None => ", syntax only (no domain given)".to_string(),
+                };
+                format!(
+                    "problem {} for domain {}: {} objects, {} initial facts{checked}",
+                    p.name,
+                    p.domain,
+                    p.objects.len(),
+                    p.init.len()
+                )
+            }
+            PddlFile::Stream(s) => {
+                if let Some(d) = &given_domain {
+                    check::check_streams(d, s)?;
+                }
+                let tests = s.streams.iter().filter(|s| s.is_test()).count();
+                format!(
+                    "stream {}: {} streams ({} tests), {} functions, {} predicates, {} rules",
+                    s.name,
+                    s.streams.len(),
+                    tests,
+                    s.functions.len(),
+                    s.predicates.len(),
+                    s.rules.len()
+                )
+            }
+        };
+        println!("{}: {line}", path.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The demo task `migu pddl plan` solves when no files are given; it ships in `domains/`.
+const DEMO_DOMAIN: (&str, &str) = (
+    "domains/classical/porters/domain.pddl",
+    include_str!("../../domains/classical/porters/domain.pddl"),
+);
+const DEMO_PROBLEM: (&str, &str) = (
+    "domains/classical/porters/p02.pddl",
+    include_str!("../../domains/classical/porters/p02.pddl"),
+);
+
+fn plan(args: &PlanArgs) -> Result<ExitCode, CliError> {
+    let (domain, problem) = match (&args.domain, &args.problem) {
+        (Some(d), Some(p)) => (load_domain(d)?, load_problem(p)?),
+        _ => {
+            eprintln!(
+                "no files given: solving the built-in demo {} with {}",
+                DEMO_PROBLEM.0, DEMO_DOMAIN.0
+            );
+            (
+                migu_pddl::parse_domain(DEMO_DOMAIN.0, DEMO_DOMAIN.1)?,
+                migu_pddl::parse_problem(DEMO_PROBLEM.0, DEMO_PROBLEM.1)?,
+            )
+        }
+    };
+    if let Some(t) = args.time_limit {
+        if !(t.is_finite() && t > 0.0) {
+            return Err(CliError::Input(format!(
+                "--time-limit must be a positive number of seconds, got {t}"
+            )));
+        }
+    }
+    let cfg = SearchConfig {
+        algorithm: args.search,
+        time_limit: args.time_limit.map(Duration::from_secs_f64),
+        max_expansions: args.max_expansions,
+    };
+    let solution = solve(&domain, &problem, &cfg)?;
+    let s = &solution.statistics;
+    if let Some(path) = &args.stats_json {
+        let json =
+            serde_json::to_vec_pretty(&solution).map_err(|e| CliError::Input(e.to_string()))?;
+        write_atomic(path, &json)?;
+    }
+    let stats_line = format!(
+        "facts {} (+{} derived), operators {}, axioms {}, expansions {}, evaluations {}, generated {}, ground {:.3}s, search {:.3}s",
+        s.facts,
+        s.derived_facts,
+        s.operators,
+        s.axioms,
+        s.search.expansions,
+        s.search.evaluations,
+        s.search.generated,
+        s.ground_seconds,
+        s.search.search_seconds
+    );
+    match (&solution.outcome, &solution.plan) {
+        (SearchOutcome::Plan { cost, .. }, Some(steps)) => {
+            let unit = !steps.is_empty()
+                && solution.cost() == Some(steps.len() as u64)
+                && !uses_costs(&domain, &problem);
+            let text = format_plan(steps, *cost, unit);
+            print!("{text}");
+            if let Some(out) = &args.out {
+                write_atomic(out, text.as_bytes())?;
+            }
+            eprintln!("plan length {}, cost {cost}", steps.len());
+            eprintln!("{stats_line}");
+            Ok(ExitCode::SUCCESS)
+        }
+        (outcome, _) => {
+            let why = match outcome {
+                SearchOutcome::Unsolvable => {
+                    "no plan exists: the reachable state space was searched completely"
+                }
+                SearchOutcome::TimeLimit => "no plan found: the time limit was reached",
+                SearchOutcome::ExpansionLimit => "no plan found: the expansion limit was reached",
+                SearchOutcome::Plan { .. } => "no plan",
+            };
+            eprintln!("{why}");
+            eprintln!("{stats_line}");
+            Ok(ExitCode::from(1))
+        }
+    }
+}
+
+fn uses_costs(domain: &migu_pddl::ast::Domain, problem: &migu_pddl::ast::Problem) -> bool {
+    problem.metric.is_some() && domain.uses_total_cost()
+}
+
+fn validate(domain: &Path, problem: &Path, plan: &Path) -> Result<ExitCode, CliError> {
+    let d = load_domain(domain)?;
+    let p = load_problem(problem)?;
+    let text = std::fs::read_to_string(plan)
+        .map_err(|e| CliError::Input(format!("{}: {e}", plan.display())))?;
+    let steps = parse_plan(&plan.display().to_string(), &text)?;
+    match migu_pddl::validate::validate(&d, &p, &steps)? {
+        Ok(v) => {
+            println!("valid: {} steps, cost {}", v.steps, v.cost);
+            Ok(ExitCode::SUCCESS)
+        }
+        Err(why) => {
+            println!("invalid: {why}");
+            Ok(ExitCode::from(1))
+        }
+    }
+}
