@@ -176,7 +176,7 @@ fn check_unique<'a>(
 
 fn declarations<'a>(domain: &'a Domain) -> Result<Declarations<'a>> {
     let src = &*domain.source;
-    check_unique(src, domain.types.iter().map(|t| &t.name), "type")?;
+    // A type may be declared more than once, its parents merged (IPC's storage does this).
     check_unique(src, domain.constants.iter().map(|t| &t.name), "constant")?;
     check_unique(src, domain.predicates.iter().map(|t| &t.name), "predicate")?;
     check_unique(src, domain.functions.iter().map(|t| &t.name), "function")?;

@@ -4,6 +4,7 @@
 pub mod ast;
 pub mod check;
 pub mod errors;
+pub mod examples;
 pub mod ground;
 pub mod heuristic;
 pub mod plan;

@@ -17,6 +17,7 @@ use std::sync::Arc;
 
 /// Any of the three kinds of file this crate reads.
 #[derive(Debug, Clone, PartialEq)]
+#[allow(clippy::large_enum_variant)] // read once per file; boxing would only add indirection
 pub enum PddlFile {
     /// `(define (domain ...))`
     Domain(Domain),

@@ -3,12 +3,18 @@
 use crate::errors::{PddlError, Result};
 use crate::source::{Source, Span};
 use pest::Parser;
-use pest_derive::Parser;
 use std::sync::Arc;
 
-#[derive(Parser)]
-#[grammar = "pddl.pest"]
-struct PddlLexer;
+mod lexer {
+    #![allow(missing_docs)]
+    use pest_derive::Parser;
+
+    /// The pest lexer of `pddl.pest`.
+    #[derive(Parser)]
+    #[grammar = "pddl.pest"]
+    pub struct PddlLexer;
+}
+use lexer::{PddlLexer, Rule};
 
 /// One node of the token tree.
 #[derive(Debug, Clone, PartialEq)]

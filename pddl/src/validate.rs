@@ -51,7 +51,6 @@ struct Model<'a> {
     objects_of: FxHashMap<String, Vec<String>>,
     types_of: FxHashMap<String, FxHashSet<String>>,
     values: FxHashMap<Fact, f64>,
-    derived: FxHashSet<String>,
     strata: Vec<Vec<usize>>,
 }
 
@@ -207,7 +206,6 @@ impl<'a> Model<'a> {
             objects_of,
             types_of,
             values,
-            derived,
             strata,
         }
     }

@@ -86,45 +86,9 @@ fn undefined_object_in_code_is_an_error_not_a_panic() {
     assert!(err.to_string().contains("undefined object `zz`"), "{err}");
 }
 
-/// A chain of ten ground actions, plan length 5: the shape of the benchmark task.
-pub fn chain_task() -> GroundTask {
-    let n = 6u32;
-    let mut t = GroundTask {
-        facts: (0..n).map(|i| format!("(at s{i})")).collect(),
-        num_base: n as usize,
-        init: vec![0],
-        goal: vec![Literal::pos(n - 1)],
-        layer_starts: vec![0, 0],
-        ..GroundTask::default()
-    };
-    for i in 0..n - 1 {
-        for (from, to) in [(i, i + 1), (i + 1, i)] {
-            t.operators.push(Operator {
-                name: "go".into(),
-                args: vec![format!("s{from}"), format!("s{to}")],
-                pre: vec![Literal::pos(from)],
-                effects: vec![
-                    CondEffect {
-                        condition: vec![],
-                        fact: to,
-                        add: true,
-                    },
-                    CondEffect {
-                        condition: vec![],
-                        fact: from,
-                        add: false,
-                    },
-                ],
-                cost: 1,
-            });
-        }
-    }
-    t
-}
-
 #[test]
 fn ground_task_built_in_code_is_solved_by_every_search() {
-    let t = chain_task();
+    let t = migu_pddl::examples::line_task(6);
     assert_eq!(t.operators.len(), 10);
     for algorithm in [
         migu_pddl::Algorithm::Lama,

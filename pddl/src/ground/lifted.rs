@@ -3,7 +3,7 @@
 //! effects flattened to `forall vars: when cond: literal`.
 
 use crate::ast::{self, Condition, Domain, Effect, Problem, Term, Typed};
-use crate::errors::{PddlError, Result};
+use crate::errors::Result;
 use crate::source::{Source, Span};
 use rustc_hash::FxHashMap;
 
@@ -138,7 +138,7 @@ impl Symbols {
     pub fn new(domain: &Domain, problem: &Problem) -> Result<Self> {
         let mut s = Symbols::default();
         let mut parents: Vec<Vec<u32>> = Vec::new();
-        let mut type_id = |s: &mut Symbols, parents: &mut Vec<Vec<u32>>, name: &str| -> u32 {
+        let type_id = |s: &mut Symbols, parents: &mut Vec<Vec<u32>>, name: &str| -> u32 {
             if let Some(&id) = s.type_ids.get(name) {
                 return id;
             }
@@ -480,11 +480,6 @@ impl<'a> SchemaBuilder<'a> {
             ast::NumExpr::Neg(a) => LNum::Neg(Box::new(self.num(a)?)),
         })
     }
-
-    /// The source, for errors raised later about this schema.
-    pub fn source(&self) -> &Source {
-        self.src
-    }
 }
 
 /// Conjunction with constant folding and flattening.
@@ -626,9 +621,4 @@ pub fn normalize(domain: &Domain, syms: &Symbols) -> Result<(Vec<LAction>, Vec<L
         }
     }
     Ok((actions, rules))
-}
-
-/// An error about a problem's initial state or goal.
-pub fn problem_error(p: &Problem, span: Span, msg: impl Into<String>) -> PddlError {
-    p.source.error(span, msg)
 }

@@ -98,7 +98,7 @@ impl Rule {
         let mut bound = vec![false; self.domains.len()];
         let mut left: Vec<usize> = (0..self.atoms.len()).collect();
         let mut order = Vec::with_capacity(left.len());
-        let mut take = |i: usize, bound: &mut Vec<bool>, order: &mut Vec<usize>| {
+        let take = |i: usize, bound: &mut Vec<bool>, order: &mut Vec<usize>| {
             for t in &self.atoms[i].args {
                 if let LTerm::Var(v) = t {
                     bound[*v as usize] = true;

@@ -56,7 +56,7 @@ impl LandmarkGraph {
             g.children.push(Vec::new());
             g.is_goal.push(false);
             let cost = relaxed.achievers(f).map(|(_, c)| c).min().unwrap_or(0);
-            g.cost.push(if bit(init, f) { 0.max(cost) } else { cost });
+            g.cost.push(cost);
             index.insert(f, i);
             if !bit(init, f) {
                 work.push(i);

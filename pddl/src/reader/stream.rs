@@ -98,7 +98,7 @@ impl Reader {
         for atom in d.domain.iter().chain(&d.certified) {
             for t in &atom.args {
                 if let Term::Var(v) = t {
-                    if !d.inputs.contains(v) && !d.outputs.contains(v) {
+                    if !d.inputs.iter().chain(&d.outputs).any(|x| x.text == v.text) {
                         return Err(self.err(
                             v.span,
                             format!(
@@ -110,7 +110,11 @@ impl Reader {
                 }
             }
         }
-        if let Some(v) = d.outputs.iter().find(|o| d.inputs.contains(o)) {
+        if let Some(v) = d
+            .outputs
+            .iter()
+            .find(|o| d.inputs.iter().any(|i| i.text == o.text))
+        {
             return Err(self.err(
                 v.span,
                 format!("variable `{v}` is both an input and an output"),
@@ -126,7 +130,7 @@ impl Reader {
             .map(|v| self.variable(v))
             .collect::<Result<_>>()?;
         for (i, v) in vars.iter().enumerate() {
-            if vars[..i].contains(v) {
+            if vars[..i].iter().any(|w| w.text == v.text) {
                 return Err(self.err(v.span, format!("variable `{v}` is listed twice")));
             }
         }
