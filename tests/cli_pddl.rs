@@ -24,9 +24,19 @@ const P: &str = "domains/classical/courier/p01.pddl";
 
 #[test]
 fn demo_runs_without_arguments() {
-    let out = migu(&["pddl", "plan"]);
+    let dir = tempfile::tempdir().unwrap();
+    let plan = dir.path().join("demo.plan");
+    let out = migu(&["pddl", "plan", "--out", plan.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
-    assert!(text(&out.stdout).contains("; cost = 19"));
+    assert!(text(&out.stderr).contains("built-in demo"));
+    let v = migu(&[
+        "pddl",
+        "validate",
+        "domains/classical/porters/domain.pddl",
+        "domains/classical/porters/p02.pddl",
+        plan.to_str().unwrap(),
+    ]);
+    assert_eq!(v.status.code(), Some(0), "{}", text(&v.stdout));
 }
 
 #[test]

@@ -120,12 +120,61 @@ impl Limits {
 pub fn search(task: &GroundTask, cfg: &SearchConfig) -> (SearchOutcome, SearchStatistics) {
     let limits = Limits::new(cfg);
     let (outcome, mut stats) = match cfg.algorithm {
-        Algorithm::Lama => lazy::search(task, lazy::LazyConfig::lama(), &limits),
+        Algorithm::Lama => lama(task, &limits),
         Algorithm::LazyFf => lazy::search(task, lazy::LazyConfig::ff(), &limits),
         Algorithm::Astar => astar::search(task, &limits),
     };
     stats.search_seconds = limits.start.elapsed().as_secs_f64();
     (outcome, stats)
+}
+
+/// LAMA: a greedy first iteration for coverage; then, when actions have costs, lazy
+/// weighted A* with w = 5, 3, 2, 1 on cost-aware heuristics, each pruned below the best
+/// plan so far. The improving iterations share an expansion budget equal to the first
+/// search's (so the call costs at most about twice the first plan), not the clock, so
+/// the same task always gives the same plan.
+fn lama(task: &GroundTask, limits: &Limits) -> (SearchOutcome, SearchStatistics) {
+    let (mut best, mut stats) = lazy::search(task, lazy::LazyConfig::lama(), limits);
+    let SearchOutcome::Plan { cost, .. } = best else {
+        return (best, stats);
+    };
+    if !task.uses_costs || cost == 0 {
+        return (best, stats);
+    }
+    let mut bound = cost;
+    let first = stats.expansions;
+    for w in [5, 3, 2, 1] {
+        let used = stats.expansions;
+        let budget = (2 * first.max(500)).saturating_sub(used);
+        if budget == 0 {
+            break;
+        }
+        let sub = Limits {
+            start: limits.start,
+            time_limit: limits.time_limit,
+            max_expansions: Some(
+                limits
+                    .max_expansions
+                    .map_or(budget, |m| m.saturating_sub(used).min(budget)),
+            ),
+        };
+        let (outcome, s) = lazy::search(task, lazy::LazyConfig::lama_weighted(w, bound), &sub);
+        stats.expansions += s.expansions;
+        stats.evaluations += s.evaluations;
+        stats.generated += s.generated;
+        stats.dead_ends += s.dead_ends;
+        match outcome {
+            SearchOutcome::Plan { cost, .. } => {
+                bound = cost;
+                best = outcome;
+            }
+            // The space below the bound is exhausted: the incumbent is optimal.
+            SearchOutcome::Unsolvable if w == 1 => break,
+            SearchOutcome::TimeLimit => break,
+            _ => {}
+        }
+    }
+    (best, stats)
 }
 
 /// Follows parent links from `state` back to the root, returning the operators in order.

@@ -303,20 +303,20 @@ impl RelaxedTask {
         total
     }
 
-    /// Facts reachable from `full` in the relaxation without using any unary operator
-    /// that achieves `banned` (used to find first achievers of a landmark).
-    pub fn reachable_without(&self, full: &Bits, banned: u32) -> Vec<bool> {
+    /// Facts reachable from `full` in the relaxation while the `banned` facts never
+    /// become true (used to find first achievers of a landmark).
+    pub fn reachable_without(&self, full: &Bits, banned: &[bool]) -> Vec<bool> {
         let mut reached = vec![false; self.num_facts];
         let mut unsatisfied: Vec<u32> = self.ops.iter().map(|o| o.pre_end - o.pre_start).collect();
         let mut queue = Vec::new();
         for f in 0..self.num_facts as u32 {
-            if bit(full, f) && f != banned {
+            if bit(full, f) && !banned[f as usize] {
                 reached[f as usize] = true;
                 queue.push(f);
             }
         }
         for (i, op) in self.ops.iter().enumerate() {
-            if unsatisfied[i] == 0 && op.effect != banned && !reached[op.effect as usize] {
+            if unsatisfied[i] == 0 && !banned[op.effect as usize] && !reached[op.effect as usize] {
                 reached[op.effect as usize] = true;
                 queue.push(op.effect);
             }
@@ -326,7 +326,7 @@ impl RelaxedTask {
                 let oi = self.by_pre[k as usize] as usize;
                 unsatisfied[oi] -= 1;
                 let e = self.ops[oi].effect;
-                if unsatisfied[oi] == 0 && e != banned && !reached[e as usize] {
+                if unsatisfied[oi] == 0 && !banned[e as usize] && !reached[e as usize] {
                     reached[e as usize] = true;
                     queue.push(e);
                 }

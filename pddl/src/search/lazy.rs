@@ -12,10 +12,15 @@ use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
 /// Which heuristics and how.
+#[derive(Debug, Clone, Copy)]
 pub struct LazyConfig {
     ff_cost: CostType,
     landmarks: Option<CostType>,
     boost: i64,
+    /// Weighted A* (`g + w h`) instead of greedy (`h`), with reopening.
+    weight: Option<u64>,
+    /// Prune successors whose cost reaches this bound (an incumbent plan's cost).
+    bound: Option<u64>,
 }
 
 impl LazyConfig {
@@ -25,21 +30,36 @@ impl LazyConfig {
             ff_cost: CostType::Unit,
             landmarks: None,
             boost: 1000,
+            weight: None,
+            bound: None,
         }
     }
 
-    /// LAMA's first iteration: FF and landmark count, costs plus one.
+    /// LAMA's first iteration: FF and landmark count, unit costs (coverage first).
     pub fn lama() -> Self {
+        LazyConfig {
+            ff_cost: CostType::Unit,
+            landmarks: Some(CostType::Unit),
+            boost: 1000,
+            weight: None,
+            bound: None,
+        }
+    }
+
+    /// LAMA's improving iterations: weighted A* with cost-plus-one heuristics below `bound`.
+    pub fn lama_weighted(weight: u64, bound: u64) -> Self {
         LazyConfig {
             ff_cost: CostType::PlusOne,
             landmarks: Some(CostType::PlusOne),
             boost: 1000,
+            weight: Some(weight),
+            bound: Some(bound),
         }
     }
 }
 
 struct OpenList {
-    heap: BinaryHeap<Reverse<(u32, u64, u32, u32)>>,
+    heap: BinaryHeap<Reverse<(u64, u64, u32, u32)>>,
     priority: i64,
     preferred_only: bool,
     heuristic: usize,
@@ -60,14 +80,22 @@ pub fn search(
     task.expand(&init, &mut full);
     let lm = cfg
         .landmarks
-        .map(|c| LandmarkGraph::new(&RelaxedTask::new(task, c), &full));
+        .map(|c| LandmarkGraph::new(task, &RelaxedTask::new(task, c), &full));
     stats.landmarks = lm.as_ref().map_or(0, LandmarkGraph::len);
     let lm_words = lm.as_ref().map_or(0, LandmarkGraph::words);
     let n_heur = 1 + usize::from(lm.is_some());
 
     let mut registry = StateRegistry::new(task.base_words());
     let mut parents: Vec<(u32, u32)> = Vec::new();
+    let mut g: Vec<u64> = Vec::new();
     let mut closed: Vec<bool> = Vec::new();
+    let op_cost = |op: u32| {
+        u64::from(if task.uses_costs {
+            task.operators[op as usize].cost
+        } else {
+            1
+        })
+    };
     let mut accepted: Vec<u64> = Vec::new();
     let mut lists: Vec<OpenList> = (0..n_heur)
         .flat_map(|h| {
@@ -88,6 +116,7 @@ pub fn search(
 
     let (root, _) = registry.insert(&init);
     parents.push((u32::MAX, u32::MAX));
+    g.push(0);
     closed.push(false);
     let mut next: Option<(u32, u32)> = None; // (parent, op) to expand, None for the root
     loop {
@@ -99,9 +128,15 @@ pub fn search(
                 task.expand(registry.get(p), &mut parent_full);
                 task.apply(op as usize, registry.get(p), &parent_full, &mut child);
                 let (id, new) = registry.insert(&child);
+                let ng = g[p as usize] + op_cost(op);
                 if new {
                     parents.push((p, op));
+                    g.push(ng);
                     closed.push(false);
+                } else if cfg.weight.is_some() && ng < g[id as usize] {
+                    // Weighted search reopens a state reached more cheaply.
+                    parents[id as usize] = (p, op);
+                    g[id as usize] = ng;
                 } else if closed[id as usize] {
                     match pop(&mut lists) {
                         Some(n) => {
@@ -110,8 +145,6 @@ pub fn search(
                         }
                         None => return (SearchOutcome::Unsolvable, stats),
                     }
-                } else {
-                    parents[id as usize] = (p, op);
                 }
                 id
             }
@@ -171,13 +204,23 @@ pub fn search(
             for &op in &ff.preferred {
                 is_preferred[op as usize] = true;
             }
+            let gs = g[state as usize];
             for &op in &applicable {
+                let child_g = gs + op_cost(op);
+                if cfg.bound.is_some_and(|b| child_g >= b) {
+                    continue;
+                }
                 stats.generated += 1;
                 seq += 1;
                 let pref = is_preferred[op as usize];
                 for l in lists.iter_mut() {
                     if !l.preferred_only || pref {
-                        l.heap.push(Reverse((h[l.heuristic], seq, state, op)));
+                        let hv = u64::from(h[l.heuristic]);
+                        let key = match cfg.weight {
+                            Some(w) => child_g.saturating_add(w.saturating_mul(hv)),
+                            None => hv,
+                        };
+                        l.heap.push(Reverse((key, seq, state, op)));
                     }
                 }
             }
