@@ -155,11 +155,16 @@ fn parse_summarises_each_file() {
             "stream tabletop-test: 5 streams (1 tests), 1 functions, 1 predicates, 1 rules"
         )
     );
-    // Checked against a domain that does not declare its predicates, the stream file is refused.
-    let out = migu(&["pddl", "parse", D, "pddl/tests/data/tabletop-stream.pddl"]);
+    // Checked against a domain, a stream fact must agree with the domain's arity.
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("stream.pddl");
+    std::fs::write(&bad, "(define (stream s)\n (:stream g :inputs (?k) :domain (at ?k) :outputs (?p) :certified (loaded ?k ?p)))").unwrap();
+    let out = migu(&["pddl", "parse", D, bad.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(2));
+    let err = text(&out.stderr);
     assert!(
-        text(&out.stderr).contains("tabletop-stream.pddl:5:14: undeclared predicate `graspable`")
+        err.contains("stream.pddl:2:35: wrong arity: predicate `at` takes 2 argument(s), given 1"),
+        "{err}"
     );
 }
 

@@ -269,8 +269,10 @@ pub fn check_problem(domain: &Domain, problem: &Problem) -> Result<()> {
     Ok(())
 }
 
-/// Checks a stream file against the domain whose facts it certifies: every predicate it
-/// names is declared in the domain (or certified by another stream) with the same arity.
+/// Checks a stream file against the domain whose facts it certifies. As in PDDLStream, a
+/// stream may name a predicate the domain does not declare (a static fact the problem
+/// supplies); such a predicate is declared by its first use, and every use must agree on
+/// its arity with the domain and with each other.
 pub fn check_streams(domain: &Domain, streams: &StreamFile) -> Result<()> {
     let mut decl = declarations(domain)?;
     decl.source = &streams.source;
@@ -279,6 +281,7 @@ pub fn check_streams(domain: &Domain, streams: &StreamFile) -> Result<()> {
         streams.streams.iter().map(|s| &s.name),
         "stream",
     )?;
+    let mut atoms: Vec<(&Atom, Vec<&str>)> = Vec::new();
     for s in &streams.streams {
         let scope: Vec<&str> = s
             .inputs
@@ -286,19 +289,53 @@ pub fn check_streams(domain: &Domain, streams: &StreamFile) -> Result<()> {
             .chain(&s.outputs)
             .map(|v| v.text.as_str())
             .collect();
-        for a in s.domain.iter().chain(&s.certified) {
-            decl.check_atom(a, &scope)?;
-        }
+        atoms.extend(
+            s.domain
+                .iter()
+                .chain(&s.certified)
+                .map(|a| (a, scope.clone())),
+        );
     }
     for r in &streams.rules {
         let scope: Vec<&str> = r.inputs.iter().map(|v| v.text.as_str()).collect();
-        for a in r.domain.iter().chain(&r.certified) {
-            decl.check_atom(a, &scope)?;
-        }
+        atoms.extend(
+            r.domain
+                .iter()
+                .chain(&r.certified)
+                .map(|a| (a, scope.clone())),
+        );
+    }
+    for (a, _) in &atoms {
+        decl.predicates
+            .entry(a.predicate.text.as_str())
+            .or_insert(a.args.len());
+    }
+    for (a, scope) in &atoms {
+        decl.check_atom(a, scope)?;
     }
     for f in streams.functions.iter().chain(&streams.predicates) {
         let scope: Vec<&str> = f.head.args.iter().map(|t| t.name().text.as_str()).collect();
+        collect_atoms(&f.domain, &mut |a| {
+            decl.predicates
+                .entry(a.predicate.text.as_str())
+                .or_insert(a.args.len());
+        });
         decl.check_condition(&f.domain, &scope)?;
     }
     Ok(())
+}
+
+fn collect_atoms<'a>(c: &'a Condition, f: &mut dyn FnMut(&'a Atom)) {
+    match c {
+        Condition::And(cs) | Condition::Or(cs) => cs.iter().for_each(|c| collect_atoms(c, f)),
+        Condition::Not(c) | Condition::Exists(_, c) | Condition::Forall(_, c) => {
+            collect_atoms(c, f)
+        }
+        Condition::Imply(a, b) => {
+            collect_atoms(a, f);
+            collect_atoms(b, f);
+        }
+        Condition::Atom(a) => f(a),
+        Condition::Equals(..) | Condition::Compare(..) => {}
+    }
 }
