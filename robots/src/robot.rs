@@ -74,6 +74,15 @@ pub struct Robot {
 const FETCH_URDF: &str = include_str!("../fetch/fetch.urdf");
 const FETCH_CONFIG: &str = include_str!("../fetch/config.json");
 const FETCH_ALLOWED: &str = include_str!("../fetch/allowed_collisions.json");
+const FETCH_IRM: &[u8] = include_bytes!("../fetch/irm.bin");
+
+/// The inverse-reachability map shipped for a robot.
+pub fn shipped_irm(name: &str) -> Result<crate::irm::InverseReachability> {
+    match name {
+        "fetch" => crate::irm::InverseReachability::from_bytes("robots/fetch/irm.bin", FETCH_IRM),
+        _ => Err(RobotError::unknown("robot", name, SHIPPED.iter().copied())),
+    }
+}
 
 /// Names of the robots that ship with migu.
 pub const SHIPPED: &[&str] = &["fetch"];

@@ -318,14 +318,16 @@ pub fn run_bench(args: &BenchArgs) -> Result<ExitCode, CliError> {
             },
         );
     }
-    println!(
+    let mut table = String::new();
+    table += &format!(
         "{:<28} {:>8} {:>8} {:>8} {:>10} {:>10} {:>12}",
         "domain", "problems", "solved", "invalid", "median s", "med cost", "med expand"
     );
+    table.push('\n');
     let fmt = |v: Option<f64>, p: usize| v.map_or("-".to_string(), |x| format!("{x:.p$}"));
     for (name, s) in &domains {
-        println!(
-            "{:<28} {:>8} {:>8} {:>8} {:>10} {:>10} {:>12}",
+        table += &format!(
+            "{:<28} {:>8} {:>8} {:>8} {:>10} {:>10} {:>12}\n",
             name,
             s.problems,
             s.solved,
@@ -338,10 +340,11 @@ pub fn run_bench(args: &BenchArgs) -> Result<ExitCode, CliError> {
     let total: usize = domains.values().map(|s| s.problems).sum();
     let solved: usize = domains.values().map(|s| s.solved).sum();
     let invalid: usize = domains.values().map(|s| s.invalid).sum();
-    println!(
-        "total: {solved} of {total} solved and valid ({:.1}%), {invalid} invalid plans",
+    table += &format!(
+        "total: {solved} of {total} solved and valid ({:.1}%), {invalid} invalid plans\n",
         100.0 * solved as f64 / total as f64
     );
+    super::output::emit(&table);
     for r in results.iter().filter(|r| r.message.is_some()) {
         eprintln!(
             "{}/{}: {}: {}",

@@ -8,6 +8,9 @@ pub enum CliError {
     /// Bad input: a file that is malformed or inconsistent (exit 2).
     #[error(transparent)]
     Pddl(#[from] migu_pddl::PddlError),
+    /// A robot model or configuration that cannot be used (exit 2).
+    #[error(transparent)]
+    Robot(#[from] migu_robots::RobotError),
     /// Bad input not tied to a PDDL file (exit 2).
     #[error("{0}")]
     Input(String),

@@ -35,3 +35,10 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), CliError> {
     }
     result.map_err(err)
 }
+
+/// Writes text to stdout. A closed pipe (`migu ... | head`) ends output quietly instead of
+/// panicking as `print!` would.
+pub fn emit(text: &str) {
+    let mut out = std::io::stdout().lock();
+    let _ = out.write_all(text.as_bytes()).and_then(|()| out.flush());
+}

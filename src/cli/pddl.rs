@@ -172,7 +172,7 @@ fn parse(files: &[PathBuf]) -> Result<ExitCode, CliError> {
                 )
             }
         };
-        println!("{}: {line}", path.display());
+        super::output::emit(&format!("{}: {line}\n", path.display()));
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -238,7 +238,7 @@ fn plan(args: &PlanArgs) -> Result<ExitCode, CliError> {
                 && solution.cost() == Some(steps.len() as u64)
                 && !uses_costs(&domain, &problem);
             let text = format_plan(steps, *cost, unit);
-            print!("{text}");
+            super::output::emit(&text);
             if let Some(out) = &args.out {
                 write_atomic(out, text.as_bytes())?;
             }
@@ -274,11 +274,11 @@ fn validate(domain: &Path, problem: &Path, plan: &Path) -> Result<ExitCode, CliE
     let steps = parse_plan(&plan.display().to_string(), &text)?;
     match migu_pddl::validate::validate(&d, &p, &steps)? {
         Ok(v) => {
-            println!("valid: {} steps, cost {}", v.steps, v.cost);
+            super::output::emit(&format!("valid: {} steps, cost {}\n", v.steps, v.cost));
             Ok(ExitCode::SUCCESS)
         }
         Err(why) => {
-            println!("invalid: {why}");
+            super::output::emit(&format!("invalid: {why}\n"));
             Ok(ExitCode::from(1))
         }
     }

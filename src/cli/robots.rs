@@ -1,0 +1,392 @@
+//! `migu robots ...`: robot models as machine-readable JSON for other tools to check.
+
+use super::CliError;
+use clap::{Args, Subcommand};
+use migu_robots::{
+    Chain, IkOptions, IkSolver, MissingMesh, Robot, UrdfOptions, pose_array, poses_by_link,
+};
+use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::io::Read;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// The `robots` subcommands.
+#[derive(Debug, Subcommand)]
+pub enum RobotsCommand {
+    /// Links, joints, groups and limits as JSON.
+    Info(RobotArg),
+    /// Reads a JSON array of joint-name maps on stdin; writes every link's pose for each.
+    Fk(RobotArg),
+    /// Reads a JSON array of {"position", "quaternion"} targets on stdin; writes solutions.
+    Ik(IkArgs),
+    /// IK success rate and time over random reachable targets.
+    BenchIk(BenchIkArgs),
+    /// Generates the allowed-collision pairs by sampling configurations.
+    Acm(GenerateArgs),
+    /// Prints the sphere model generated from the collision primitives.
+    Spheres(RobotArg),
+    /// Builds the inverse-reachability map of the arm with torso.
+    Irm(GenerateArgs),
+    /// How often the first base pose the map proposes admits an IK solution.
+    BenchIrm(BenchIrmArgs),
+}
+
+/// Arguments of the generating commands.
+#[derive(Debug, Args)]
+pub struct GenerateArgs {
+    #[command(flatten)]
+    robot: RobotArg,
+    /// Where to write the result.
+    #[arg(long)]
+    out: PathBuf,
+    /// Configurations to sample.
+    #[arg(long)]
+    samples: Option<usize>,
+    /// Seed of the sampler.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Group sampled (inverse reachability).
+    #[arg(long, default_value = "arm_with_torso")]
+    group: String,
+}
+
+/// Arguments of `migu robots bench-irm`.
+#[derive(Debug, Args)]
+pub struct BenchIrmArgs {
+    #[command(flatten)]
+    robot: RobotArg,
+    /// The map (default: the one shipped for the robot).
+    #[arg(long)]
+    map: Option<PathBuf>,
+    /// Random reachable targets to try.
+    #[arg(long, default_value_t = 1000)]
+    targets: usize,
+    /// Seed for the targets.
+    #[arg(long, default_value_t = 2)]
+    seed: u64,
+}
+
+/// Which robot.
+#[derive(Debug, Args)]
+pub struct RobotArg {
+    /// A robot shipped with migu (`fetch`) or a path to a URDF file.
+    robot: String,
+    /// Directory that `package://` paths resolve against.
+    #[arg(long)]
+    package_dir: Option<PathBuf>,
+    /// The robot's configuration (groups, tool frame); default: `config.json` beside the URDF.
+    #[arg(long)]
+    config: Option<PathBuf>,
+}
+
+/// Arguments of `migu robots ik`.
+#[derive(Debug, Args)]
+pub struct IkArgs {
+    #[command(flatten)]
+    robot: RobotArg,
+    /// The planning group.
+    #[arg(long)]
+    group: String,
+    /// Solve for this link instead of the tool frame.
+    #[arg(long)]
+    link: Option<String>,
+    /// Seed of the random restarts.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Distinct solutions wanted per target.
+    #[arg(long, default_value_t = 1)]
+    solutions: usize,
+}
+
+/// Arguments of `migu robots bench-ik`.
+#[derive(Debug, Args)]
+pub struct BenchIkArgs {
+    #[command(flatten)]
+    robot: RobotArg,
+    /// The planning group.
+    #[arg(long, default_value = "arm")]
+    group: String,
+    /// Number of targets, each the forward kinematics of a random configuration.
+    #[arg(long, default_value_t = 10_000)]
+    targets: usize,
+    /// Seed for the configurations.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+}
+
+/// Runs a `robots` subcommand.
+pub fn run(cmd: RobotsCommand) -> Result<ExitCode, CliError> {
+    match cmd {
+        RobotsCommand::Info(r) => info(&load(&r)?),
+        RobotsCommand::Fk(r) => fk(&load(&r)?),
+        RobotsCommand::Ik(a) => ik(&load(&a.robot)?, &a),
+        RobotsCommand::BenchIk(a) => bench_ik(&load(&a.robot)?, &a),
+        RobotsCommand::Acm(a) => acm(&load(&a.robot)?, &a),
+        RobotsCommand::Spheres(r) => spheres(&load(&r)?),
+        RobotsCommand::Irm(a) => irm(&load(&a.robot)?, &a),
+        RobotsCommand::BenchIrm(a) => {
+            super::robots_irm::bench_irm(&load(&a.robot)?, a.map.as_deref(), a.targets, a.seed)
+        }
+    }
+}
+
+/// Loads a shipped robot by name, or a URDF path (missing meshes are warnings).
+pub fn load(r: &RobotArg) -> Result<Robot, CliError> {
+    let path = PathBuf::from(&r.robot);
+    if !path.exists() && !r.robot.contains('/') && !r.robot.ends_with(".urdf") {
+        return Robot::named(&r.robot).map_err(CliError::from);
+    }
+    let options = UrdfOptions {
+        package_dir: r.package_dir.clone(),
+        base_dir: None,
+        missing_mesh: MissingMesh::Warn,
+    };
+    let config = r
+        .config
+        .clone()
+        .or_else(|| Some(path.with_file_name("config.json")).filter(|p| p.is_file()));
+    let robot = Robot::from_files(&path, config.as_deref(), &options)?;
+    for w in &robot.model.warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok(robot)
+}
+
+fn read_stdin_json<T: for<'de> Deserialize<'de>>(what: &str) -> Result<T, CliError> {
+    let mut text = String::new();
+    std::io::stdin()
+        .read_to_string(&mut text)
+        .map_err(|e| CliError::Input(format!("stdin: {e}")))?;
+    serde_json::from_str(&text).map_err(|e| {
+        CliError::Input(format!(
+            "stdin:{}:{}: expected {what}: {e}",
+            e.line(),
+            e.column()
+        ))
+    })
+}
+
+fn print_json(v: &serde_json::Value) -> Result<ExitCode, CliError> {
+    let text = serde_json::to_string_pretty(v).map_err(|e| CliError::Input(e.to_string()))?;
+    super::output::emit(&format!("{text}\n"));
+    Ok(ExitCode::SUCCESS)
+}
+
+fn info(robot: &Robot) -> Result<ExitCode, CliError> {
+    let m = &robot.model;
+    let links: Vec<_> = m
+        .links
+        .iter()
+        .map(|l| serde_json::json!({ "name": l.name, "parent_joint": l.parent_joint.map(|j| &m.joints[j].name), "collision_shapes": l.collisions.len() }))
+        .collect();
+    let joints: Vec<_> = m
+        .joints
+        .iter()
+        .map(|j| {
+            serde_json::json!({
+                "name": j.name, "type": j.kind, "parent": m.links[j.parent].name, "child": m.links[j.child].name,
+                "axis": [j.axis.x, j.axis.y, j.axis.z], "origin": pose_array(&j.origin), "limits": j.limits,
+                "mimic": j.mimic.map(|mm| serde_json::json!({"joint": m.joints[mm.joint].name, "multiplier": mm.multiplier, "offset": mm.offset})),
+            })
+        })
+        .collect();
+    let groups: BTreeMap<_, _> = robot
+        .groups
+        .values()
+        .map(|g| {
+            let vars: Vec<_> = g
+                .variables
+                .iter()
+                .map(|v| serde_json::json!({"name": v.name, "limits": v.limits}))
+                .collect();
+            (
+                g.name.clone(),
+                serde_json::json!({ "joints": vars, "tip": m.links[g.tip].name }),
+            )
+        })
+        .collect();
+    print_json(&serde_json::json!({
+        "name": m.name, "root": m.links[m.root].name, "links": links, "joints": joints, "groups": groups,
+        "tool_frame": { "link": m.links[robot.tool.0].name, "offset": pose_array(&robot.tool.1) },
+        "allowed_collision_pairs": robot.allowed.len(), "warnings": m.warnings,
+    }))
+}
+
+fn fk(robot: &Robot) -> Result<ExitCode, CliError> {
+    let configs: Vec<BTreeMap<String, f64>> =
+        read_stdin_json("a JSON array of objects mapping joint names to values")?;
+    let mut out = Vec::with_capacity(configs.len());
+    for (i, c) in configs.iter().enumerate() {
+        out.push(
+            poses_by_link(&robot.model, c)
+                .map_err(|e| CliError::Input(format!("configuration {i}: {e}")))?,
+        );
+    }
+    print_json(&serde_json::to_value(out).map_err(|e| CliError::Input(e.to_string()))?)
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Target {
+    position: [f64; 3],
+    quaternion: [f64; 4],
+}
+
+fn ik(robot: &Robot, a: &IkArgs) -> Result<ExitCode, CliError> {
+    let targets: Vec<Target> = read_stdin_json(
+        r#"a JSON array of {"position": [x, y, z], "quaternion": [qx, qy, qz, qw]}"#,
+    )?;
+    let mut group = robot.group(&a.group)?.clone();
+    let tool = match &a.link {
+        Some(l) => {
+            group.tip = robot.model.link(l)?;
+            false
+        }
+        None => true,
+    };
+    let chain = Chain::new(robot, &group, tool, &robot.reference);
+    let mut solver = IkSolver::new(&chain, &group);
+    let opts = IkOptions {
+        seed: a.seed,
+        solutions: a.solutions.max(1),
+        ..IkOptions::default()
+    };
+    let mut out = Vec::new();
+    for (i, t) in targets.iter().enumerate() {
+        let [qx, qy, qz, qw] = t.quaternion;
+        let q = Quaternion::new(qw, qx, qy, qz);
+        if !(q.norm() > 1e-9)
+            || t.position
+                .iter()
+                .chain(&t.quaternion)
+                .any(|v| !v.is_finite())
+        {
+            return Err(CliError::Input(format!(
+                "target {i}: the quaternion must be finite and non-zero"
+            )));
+        }
+        let pose = Isometry3::from_parts(
+            Translation3::new(t.position[0], t.position[1], t.position[2]),
+            UnitQuaternion::from_quaternion(q),
+        );
+        out.push(match solver.solve(&pose, None, &opts) {
+            Ok(sols) => {
+                let maps: Vec<BTreeMap<&str, f64>> = sols
+                    .iter()
+                    .map(|s| {
+                        group
+                            .variables
+                            .iter()
+                            .map(|v| v.name.as_str())
+                            .zip(s.q.iter().copied())
+                            .collect()
+                    })
+                    .collect();
+                serde_json::json!({ "solutions": maps })
+            }
+            Err(f) => serde_json::json!({ "solutions": null, "reason": f.reason }),
+        });
+    }
+    print_json(&serde_json::Value::Array(out))
+}
+
+fn bench_ik(robot: &Robot, a: &BenchIkArgs) -> Result<ExitCode, CliError> {
+    use rand::{Rng, SeedableRng};
+    let group = robot.group(&a.group)?;
+    let chain = Chain::new(robot, group, true, &robot.reference);
+    let mut solver = IkSolver::new(&chain, group);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(a.seed);
+    let targets: Vec<Isometry3<f64>> = (0..a.targets)
+        .map(|_| {
+            let q: Vec<f64> = group
+                .variables
+                .iter()
+                .map(|v| rng.random_range(v.limits.lower..=v.limits.upper))
+                .collect();
+            chain.forward(&q)
+        })
+        .collect();
+    let mut times = Vec::with_capacity(targets.len());
+    let mut solved = 0usize;
+    for (i, t) in targets.iter().enumerate() {
+        let start = std::time::Instant::now();
+        let ok = solver
+            .solve(
+                t,
+                None,
+                &IkOptions {
+                    seed: i as u64,
+                    ..IkOptions::default()
+                },
+            )
+            .is_ok();
+        times.push(start.elapsed().as_secs_f64() * 1e3);
+        solved += usize::from(ok);
+    }
+    let mean = times.iter().sum::<f64>() / times.len().max(1) as f64;
+    times.sort_by(f64::total_cmp);
+    let pct = |p: f64| {
+        times
+            .get(((times.len() as f64 * p) as usize).min(times.len().saturating_sub(1)))
+            .copied()
+            .unwrap_or(0.0)
+    };
+    print_json(&serde_json::json!({
+        "robot": robot.model.name, "group": group.name, "targets": a.targets, "solved": solved,
+        "success_rate": solved as f64 / a.targets.max(1) as f64, "mean_ms": mean, "median_ms": pct(0.5), "p99_ms": pct(0.99),
+        "tolerance": {"position_m": IkOptions::default().position_tolerance, "rotation_rad": IkOptions::default().rotation_tolerance},
+    }))
+}
+
+fn acm(robot: &Robot, a: &GenerateArgs) -> Result<ExitCode, CliError> {
+    let samples = a.samples.unwrap_or(10_000);
+    let acm = migu_robots::acm::generate(&robot.model, samples, a.seed);
+    let json = serde_json::to_string_pretty(&acm).map_err(|e| CliError::Input(e.to_string()))?;
+    super::output::write_atomic(&a.out, format!("{json}\n").as_bytes())?;
+    let count = |r| acm.pairs.iter().filter(|p| p.reason == r).count();
+    use migu_robots::config::AllowedReason::*;
+    eprintln!(
+        "{} pairs allowed: {} adjacent, {} always, {} never ({samples} samples)",
+        acm.pairs.len(),
+        count(Adjacent),
+        count(Always),
+        count(Never)
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+fn spheres(robot: &Robot) -> Result<ExitCode, CliError> {
+    let model = migu_robots::spheres::sphere_model(&robot.model);
+    let by_link: BTreeMap<&str, _> = robot
+        .model
+        .links
+        .iter()
+        .zip(&model)
+        .filter(|(_, s)| !s.is_empty())
+        .map(|(l, s)| (l.name.as_str(), s))
+        .collect();
+    let total: usize = model.iter().map(Vec::len).sum();
+    print_json(&serde_json::json!({ "spheres": total, "links": by_link }))
+}
+
+fn irm(robot: &Robot, a: &GenerateArgs) -> Result<ExitCode, CliError> {
+    let group = robot.group(&a.group)?;
+    let samples = a.samples.unwrap_or(2_000_000);
+    let start = std::time::Instant::now();
+    let map = migu_robots::irm::InverseReachability::build(
+        robot,
+        group,
+        samples,
+        a.seed,
+        Default::default(),
+    );
+    map.write(&a.out)?;
+    let (keys, bins) = map.size();
+    eprintln!(
+        "{samples} samples, {keys} keys, {bins} bins, {:.1} s",
+        start.elapsed().as_secs_f64()
+    );
+    Ok(ExitCode::SUCCESS)
+}
