@@ -257,7 +257,8 @@ fn ik(robot: &Robot, a: &IkArgs) -> Result<ExitCode, CliError> {
     for (i, t) in targets.iter().enumerate() {
         let [qx, qy, qz, qw] = t.quaternion;
         let q = Quaternion::new(qw, qx, qy, qz);
-        if !(q.norm() > 1e-9)
+        if q.norm().is_nan()
+            || q.norm() <= 1e-9
             || t.position
                 .iter()
                 .chain(&t.quaternion)
