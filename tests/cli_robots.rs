@@ -174,3 +174,23 @@ fn acm_command_writes_a_deterministic_file() {
     }
     assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
 }
+
+#[test]
+fn ik_stays_close_to_a_seed_configuration() {
+    let seed = r#"{"shoulder_pan_joint": 0.5, "shoulder_lift_joint": 0.1, "upperarm_roll_joint": 0.2, "elbow_flex_joint": 1.1, "forearm_roll_joint": 0.0, "wrist_flex_joint": 0.6, "wrist_roll_joint": 0.0}"#;
+    let fk = json(&migu(&["robots", "fk", "fetch"], &format!("[{seed}]")));
+    let p = &fk[0]["gripper_link"];
+    let target = format!(
+        r#"[{{"position": [{}, {}, {}], "quaternion": [{}, {}, {}, {}], "seed": {seed}}}]"#,
+        p[0], p[1], p[2], p[3], p[4], p[5], p[6]
+    );
+    let v = json(&migu(&["robots", "ik", "fetch", "--group", "arm"], &target));
+    let sol = &v[0]["solutions"][0];
+    let expected: serde_json::Value = serde_json::from_str(seed).unwrap();
+    for (k, x) in expected.as_object().unwrap() {
+        assert!(
+            (sol[k].as_f64().unwrap() - x.as_f64().unwrap()).abs() < 0.05,
+            "{k}: the seed itself solves the target"
+        );
+    }
+}

@@ -75,5 +75,11 @@ fn bench(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, bench);
+fn load_map(c: &mut Criterion) {
+    c.bench_function("load the shipped inverse-reachability map", |b| {
+        b.iter(|| black_box(migu_robots::shipped_irm("fetch").unwrap()))
+    });
+}
+
+criterion_group!(benches, bench, load_map);
 criterion_main!(benches);

@@ -232,6 +232,9 @@ fn fk(robot: &Robot) -> Result<ExitCode, CliError> {
 struct Target {
     position: [f64; 3],
     quaternion: [f64; 4],
+    /// Group joint positions to stay close to (the first attempt starts there).
+    #[serde(default)]
+    seed: Option<BTreeMap<String, f64>>,
 }
 
 fn ik(robot: &Robot, a: &IkArgs) -> Result<ExitCode, CliError> {
@@ -272,7 +275,28 @@ fn ik(robot: &Robot, a: &IkArgs) -> Result<ExitCode, CliError> {
             Translation3::new(t.position[0], t.position[1], t.position[2]),
             UnitQuaternion::from_quaternion(q),
         );
-        out.push(match solver.solve(&pose, None, &opts) {
+        let seed_q = match &t.seed {
+            Some(m) => {
+                if let Some(k) = m
+                    .keys()
+                    .find(|k| !group.variables.iter().any(|v| &v.name == *k))
+                {
+                    return Err(CliError::Input(format!(
+                        "target {i}: seed joint `{k}` is not in group `{}`",
+                        group.name
+                    )));
+                }
+                Some(
+                    group
+                        .variables
+                        .iter()
+                        .map(|v| m.get(&v.name).copied().unwrap_or(0.0))
+                        .collect::<Vec<f64>>(),
+                )
+            }
+            None => None,
+        };
+        out.push(match solver.solve(&pose, seed_q.as_deref(), &opts) {
             Ok(sols) => {
                 let maps: Vec<BTreeMap<&str, f64>> = sols
                     .iter()
@@ -374,7 +398,7 @@ fn spheres(robot: &Robot) -> Result<ExitCode, CliError> {
 
 fn irm(robot: &Robot, a: &GenerateArgs) -> Result<ExitCode, CliError> {
     let group = robot.group(&a.group)?;
-    let samples = a.samples.unwrap_or(2_000_000);
+    let samples = a.samples.unwrap_or(5_000_000);
     let start = std::time::Instant::now();
     let map = migu_robots::irm::InverseReachability::build(
         robot,
