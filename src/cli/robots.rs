@@ -135,8 +135,11 @@ pub fn run(cmd: RobotsCommand) -> Result<ExitCode, CliError> {
 /// Loads a shipped robot by name, or a URDF path (missing meshes are warnings).
 pub fn load(r: &RobotArg) -> Result<Robot, CliError> {
     let path = PathBuf::from(&r.robot);
-    if !path.exists() && !r.robot.contains('/') && !r.robot.ends_with(".urdf") {
-        return Robot::named(&r.robot).map_err(CliError::from);
+    if !path.is_file() {
+        if migu_robots::robot::SHIPPED.contains(&r.robot.as_str()) || !(r.robot.contains('/') || r.robot.ends_with(".urdf")) {
+            return Robot::named(&r.robot).map_err(CliError::from);
+        }
+        return Err(CliError::Input(format!("{}: no such URDF file (and not a robot shipped with migu)", r.robot)));
     }
     let options = UrdfOptions {
         package_dir: r.package_dir.clone(),
