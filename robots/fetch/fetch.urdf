@@ -13,11 +13,11 @@
     <collision><origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/><geometry><cylinder radius="0.0613" length="0.0380"/></geometry></collision>
   </link>
   <link name="torso_lift_link">
-    <collision><origin xyz="-0.10 0 0.30" rpy="0 0 0"/><geometry><box size="0.28 0.38 0.58"/></geometry></collision>
-    <collision><origin xyz="0.10 0 0.24" rpy="0 0 0"/><geometry><box size="0.13 0.13 0.13"/></geometry></collision>
+    <collision><origin xyz="-0.10 0 0.30" rpy="0 0 0"/><geometry><box size="0.26 0.32 0.58"/></geometry></collision>
+    <collision><origin xyz="0.08 0 0.24" rpy="0 0 0"/><geometry><sphere radius="0.05"/></geometry></collision>
   </link>
   <link name="head_pan_link">
-    <collision><origin xyz="0.03 0 0.06" rpy="0 0 0"/><geometry><box size="0.32 0.28 0.26"/></geometry></collision>
+    <collision><origin xyz="0.06 0 0.10" rpy="0 0 0"/><geometry><box size="0.24 0.24 0.22"/></geometry></collision>
   </link>
   <link name="head_tilt_link"/>
   <link name="shoulder_pan_link">
@@ -25,22 +25,22 @@
     <collision><origin xyz="0 0 0.06" rpy="0 0 0"/><geometry><sphere radius="0.055"/></geometry></collision>
   </link>
   <link name="shoulder_lift_link">
-    <collision><origin xyz="0.065 0 0" rpy="0 1.5707963267948966 0"/><geometry><capsule radius="0.06" length="0.135"/></geometry></collision>
+    <collision><origin xyz="0.08 0 0" rpy="0 1.5707963267948966 0"/><geometry><capsule radius="0.06" length="0.16"/></geometry></collision>
   </link>
   <link name="upperarm_roll_link">
-    <collision><origin xyz="0.055 0 0" rpy="0 1.5707963267948966 0"/><geometry><capsule radius="0.055" length="0.13"/></geometry></collision>
+    <collision><origin xyz="0.0665 0 0" rpy="0 1.5707963267948966 0"/><geometry><capsule radius="0.055" length="0.133"/></geometry></collision>
   </link>
   <link name="elbow_flex_link">
-    <collision><origin xyz="0.0725 0 0" rpy="0 1.5707963267948966 0"/><geometry><capsule radius="0.055" length="0.14"/></geometry></collision>
+    <collision><origin xyz="0.07 0 0" rpy="0 1.5707963267948966 0"/><geometry><capsule radius="0.055" length="0.14"/></geometry></collision>
   </link>
   <link name="forearm_roll_link">
-    <collision><origin xyz="0.0625 0 0" rpy="0 1.5707963267948966 0"/><geometry><capsule radius="0.055" length="0.125"/></geometry></collision>
+    <collision><origin xyz="0.035 0 0" rpy="0 1.5707963267948966 0"/><geometry><capsule radius="0.055" length="0.07"/></geometry></collision>
   </link>
   <link name="wrist_flex_link">
     <collision><origin xyz="0.03 0 0" rpy="0 1.5707963267948966 0"/><geometry><capsule radius="0.055" length="0.06"/></geometry></collision>
   </link>
   <link name="wrist_roll_link">
-    <collision><origin xyz="-0.015 0 0" rpy="0 1.5707963267948966 0"/><geometry><capsule radius="0.055" length="0.03"/></geometry></collision>
+    <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.055"/></geometry></collision>
   </link>
   <link name="gripper_link">
     <collision><origin xyz="-0.085 0 0" rpy="0 0 0"/><geometry><box size="0.13 0.13 0.10"/></geometry></collision>
@@ -56,7 +56,7 @@
   <link name="estop_link"/>
   <link name="laser_link"/>
   <link name="torso_fixed_link">
-    <collision><origin xyz="-0.10 0 0.21" rpy="0 0 0"/><geometry><box size="0.22 0.36 0.50"/></geometry></collision>
+    <collision><origin xyz="-0.10 0 0.21" rpy="0 0 0"/><geometry><box size="0.22 0.32 0.50"/></geometry></collision>
   </link>
   <link name="head_camera_link"/>
   <link name="head_camera_rgb_frame"/>

@@ -36,22 +36,24 @@ JOINTS = [
 ]
 X = f"0 {H} 0"  # turns a primitive's z axis onto the link's x axis
 Y = f"{H} 0 0"  # ... onto the link's y axis
+# Arm capsules run from a link's joint towards the next joint and stop short of it, so two
+# links with one link between them cannot touch while aligned (as on the real arm).
 GEOMETRY = {
     "base_link": [("cylinder", 'radius="0.29" length="0.34"', "-0.03 0 0.20", "0 0 0")],
     "r_wheel_link": [("cylinder", 'radius="0.0613" length="0.0380"', "0 0 0", Y)],
     "l_wheel_link": [("cylinder", 'radius="0.0613" length="0.0380"', "0 0 0", Y)],
-    "torso_fixed_link": [("box", 'size="0.22 0.36 0.50"', "-0.10 0 0.21", "0 0 0")],
-    "torso_lift_link": [("box", 'size="0.28 0.38 0.58"', "-0.10 0 0.30", "0 0 0"),
-                        ("box", 'size="0.13 0.13 0.13"', "0.10 0 0.24", "0 0 0")],
-    "head_pan_link": [("box", 'size="0.32 0.28 0.26"', "0.03 0 0.06", "0 0 0")],
+    "torso_fixed_link": [("box", 'size="0.22 0.32 0.50"', "-0.10 0 0.21", "0 0 0")],
+    "torso_lift_link": [("box", 'size="0.26 0.32 0.58"', "-0.10 0 0.30", "0 0 0"),
+                        ("sphere", 'radius="0.05"', "0.08 0 0.24", "0 0 0")],
+    "head_pan_link": [("box", 'size="0.24 0.24 0.22"', "0.06 0 0.10", "0 0 0")],
     "shoulder_pan_link": [("capsule", 'radius="0.055" length="0.12"', "0.06 0 0", X),
                           ("sphere", 'radius="0.055"', "0 0 0.06", "0 0 0")],
-    "shoulder_lift_link": [("capsule", 'radius="0.06" length="0.135"', "0.065 0 0", X)],
-    "upperarm_roll_link": [("capsule", 'radius="0.055" length="0.13"', "0.055 0 0", X)],
-    "elbow_flex_link": [("capsule", 'radius="0.055" length="0.14"', "0.0725 0 0", X)],
-    "forearm_roll_link": [("capsule", 'radius="0.055" length="0.125"', "0.0625 0 0", X)],
+    "shoulder_lift_link": [("capsule", 'radius="0.06" length="0.16"', "0.08 0 0", X)],
+    "upperarm_roll_link": [("capsule", 'radius="0.055" length="0.133"', "0.0665 0 0", X)],
+    "elbow_flex_link": [("capsule", 'radius="0.055" length="0.14"', "0.07 0 0", X)],
+    "forearm_roll_link": [("capsule", 'radius="0.055" length="0.07"', "0.035 0 0", X)],
     "wrist_flex_link": [("capsule", 'radius="0.055" length="0.06"', "0.03 0 0", X)],
-    "wrist_roll_link": [("capsule", 'radius="0.055" length="0.03"', "-0.015 0 0", X)],
+    "wrist_roll_link": [("sphere", 'radius="0.055"', "0 0 0", "0 0 0")],
     "gripper_link": [("box", 'size="0.13 0.13 0.10"', "-0.085 0 0", "0 0 0")],
     "r_gripper_finger_link": [("box", 'size="0.058 0.014 0.030"', "0 -0.008 0", "0 0 0")],
     "l_gripper_finger_link": [("box", 'size="0.058 0.014 0.030"', "0 0.008 0", "0 0 0")],

@@ -136,10 +136,15 @@ pub fn run(cmd: RobotsCommand) -> Result<ExitCode, CliError> {
 pub fn load(r: &RobotArg) -> Result<Robot, CliError> {
     let path = PathBuf::from(&r.robot);
     if !path.is_file() {
-        if migu_robots::robot::SHIPPED.contains(&r.robot.as_str()) || !(r.robot.contains('/') || r.robot.ends_with(".urdf")) {
+        if migu_robots::robot::SHIPPED.contains(&r.robot.as_str())
+            || !(r.robot.contains('/') || r.robot.ends_with(".urdf"))
+        {
             return Robot::named(&r.robot).map_err(CliError::from);
         }
-        return Err(CliError::Input(format!("{}: no such URDF file (and not a robot shipped with migu)", r.robot)));
+        return Err(CliError::Input(format!(
+            "{}: no such URDF file (and not a robot shipped with migu)",
+            r.robot
+        )));
     }
     let options = UrdfOptions {
         package_dir: r.package_dir.clone(),

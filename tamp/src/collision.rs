@@ -1,0 +1,491 @@
+//! Collision checking of a robot group in a scene: robot against obstacles and movable
+//! objects, against itself (allowed pairs skipped), and a held object moving with the
+//! gripper. Each link is first tested through its bounding sphere and its sphere model
+//! against the analytic primitives; an exact parry query runs only where a sphere hits.
+
+use crate::errors::{Result, TampError};
+use crate::geometry::{WorldShape, link_distance, link_hits, links_hit};
+use crate::scene::{Scene, ShapeSpec};
+use migu_robots::acm::{LinkShapes, link_shapes};
+use migu_robots::model::{Collision, Shape};
+use migu_robots::robot::{Group, Robot, Variable};
+use migu_robots::spheres::{cover, sphere_model};
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use parry3d::math::{Isometry, Real};
+
+/// Links with more spheres than this go straight to exact tests (big static primitives).
+const MAX_SPHERES: usize = 24;
+
+/// A rigid body of the robot: a link, or the held object.
+#[derive(Clone)]
+pub struct Body {
+    /// Name (link or object).
+    pub name: String,
+    /// Link index whose pose it follows.
+    pub link: usize,
+    /// Pose of the body in that link's frame.
+    pub offset: Isometry3<f64>,
+    spheres: Vec<(Point3<f32>, f32)>,
+    bound: (Point3<f32>, f32),
+    shapes: LinkShapes,
+    /// Whether the group moves it.
+    pub moving: bool,
+}
+
+impl Body {
+    fn new(
+        name: String,
+        link: usize,
+        offset: Isometry3<f64>,
+        spheres: Vec<(Point3<f64>, f64)>,
+        shapes: LinkShapes,
+        moving: bool,
+    ) -> Body {
+        let spheres: Vec<(Point3<f32>, f32)> = spheres
+            .into_iter()
+            .map(|(c, r)| (c.cast::<f32>(), r as f32))
+            .collect();
+        let n = spheres.len().max(1) as f32;
+        let center = Point3::from(
+            spheres
+                .iter()
+                .fold(Vector3::zeros(), |a, (c, _)| a + c.coords)
+                / n,
+        );
+        let radius = spheres
+            .iter()
+            .map(|(c, r)| (c - center).norm() + r)
+            .fold(0.0f32, f32::max);
+        Body {
+            name,
+            link,
+            offset,
+            spheres,
+            bound: (center, radius),
+            shapes,
+            moving,
+        }
+    }
+}
+
+/// Counters of the work done, for profiling.
+#[derive(Debug, Clone, Copy, Default, serde::Serialize)]
+pub struct CheckStats {
+    /// Configurations checked.
+    pub configurations: u64,
+    /// Sphere-against-shape tests.
+    pub sphere_tests: u64,
+    /// Exact parry queries.
+    pub exact_tests: u64,
+}
+
+/// What a configuration collides with.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Contact {
+    /// The robot body.
+    pub body: String,
+    /// The obstacle, object or other robot body.
+    pub other: String,
+}
+
+/// Collision checking of one group of a robot in a scene.
+pub struct Checker {
+    group: Group,
+    template: Vec<f64>,
+    root_pose: Isometry3<f64>,
+    model: migu_robots::RobotModel,
+    bodies: Vec<Body>,
+    world: Vec<WorldShape>,
+    self_pairs: Vec<(usize, usize)>,
+    static_contact: Option<Contact>,
+    poses: Vec<Isometry3<f64>>,
+    body_poses: Vec<Isometry<Real>>,
+    /// Work counters.
+    pub stats: CheckStats,
+}
+
+/// The planar pose of a robot root: (x, y, yaw) at a height.
+pub fn planar(x: f64, y: f64, yaw: f64, z: f64) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::new(x, y, z),
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw),
+    )
+}
+
+impl Checker {
+    /// A checker for `group` of the scene's robot, the scene's obstacles and movable objects
+    /// as the world, the held object attached to the tool frame.
+    pub fn new(robot: &Robot, scene: &Scene, group: &str) -> Result<Checker> {
+        let group = robot.group(group)?.clone();
+        let model = robot.model.clone();
+        let mut template = robot.reference.clone();
+        for (name, v) in &scene.robot.configuration {
+            let j = model
+                .joint(name)
+                .map_err(|e| TampError::Query(format!("robot.configuration: {e}")))?;
+            template[j] = *v;
+        }
+        model.apply_mimics(&mut template);
+        // Links the group moves: all with a base variable, otherwise those below a group joint.
+        let mut moved = vec![group.has_base(); model.links.len()];
+        for j in &model.joints {
+            if moved[j.parent]
+                || group.variables.iter().any(|v| {
+                    v.variable == Variable::Joint(model.joint(&j.name).unwrap_or(usize::MAX))
+                })
+            {
+                moved[j.child] = true;
+            }
+        }
+        let spheres = sphere_model(&model);
+        let mut bodies = Vec::new();
+        for (l, link) in model.links.iter().enumerate() {
+            if link.collisions.is_empty() {
+                continue;
+            }
+            let sp = spheres[l].iter().map(|s| (s.center, s.radius)).collect();
+            bodies.push(Body::new(
+                link.name.clone(),
+                l,
+                Isometry3::identity(),
+                sp,
+                link_shapes(&model, l),
+                moved[l],
+            ));
+        }
+        let held = scene.held.as_ref().and_then(|h| {
+            scene
+                .objects
+                .iter()
+                .find(|o| o.name == h.object)
+                .map(|o| (h, o))
+        });
+        let mut held_index = None;
+        if let Some((h, o)) = held {
+            let (tool_link, tool_offset) = robot.tool;
+            let offset = tool_offset * h.grasp.isometry();
+            let collision = Collision {
+                origin: Isometry3::identity(),
+                shape: robot_shape(&o.shape),
+            };
+            let sp = cover(&collision)
+                .into_iter()
+                .map(|s| (s.center, s.radius))
+                .collect();
+            let shapes = held_shapes(&o.shape);
+            held_index = Some(bodies.len());
+            bodies.push(Body::new(
+                o.name.clone(),
+                tool_link,
+                offset,
+                sp,
+                shapes,
+                moved[tool_link],
+            ));
+        }
+        let mut self_pairs = Vec::new();
+        for a in 0..bodies.len() {
+            for b in a + 1..bodies.len() {
+                let (la, lb) = (bodies[a].link, bodies[b].link);
+                let allowed = if Some(b) == held_index || Some(a) == held_index {
+                    // The held object may touch the gripper: the tool link, its parent and children.
+                    let other = if Some(b) == held_index { la } else { lb };
+                    let tool = bodies[held_index.unwrap_or(0)].link;
+                    other == tool
+                        || model.joints.iter().any(|j| {
+                            (j.parent == tool && j.child == other)
+                                || (j.child == tool && j.parent == other)
+                        })
+                } else {
+                    robot.is_allowed(la, lb)
+                };
+                if !allowed {
+                    self_pairs.push((a, b));
+                }
+            }
+        }
+        let mut world = Vec::new();
+        for o in &scene.obstacles {
+            world.push(WorldShape::new(&o.name, &o.shape, &o.pose.isometry()));
+        }
+        for o in &scene.objects {
+            if held.is_none_or(|(h, _)| h.object != o.name) {
+                world.push(WorldShape::new(&o.name, &o.shape, &o.pose.isometry()));
+            }
+        }
+        let n = bodies.len();
+        let mut c = Checker {
+            group,
+            template,
+            root_pose: scene.robot.base.isometry(),
+            model,
+            bodies,
+            world,
+            self_pairs,
+            static_contact: None,
+            poses: Vec::new(),
+            body_poses: vec![Isometry::identity(); n],
+            stats: CheckStats::default(),
+        };
+        // Static bodies cannot change: check them once.
+        let q0 = c.group_positions(&c.template.clone());
+        c.place(&q0);
+        c.static_contact = c.find_contact(true);
+        Ok(c)
+    }
+
+    /// The group this checker moves.
+    pub fn group(&self) -> &Group {
+        &self.group
+    }
+
+    /// The world shapes.
+    pub fn world(&self) -> &[WorldShape] {
+        &self.world
+    }
+
+    /// The group's positions in a full joint vector (base variables from the root pose).
+    pub fn group_positions(&self, full: &[f64]) -> Vec<f64> {
+        self.group
+            .variables
+            .iter()
+            .map(|v| match v.variable {
+                Variable::Joint(j) => full[j],
+                Variable::BaseX => self.root_pose.translation.x,
+                Variable::BaseY => self.root_pose.translation.y,
+                Variable::BaseYaw => self.root_pose.rotation.euler_angles().2,
+            })
+            .collect()
+    }
+
+    /// The start configuration of the group in the scene.
+    pub fn start(&self) -> Vec<f64> {
+        self.group_positions(&self.template)
+    }
+
+    /// Computes every body's world pose for group positions `q`.
+    fn place(&mut self, q: &[f64]) {
+        let mut full = std::mem::take(&mut self.template);
+        let mut root = self.root_pose;
+        let (mut x, mut y, mut yaw, mut base) = (
+            root.translation.x,
+            root.translation.y,
+            root.rotation.euler_angles().2,
+            false,
+        );
+        for (v, &value) in self.group.variables.iter().zip(q) {
+            match v.variable {
+                Variable::Joint(j) => full[j] = value,
+                Variable::BaseX => (x, base) = (value, true),
+                Variable::BaseY => (y, base) = (value, true),
+                Variable::BaseYaw => (yaw, base) = (value, true),
+            }
+        }
+        if base {
+            root = planar(x, y, yaw, root.translation.z);
+        }
+        self.model.apply_mimics(&mut full);
+        self.model.forward_kinematics(&full, &mut self.poses);
+        self.template = full;
+        for (b, pose) in self.bodies.iter().zip(self.body_poses.iter_mut()) {
+            *pose = (root * self.poses[b.link] * b.offset).cast::<f32>();
+        }
+    }
+
+    fn body_hits_world(&mut self, bi: usize, wi: usize) -> bool {
+        let (b, w, pose) = (&self.bodies[bi], &self.world[wi], &self.body_poses[bi]);
+        let bc = pose * b.bound.0;
+        self.stats.sphere_tests += 1;
+        if !w.ball_overlaps(&bc, b.bound.1) {
+            return false;
+        }
+        if b.spheres.len() <= MAX_SPHERES {
+            let mut any = false;
+            for (c, r) in &b.spheres {
+                self.stats.sphere_tests += 1;
+                if w.ball_overlaps(&(pose * c), *r) {
+                    any = true;
+                    break;
+                }
+            }
+            if !any {
+                return false;
+            }
+        }
+        self.stats.exact_tests += 1;
+        link_hits(&b.shapes, pose, w)
+    }
+
+    fn bodies_hit(&mut self, a: usize, b: usize) -> bool {
+        let (ba, bb) = (&self.bodies[a], &self.bodies[b]);
+        let (pa, pb) = (&self.body_poses[a], &self.body_poses[b]);
+        let (ca, cb) = (pa * ba.bound.0, pb * bb.bound.0);
+        self.stats.sphere_tests += 1;
+        if (ca - cb).norm_squared() > (ba.bound.1 + bb.bound.1).powi(2) {
+            return false;
+        }
+        if ba.spheres.len() <= MAX_SPHERES && bb.spheres.len() <= MAX_SPHERES {
+            let mut any = false;
+            'outer: for (c1, r1) in &ba.spheres {
+                let w1 = pa * c1;
+                for (c2, r2) in &bb.spheres {
+                    self.stats.sphere_tests += 1;
+                    if (w1 - pb * c2).norm_squared() <= (r1 + r2) * (r1 + r2) {
+                        any = true;
+                        break 'outer;
+                    }
+                }
+            }
+            if !any {
+                return false;
+            }
+        }
+        self.stats.exact_tests += 1;
+        links_hit(&ba.shapes, pa, &bb.shapes, pb)
+    }
+
+    /// The first contact among bodies that move (or, with `statics`, among those that do not).
+    fn find_contact(&mut self, statics: bool) -> Option<Contact> {
+        for bi in 0..self.bodies.len() {
+            if self.bodies[bi].moving == statics {
+                continue;
+            }
+            for wi in 0..self.world.len() {
+                if self.body_hits_world(bi, wi) {
+                    return Some(Contact {
+                        body: self.bodies[bi].name.clone(),
+                        other: self.world[wi].name.clone(),
+                    });
+                }
+            }
+        }
+        for k in 0..self.self_pairs.len() {
+            let (a, b) = self.self_pairs[k];
+            let any_moving = self.bodies[a].moving || self.bodies[b].moving;
+            if any_moving == statics {
+                continue;
+            }
+            if self.bodies_hit(a, b) {
+                return Some(Contact {
+                    body: self.bodies[a].name.clone(),
+                    other: self.bodies[b].name.clone(),
+                });
+            }
+        }
+        None
+    }
+
+    /// What the configuration collides with, if anything (including limit violations).
+    pub fn contact(&mut self, q: &[f64]) -> Option<Contact> {
+        if let Some(c) = &self.static_contact {
+            return Some(c.clone());
+        }
+        self.stats.configurations += 1;
+        self.place(q);
+        self.find_contact(false)
+    }
+
+    /// Whether the configuration is within limits and free of collisions.
+    pub fn is_valid(&mut self, q: &[f64]) -> bool {
+        self.within_limits(q) && self.contact(q).is_none()
+    }
+
+    /// Whether every variable is within its limits.
+    pub fn within_limits(&self, q: &[f64]) -> bool {
+        q.len() == self.group.variables.len()
+            && self
+                .group
+                .variables
+                .iter()
+                .zip(q)
+                .all(|(v, x)| *x >= v.limits.lower - 1e-9 && *x <= v.limits.upper + 1e-9)
+    }
+
+    /// Whether the straight segment from `a` to `b` is valid, checked at `resolution` (the
+    /// largest joint step between checks), in a spread-out order so collisions show early.
+    /// `a` is assumed valid; `b` is checked.
+    pub fn segment_valid(&mut self, a: &[f64], b: &[f64], resolution: f64) -> bool {
+        let span = a
+            .iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max);
+        let n = (span / resolution).ceil().max(1.0) as usize;
+        let mut q = vec![0.0; a.len()];
+        if !self.is_valid(b) {
+            return false;
+        }
+        for i in spread_order(n) {
+            let t = i as f64 / n as f64;
+            for k in 0..a.len() {
+                q[k] = a[k] + (b[k] - a[k]) * t;
+            }
+            if !self.is_valid(&q) {
+                return false;
+            }
+        }
+        true
+    }
+
+    /// The smallest distance from the robot (and the held object) to the world (exact).
+    pub fn min_distance(&mut self, q: &[f64]) -> f64 {
+        self.place(q);
+        let mut d = f32::INFINITY;
+        for (b, pose) in self.bodies.iter().zip(&self.body_poses) {
+            for w in &self.world {
+                d = d.min(link_distance(&b.shapes, pose, w));
+            }
+        }
+        f64::from(d)
+    }
+
+    /// World poses of every body at `q` (for replays and output).
+    pub fn body_poses(&mut self, q: &[f64]) -> Vec<(String, Isometry3<f64>)> {
+        self.place(q);
+        self.bodies
+            .iter()
+            .zip(&self.body_poses)
+            .map(|(b, p)| (b.name.clone(), p.cast::<f64>()))
+            .collect()
+    }
+}
+
+/// Indices `1..n` in bit-reversed (van der Corput) order: the midpoint first, then quarters...
+pub fn spread_order(n: usize) -> impl Iterator<Item = usize> {
+    let bits = usize::BITS - n.next_power_of_two().leading_zeros() - 1;
+    let size = 1usize << bits;
+    (0..size)
+        .map(move |i| i.reverse_bits() >> (usize::BITS - bits.max(1)))
+        .filter(move |&i| i > 0 && i < n)
+        .chain(if size < n { size..n } else { n..n })
+}
+
+fn robot_shape(s: &ShapeSpec) -> Shape {
+    match s {
+        ShapeSpec::Box { half_extents } => Shape::Box {
+            half_extents: Vector3::from(*half_extents),
+        },
+        ShapeSpec::Cylinder { radius, length } => Shape::Cylinder {
+            radius: *radius,
+            length: *length,
+        },
+        ShapeSpec::Sphere { radius } => Shape::Sphere { radius: *radius },
+        ShapeSpec::Capsule { radius, length } => Shape::Capsule {
+            radius: *radius,
+            length: *length,
+        },
+        ShapeSpec::Mesh {
+            vertices,
+            triangles,
+        } => Shape::Mesh {
+            path: String::new(),
+            vertices: vertices.iter().map(|v| Point3::from(*v)).collect(),
+            triangles: triangles.clone(),
+        },
+    }
+}
+
+fn held_shapes(s: &ShapeSpec) -> LinkShapes {
+    let w = WorldShape::new("held", s, &Isometry3::identity());
+    vec![(w.shape_pose, w.shape)]
+}

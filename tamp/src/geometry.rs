@@ -1,0 +1,169 @@
+//! World geometry: scene shapes as parry shapes, and fast sphere-overlap tests against
+//! the analytic primitives (the conservative pass before an exact parry query).
+
+use crate::scene::ShapeSpec;
+use migu_robots::acm::LinkShapes;
+use nalgebra::{Isometry3, Point3, Vector3};
+use parry3d::bounding_volume::{Aabb, BoundingVolume};
+use parry3d::math::{Isometry, Real};
+use parry3d::shape::SharedShape;
+
+/// The analytic form of a primitive, in its own frame (cylinders and capsules along z).
+#[derive(Debug, Clone, Copy)]
+enum Primitive {
+    Cuboid(Vector3<f32>),
+    Ball(f32),
+    Cylinder { radius: f32, half_length: f32 },
+    Capsule { radius: f32, half_length: f32 },
+    Mesh,
+}
+
+/// A shape placed in the world.
+#[derive(Clone)]
+pub struct WorldShape {
+    /// Name of the obstacle or object.
+    pub name: String,
+    /// The parry shape.
+    pub shape: SharedShape,
+    /// Pose of the parry shape (parry's cylinders are along y).
+    pub shape_pose: Isometry<Real>,
+    /// Inverse of the scene pose (z-axis convention), for the analytic tests.
+    inverse: Isometry<Real>,
+    /// World bounding box.
+    pub aabb: Aabb,
+    primitive: Primitive,
+}
+
+/// The rotation taking a z-axis primitive onto parry's y-axis convention.
+pub fn z_to_y() -> Isometry3<f64> {
+    Isometry3::rotation(Vector3::x() * std::f64::consts::FRAC_PI_2)
+}
+
+impl WorldShape {
+    /// A scene shape at a world pose.
+    pub fn new(name: &str, spec: &ShapeSpec, pose: &Isometry3<f64>) -> WorldShape {
+        let (shape, primitive, fix) = match spec {
+            ShapeSpec::Box { half_extents: h } => (
+                SharedShape::cuboid(h[0] as f32, h[1] as f32, h[2] as f32),
+                Primitive::Cuboid(Vector3::new(h[0] as f32, h[1] as f32, h[2] as f32)),
+                Isometry3::identity(),
+            ),
+            ShapeSpec::Sphere { radius } => (
+                SharedShape::ball(*radius as f32),
+                Primitive::Ball(*radius as f32),
+                Isometry3::identity(),
+            ),
+            ShapeSpec::Cylinder { radius, length } => (
+                SharedShape::cylinder(*length as f32 / 2.0, *radius as f32),
+                Primitive::Cylinder {
+                    radius: *radius as f32,
+                    half_length: *length as f32 / 2.0,
+                },
+                z_to_y(),
+            ),
+            ShapeSpec::Capsule { radius, length } => (
+                SharedShape::capsule_z(*length as f32 / 2.0, *radius as f32),
+                Primitive::Capsule {
+                    radius: *radius as f32,
+                    half_length: *length as f32 / 2.0,
+                },
+                Isometry3::identity(),
+            ),
+            ShapeSpec::Mesh {
+                vertices,
+                triangles,
+            } => {
+                let v: Vec<Point3<f32>> = vertices
+                    .iter()
+                    .map(|p| Point3::new(p[0] as f32, p[1] as f32, p[2] as f32))
+                    .collect();
+                let shape = SharedShape::trimesh(v, triangles.clone())
+                    .unwrap_or_else(|_| SharedShape::ball(0.0));
+                (shape, Primitive::Mesh, Isometry3::identity())
+            }
+        };
+        let shape_pose = (pose * fix).cast::<f32>();
+        let aabb = shape.compute_aabb(&shape_pose);
+        WorldShape {
+            name: name.to_string(),
+            shape,
+            shape_pose,
+            inverse: pose.cast::<f32>().inverse(),
+            aabb,
+            primitive,
+        }
+    }
+
+    /// Whether a ball at `c` of radius `r` overlaps this shape (exact for primitives).
+    #[inline]
+    pub fn ball_overlaps(&self, c: &Point3<f32>, r: f32) -> bool {
+        // Distance from the point to the box, squared.
+        let d = (self.aabb.mins - c).sup(&Vector3::zeros())
+            + (c - self.aabb.maxs).sup(&Vector3::zeros());
+        if d.norm_squared() > r * r {
+            return false;
+        }
+        let p = self.inverse * c;
+        match self.primitive {
+            Primitive::Cuboid(h) => {
+                (p.coords.abs() - h).sup(&Vector3::zeros()).norm_squared() <= r * r
+            }
+            Primitive::Ball(ro) => p.coords.norm_squared() <= (r + ro) * (r + ro),
+            Primitive::Cylinder {
+                radius,
+                half_length,
+            } => {
+                let radial = (p.x * p.x + p.y * p.y).sqrt() - radius;
+                let axial = p.z.abs() - half_length;
+                let (a, b) = (radial.max(0.0), axial.max(0.0));
+                a * a + b * b <= r * r
+            }
+            Primitive::Capsule {
+                radius,
+                half_length,
+            } => {
+                let z = p.z.clamp(-half_length, half_length);
+                (p - Point3::new(0.0, 0.0, z)).norm_squared() <= (r + radius) * (r + radius)
+            }
+            Primitive::Mesh => {
+                let ball = parry3d::shape::Ball::new(r);
+                parry3d::query::intersection_test(
+                    &Isometry::translation(c.x, c.y, c.z),
+                    &ball,
+                    &self.shape_pose,
+                    &*self.shape,
+                )
+                .unwrap_or(true)
+            }
+        }
+    }
+}
+
+/// Whether any shape of a placed link intersects a world shape (exact).
+pub fn link_hits(shapes: &LinkShapes, pose: &Isometry<Real>, w: &WorldShape) -> bool {
+    shapes.iter().any(|(o, s)| {
+        let p = pose * o;
+        s.compute_aabb(&p).intersects(&w.aabb)
+            && parry3d::query::intersection_test(&p, &**s, &w.shape_pose, &*w.shape).unwrap_or(true)
+    })
+}
+
+/// Whether two placed links' shapes intersect (exact).
+pub fn links_hit(a: &LinkShapes, pa: &Isometry<Real>, b: &LinkShapes, pb: &Isometry<Real>) -> bool {
+    a.iter().any(|(oa, sa)| {
+        let qa = pa * oa;
+        b.iter().any(|(ob, sb)| {
+            parry3d::query::intersection_test(&qa, &**sa, &(pb * ob), &**sb).unwrap_or(true)
+        })
+    })
+}
+
+/// Smallest distance between a placed link's shapes and a world shape.
+pub fn link_distance(shapes: &LinkShapes, pose: &Isometry<Real>, w: &WorldShape) -> f32 {
+    shapes
+        .iter()
+        .map(|(o, s)| {
+            parry3d::query::distance(&(pose * o), &**s, &w.shape_pose, &*w.shape).unwrap_or(0.0)
+        })
+        .fold(f32::INFINITY, f32::min)
+}

@@ -1,0 +1,12 @@
+#![doc = include_str!("../README.md")]
+#![warn(missing_docs)]
+
+pub mod collision;
+pub mod errors;
+pub mod geometry;
+pub mod mbm;
+pub mod scene;
+
+pub use collision::{Checker, Contact};
+pub use errors::{Result, TampError};
+pub use scene::Scene;

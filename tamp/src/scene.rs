@@ -1,0 +1,377 @@
+//! The scene file: the robot and its start, static obstacles, support surfaces, movable
+//! objects with attributes, what is held, and the goal.
+
+use crate::errors::{Result, TampError};
+use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// A pose: a position and either roll-pitch-yaw or a quaternion `[x, y, z, w]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct Pose {
+    /// Position (m).
+    #[serde(default)]
+    pub xyz: [f64; 3],
+    /// Roll, pitch, yaw (rad).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rpy: Option<[f64; 3]>,
+    /// Quaternion `[x, y, z, w]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub quaternion: Option<[f64; 4]>,
+}
+
+impl Pose {
+    /// The pose as an isometry (checked by [`Scene::validate`]).
+    pub fn isometry(&self) -> Isometry3<f64> {
+        let [x, y, z] = self.xyz;
+        let rot = match (self.rpy, self.quaternion) {
+            (_, Some([qx, qy, qz, qw])) => {
+                UnitQuaternion::from_quaternion(Quaternion::new(qw, qx, qy, qz))
+            }
+            (Some([r, p, yw]), None) => UnitQuaternion::from_euler_angles(r, p, yw),
+            (None, None) => UnitQuaternion::identity(),
+        };
+        Isometry3::from_parts(Translation3::new(x, y, z), rot)
+    }
+
+    /// A pose from an isometry.
+    pub fn from_isometry(p: &Isometry3<f64>) -> Self {
+        let q = p.rotation.coords;
+        Pose {
+            xyz: p.translation.vector.into(),
+            rpy: None,
+            quaternion: Some([q.x, q.y, q.z, q.w]),
+        }
+    }
+
+    fn check(&self, path: &str) -> std::result::Result<(), (String, String)> {
+        if self.rpy.is_some() && self.quaternion.is_some() {
+            return Err((
+                path.to_string(),
+                "give either `rpy` or `quaternion`, not both".into(),
+            ));
+        }
+        let finite = self
+            .xyz
+            .iter()
+            .chain(self.rpy.iter().flatten())
+            .chain(self.quaternion.iter().flatten())
+            .all(|v| v.is_finite());
+        if !finite {
+            return Err((path.to_string(), "every number must be finite".into()));
+        }
+        if let Some(q) = self.quaternion {
+            let n = q.iter().map(|v| v * v).sum::<f64>().sqrt();
+            if (n - 1.0).abs() > 1e-3 {
+                return Err((
+                    format!("{path}.quaternion"),
+                    format!("expected a unit quaternion [x, y, z, w], its norm is {n}"),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A shape. Cylinders and capsules are along their local z axis; `length` is the full
+/// length of the cylindrical part.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "lowercase", deny_unknown_fields)]
+pub enum ShapeSpec {
+    /// A box.
+    Box {
+        /// Half extents (m).
+        half_extents: [f64; 3],
+    },
+    /// A cylinder.
+    Cylinder {
+        /// Radius (m).
+        radius: f64,
+        /// Full length (m).
+        length: f64,
+    },
+    /// A sphere.
+    Sphere {
+        /// Radius (m).
+        radius: f64,
+    },
+    /// A capsule.
+    Capsule {
+        /// Radius (m).
+        radius: f64,
+        /// Length of the cylindrical part (m).
+        length: f64,
+    },
+    /// A triangle mesh given inline.
+    Mesh {
+        /// Vertices (m).
+        vertices: Vec<[f64; 3]>,
+        /// Triangles as vertex indices.
+        triangles: Vec<[u32; 3]>,
+    },
+}
+
+impl ShapeSpec {
+    fn check(&self, path: &str) -> std::result::Result<(), (String, String)> {
+        let pos = |name: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err((
+                    format!("{path}.{name}"),
+                    format!("expected a positive length, found {v}"),
+                ))
+            }
+        };
+        match self {
+            ShapeSpec::Box { half_extents } => half_extents
+                .iter()
+                .try_for_each(|&h| pos("half_extents", h)),
+            ShapeSpec::Cylinder { radius, length } | ShapeSpec::Capsule { radius, length } => {
+                pos("radius", *radius)?;
+                if matches!(self, ShapeSpec::Capsule { .. }) && *length == 0.0 {
+                    Ok(())
+                } else {
+                    pos("length", *length)
+                }
+            }
+            ShapeSpec::Sphere { radius } => pos("radius", *radius),
+            ShapeSpec::Mesh {
+                vertices,
+                triangles,
+            } => {
+                if triangles.is_empty() {
+                    return Err((
+                        format!("{path}.triangles"),
+                        "expected at least one triangle".into(),
+                    ));
+                }
+                match triangles
+                    .iter()
+                    .flatten()
+                    .find(|&&i| i as usize >= vertices.len())
+                {
+                    Some(i) => Err((
+                        format!("{path}.triangles"),
+                        format!("vertex index {i} is past the {} vertices", vertices.len()),
+                    )),
+                    None => Ok(()),
+                }
+            }
+        }
+    }
+}
+
+/// The robot in the scene.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSpec {
+    /// A robot shipped with migu (`fetch`).
+    pub name: String,
+    /// Pose of the robot's root in the world.
+    #[serde(default)]
+    pub base: Pose,
+    /// Start positions by joint name (joints left out keep the robot's reference).
+    #[serde(default)]
+    pub configuration: BTreeMap<String, f64>,
+}
+
+/// A named shape at a pose.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Obstacle {
+    /// Unique name.
+    pub name: String,
+    /// Shape.
+    pub shape: ShapeSpec,
+    /// Pose in the world.
+    pub pose: Pose,
+}
+
+/// A region on top of an obstacle where objects may be placed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Surface {
+    /// Unique name.
+    pub name: String,
+    /// The obstacle it lies on.
+    pub on: String,
+    /// Lower corner of the region (x, y) in the obstacle's frame.
+    pub min: [f64; 2],
+    /// Upper corner of the region (x, y) in the obstacle's frame.
+    pub max: [f64; 2],
+}
+
+/// An object the robot may move.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Movable {
+    /// Unique name.
+    pub name: String,
+    /// Shape.
+    pub shape: ShapeSpec,
+    /// Pose in the world.
+    pub pose: Pose,
+    /// Free-form attributes (colour, category, ...) for grounding.
+    #[serde(default)]
+    pub attributes: BTreeMap<String, serde_json::Value>,
+}
+
+/// The object in the gripper at the start.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Held {
+    /// The movable object's name.
+    pub object: String,
+    /// Pose of the object in the tool frame.
+    pub grasp: Pose,
+}
+
+/// A scene file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// The robot.
+    pub robot: RobotSpec,
+    /// Static obstacles.
+    #[serde(default)]
+    pub obstacles: Vec<Obstacle>,
+    /// Support surfaces.
+    #[serde(default)]
+    pub surfaces: Vec<Surface>,
+    /// Movable objects.
+    #[serde(default)]
+    pub objects: Vec<Movable>,
+    /// What is held at the start.
+    #[serde(default)]
+    pub held: Option<Held>,
+    /// Goal literals, such as `(on apple tray)`.
+    #[serde(default)]
+    pub goal: Vec<String>,
+    /// Whether a plan is expected to exist (for planner suites).
+    #[serde(default = "yes")]
+    pub feasible: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+impl Scene {
+    /// Reads and checks a scene from JSON text; errors name the field.
+    pub fn from_json(file: &str, text: &str) -> Result<Scene> {
+        let de = &mut serde_json::Deserializer::from_str(text);
+        let scene: Scene = serde_path_to_error::deserialize(de).map_err(|e| {
+            let path = e.path().to_string();
+            let inner = e.into_inner();
+            TampError::Scene {
+                file: file.to_string(),
+                path: if path == "." {
+                    "(top level)".into()
+                } else {
+                    path
+                },
+                message: format!("{inner}"),
+            }
+        })?;
+        scene
+            .validate()
+            .map_err(|(path, message)| TampError::Scene {
+                file: file.to_string(),
+                path,
+                message,
+            })?;
+        Ok(scene)
+    }
+
+    /// Reads a scene file.
+    pub fn load(path: &std::path::Path) -> Result<Scene> {
+        let text = std::fs::read_to_string(path).map_err(|e| TampError::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        Scene::from_json(&path.display().to_string(), &text)
+    }
+
+    /// Checks what serde cannot: positive sizes, unit quaternions, unique names, references.
+    pub fn validate(&self) -> std::result::Result<(), (String, String)> {
+        self.robot.base.check("robot.base")?;
+        let mut names: BTreeMap<String, String> = BTreeMap::new();
+        let mut unique = |name: &str, path: String| {
+            if name.is_empty() {
+                return Err((format!("{path}.name"), "expected a non-empty name".into()));
+            }
+            match names.insert(name.to_string(), path.clone()) {
+                Some(first) => Err((
+                    format!("{path}.name"),
+                    format!("`{name}` is already the name of {first}"),
+                )),
+                None => Ok(()),
+            }
+        };
+        for (i, o) in self.obstacles.iter().enumerate() {
+            let p = format!("obstacles[{i}]");
+            unique(&o.name, p.clone())?;
+            o.shape.check(&format!("{p}.shape"))?;
+            o.pose.check(&format!("{p}.pose"))?;
+        }
+        for (i, o) in self.objects.iter().enumerate() {
+            let p = format!("objects[{i}]");
+            unique(&o.name, p.clone())?;
+            o.shape.check(&format!("{p}.shape"))?;
+            o.pose.check(&format!("{p}.pose"))?;
+        }
+        for (i, s) in self.surfaces.iter().enumerate() {
+            let p = format!("surfaces[{i}]");
+            unique(&s.name, p.clone())?;
+            if !self.obstacles.iter().any(|o| o.name == s.on) {
+                return Err((
+                    format!("{p}.on"),
+                    format!("no obstacle is named `{}`", s.on),
+                ));
+            }
+            if !(s.min[0] < s.max[0] && s.min[1] < s.max[1]) {
+                return Err((
+                    format!("{p}.max"),
+                    "expected max above min in x and y".into(),
+                ));
+            }
+        }
+        if let Some(h) = &self.held {
+            if !self.objects.iter().any(|o| o.name == h.object) {
+                return Err((
+                    "held.object".into(),
+                    format!("no movable object is named `{}`", h.object),
+                ));
+            }
+            h.grasp.check("held.grasp")?;
+        }
+        for (name, v) in &self.robot.configuration {
+            if !v.is_finite() {
+                return Err((
+                    format!("robot.configuration.{name}"),
+                    "expected a finite number".into(),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Top of a surface's obstacle in the world: (world pose of the obstacle, height of its top).
+    pub fn surface(&self, name: &str) -> Option<(&Surface, &Obstacle)> {
+        let s = self.surfaces.iter().find(|s| s.name == name)?;
+        Some((s, self.obstacles.iter().find(|o| o.name == s.on)?))
+    }
+}
+
+/// The z half-height of a shape (for placing things on top of it).
+pub fn half_height(shape: &ShapeSpec) -> f64 {
+    match shape {
+        ShapeSpec::Box { half_extents } => half_extents[2],
+        ShapeSpec::Cylinder { length, .. } => length / 2.0,
+        ShapeSpec::Sphere { radius } => *radius,
+        ShapeSpec::Capsule { radius, length } => length / 2.0 + radius,
+        ShapeSpec::Mesh { vertices, .. } => vertices.iter().map(|v| v[2].abs()).fold(0.0, f64::max),
+    }
+}
