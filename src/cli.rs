@@ -2,6 +2,7 @@
 
 mod bench;
 mod errors;
+mod motion;
 mod output;
 mod pddl;
 mod robots;
@@ -25,9 +26,27 @@ enum Command {
     /// Classical planning: parse, plan, validate and benchmark PDDL.
     #[command(subcommand)]
     Pddl(pddl::PddlCommand),
+    /// Motion planning on scene files.
+    #[command(subcommand)]
+    Motion(MotionCommand),
+    /// Benchmarks on published problem sets.
+    #[command(subcommand)]
+    Bench(BenchCommand),
     /// Robot models: info, forward and inverse kinematics, inverse reachability.
     #[command(subcommand)]
     Robots(robots::RobotsCommand),
+}
+
+#[derive(Debug, Subcommand)]
+enum MotionCommand {
+    /// Plans one motion of a group on a scene file and writes the trajectory as JSON.
+    Plan(motion::MotionPlanArgs),
+}
+
+#[derive(Debug, Subcommand)]
+enum BenchCommand {
+    /// The MotionBenchMaker problems for Fetch.
+    Mbm(motion::MbmArgs),
 }
 
 /// Runs a parsed command line; the exit code follows the command's contract.
@@ -35,5 +54,7 @@ pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
     match cli.command {
         Command::Pddl(cmd) => pddl::run(cmd),
         Command::Robots(cmd) => robots::run(cmd),
+        Command::Motion(MotionCommand::Plan(a)) => motion::motion_plan(&a),
+        Command::Bench(BenchCommand::Mbm(a)) => motion::bench_mbm(&a),
     }
 }

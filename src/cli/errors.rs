@@ -11,6 +11,9 @@ pub enum CliError {
     /// A robot model or configuration that cannot be used (exit 2).
     #[error(transparent)]
     Robot(#[from] migu_robots::RobotError),
+    /// A scene or planning input that cannot be used (exit 2).
+    #[error(transparent)]
+    Tamp(#[from] migu_tamp::TampError),
     /// Bad input not tied to a PDDL file (exit 2).
     #[error("{0}")]
     Input(String),

@@ -5,6 +5,8 @@ pub mod collision;
 pub mod errors;
 pub mod geometry;
 pub mod mbm;
+pub mod motion;
+pub mod recheck;
 pub mod scene;
 
 pub use collision::{Checker, Contact};

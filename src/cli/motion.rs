@@ -1,0 +1,277 @@
+//! `migu motion plan` and `migu bench mbm`: single queries on scene files, and the
+//! MotionBenchMaker benchmark.
+
+use super::CliError;
+use super::output::{emit, write_atomic};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use migu_robots::Robot;
+use migu_tamp::motion::{PlanFailure, RrtOptions, plan_with, rrt_connect};
+use migu_tamp::recheck::Rechecker;
+use migu_tamp::{Checker, Scene, mbm};
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Duration;
+
+/// Arguments of `migu motion plan`.
+#[derive(Debug, Args)]
+pub struct MotionPlanArgs {
+    /// The scene file (the robot's start is its configuration there).
+    scene: PathBuf,
+    /// The planning group.
+    #[arg(long)]
+    group: String,
+    /// Goal as JSON: an object of joint name to value (group joints left out keep the start).
+    #[arg(long)]
+    goal: String,
+    /// Seed.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Time limit (s).
+    #[arg(long, default_value_t = 5.0)]
+    time_limit: f64,
+    /// Write the trajectory JSON here instead of stdout.
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+/// Runs `migu motion plan`.
+pub fn motion_plan(a: &MotionPlanArgs) -> Result<ExitCode, CliError> {
+    let scene = Scene::load(&a.scene)?;
+    let robot = Robot::named(&scene.robot.name)?;
+    let mut checker = Checker::new(&robot, &scene, &a.group)?;
+    let goal_map: BTreeMap<String, f64> = serde_json::from_str(&a.goal).map_err(|e| {
+        CliError::Input(format!(
+            "--goal: expected an object of joint names to numbers: {e}"
+        ))
+    })?;
+    let start = checker.start();
+    let mut goal = start.clone();
+    for (name, v) in &goal_map {
+        let k = checker
+            .group()
+            .variables
+            .iter()
+            .position(|x| &x.name == name)
+            .ok_or_else(|| {
+                CliError::Input(format!(
+                    "--goal: joint `{name}` is not in group `{}`",
+                    checker.group().name
+                ))
+            })?;
+        goal[k] = *v;
+    }
+    let opts = RrtOptions {
+        seed: a.seed,
+        time_limit: Some(Duration::from_secs_f64(a.time_limit.max(0.0))),
+        ..RrtOptions::default()
+    };
+    match plan_with(&mut checker, &robot, &scene, &start, &[goal], &opts) {
+        Ok(m) => {
+            let json = serde_json::to_string_pretty(&serde_json::json!({
+                "group": checker.group().name, "path": m.path, "trajectory": m.trajectory,
+                "duration_s": m.trajectory.duration(), "statistics": m.stats,
+            }))
+            .map_err(|e| CliError::Input(e.to_string()))?;
+            match &a.out {
+                Some(p) => write_atomic(p, format!("{json}\n").as_bytes())?,
+                None => emit(&format!("{json}\n")),
+            }
+            eprintln!(
+                "path of {} waypoints, {:.2} s long, planned in {:.1} ms",
+                m.path.len(),
+                m.trajectory.duration(),
+                m.stats.plan_seconds * 1e3
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        Err(f) => {
+            eprintln!("no motion: {f}");
+            Ok(ExitCode::from(1))
+        }
+    }
+}
+
+/// Arguments of `migu bench mbm`.
+#[derive(Debug, Args)]
+pub struct MbmArgs {
+    /// A MotionBenchMaker problem file (such as fetch_problems.json).
+    file: PathBuf,
+    /// Only this set.
+    #[arg(long)]
+    set: Option<String>,
+    /// Seed.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Time limit per problem (s).
+    #[arg(long, default_value_t = 1.0)]
+    time_limit: f64,
+    /// Write the results as JSON.
+    #[arg(long)]
+    json: Option<PathBuf>,
+}
+
+#[derive(Debug, Serialize)]
+struct ProblemRow {
+    set: String,
+    index: usize,
+    valid: bool,
+    solved: bool,
+    time_ms: f64,
+    #[serde(skip)]
+    length: f64,
+    #[serde(skip)]
+    recheck_failed: bool,
+}
+
+#[derive(Debug, Serialize)]
+struct SetRow {
+    problems: usize,
+    valid: usize,
+    solved: usize,
+    recheck_failures: usize,
+    median_ms: Option<f64>,
+    p95_ms: Option<f64>,
+    median_path_length: Option<f64>,
+}
+
+fn quantile(v: &mut [f64], q: f64) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    Some(v[((v.len() - 1) as f64 * q).round() as usize])
+}
+
+/// Runs `migu bench mbm`.
+pub fn bench_mbm(a: &MbmArgs) -> Result<ExitCode, CliError> {
+    let file = mbm::load(&a.file)?;
+    let robot = Robot::named(&file.robot)?;
+    let problems: Vec<&mbm::MbmProblem> = file
+        .problems
+        .iter()
+        .filter(|p| a.set.as_ref().is_none_or(|s| &p.set == s))
+        .collect();
+    if problems.is_empty() {
+        return Err(CliError::Input(format!(
+            "no problems{}",
+            a.set
+                .as_ref()
+                .map_or(String::new(), |s| format!(" in set `{s}`"))
+        )));
+    }
+    let bar = ProgressBar::new(problems.len() as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let opts = RrtOptions {
+        seed: a.seed,
+        time_limit: Some(Duration::from_secs_f64(a.time_limit)),
+        ..RrtOptions::default()
+    };
+    let group = "arm_with_torso";
+    let mut rows = Vec::new();
+    let mut stats = migu_tamp::collision::CheckStats::default();
+    for p in &problems {
+        bar.set_message(format!("{} {}", p.set, p.index));
+        let mut checker = Checker::new(&robot, &p.scene, group)?;
+        let valid =
+            p.valid && checker.is_valid(&p.start) && p.goals.iter().any(|g| checker.is_valid(g));
+        let mut row = ProblemRow {
+            set: p.set.clone(),
+            index: p.index,
+            valid,
+            solved: false,
+            time_ms: 0.0,
+            length: 0.0,
+            recheck_failed: false,
+        };
+        if valid {
+            let t0 = std::time::Instant::now();
+            let result = rrt_connect(&mut checker, &p.start, &p.goals, &opts);
+            row.time_ms = t0.elapsed().as_secs_f64() * 1e3;
+            if let Ok((path, _, _)) = result {
+                let path = migu_tamp::motion::shortcut(&mut checker, path, &opts);
+                let mut re = Rechecker::new(&robot, &p.scene, group)?;
+                row.recheck_failed = re.check_path(&path, opts.recheck_resolution).is_some();
+                row.solved = row.time_ms <= a.time_limit * 1e3 && !row.recheck_failed;
+                row.length = path
+                    .windows(2)
+                    .map(|w| {
+                        w[0].iter()
+                            .zip(&w[1])
+                            .map(|(x, y)| (x - y) * (x - y))
+                            .sum::<f64>()
+                            .sqrt()
+                    })
+                    .sum();
+            } else if let Err(PlanFailure::InvalidStart(_) | PlanFailure::InvalidGoal(_)) = result {
+                row.valid = false;
+            }
+        }
+        stats.configurations += checker.stats.configurations;
+        stats.sphere_tests += checker.stats.sphere_tests;
+        stats.exact_tests += checker.stats.exact_tests;
+        rows.push(row);
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    let mut sets: BTreeMap<String, SetRow> = BTreeMap::new();
+    let names: Vec<String> = rows
+        .iter()
+        .map(|r| r.set.clone())
+        .collect::<std::collections::BTreeSet<_>>()
+        .into_iter()
+        .collect();
+    let mut table = format!(
+        "{:<18} {:>8} {:>6} {:>7} {:>9} {:>9} {:>9} {:>8}\n",
+        "set", "problems", "valid", "solved", "median ms", "p95 ms", "med len", "recheck"
+    );
+    for name in names.iter().chain(std::iter::once(&"ALL".to_string())) {
+        let rs: Vec<&ProblemRow> = rows
+            .iter()
+            .filter(|r| name == "ALL" || &r.set == name)
+            .collect();
+        let mut times: Vec<f64> = rs.iter().filter(|r| r.solved).map(|r| r.time_ms).collect();
+        let mut lengths: Vec<f64> = rs.iter().filter(|r| r.solved).map(|r| r.length).collect();
+        let row = SetRow {
+            problems: rs.len(),
+            valid: rs.iter().filter(|r| r.valid).count(),
+            solved: rs.iter().filter(|r| r.solved).count(),
+            recheck_failures: rs.iter().filter(|r| r.recheck_failed).count(),
+            median_ms: quantile(&mut times, 0.5),
+            p95_ms: quantile(&mut times, 0.95),
+            median_path_length: quantile(&mut lengths, 0.5),
+        };
+        let f = |v: Option<f64>| v.map_or("-".into(), |x| format!("{x:.3}"));
+        table += &format!(
+            "{:<18} {:>8} {:>6} {:>7} {:>9} {:>9} {:>9} {:>8}\n",
+            name,
+            row.problems,
+            row.valid,
+            row.solved,
+            f(row.median_ms),
+            f(row.p95_ms),
+            f(row.median_path_length),
+            row.recheck_failures
+        );
+        if name != "ALL" {
+            sets.insert(name.clone(), row);
+        }
+    }
+    table += &format!(
+        "work: {} configurations checked, {} sphere tests, {} exact queries\n",
+        stats.configurations, stats.sphere_tests, stats.exact_tests
+    );
+    emit(&table);
+    if let Some(out) = &a.json {
+        let json =
+            serde_json::to_vec_pretty(&serde_json::json!({ "sets": sets, "problems": rows }))
+                .map_err(|e| CliError::Input(e.to_string()))?;
+        write_atomic(out, &json)?;
+    }
+    Ok(ExitCode::SUCCESS)
+}

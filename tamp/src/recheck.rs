@@ -1,0 +1,177 @@
+//! The independent re-check of paths: every interpolated configuration at a fine uniform
+//! resolution, every robot body against every world shape and every checked self pair,
+//! with exact parry queries only. It shares no code path with the planner's checker
+//! beyond the scene's shapes.
+
+use crate::errors::Result;
+use crate::geometry::WorldShape;
+use crate::scene::Scene;
+use migu_robots::acm::{LinkShapes, link_shapes, links_collide};
+use migu_robots::robot::{Robot, Variable};
+use nalgebra::Isometry3;
+use parry3d::bounding_volume::BoundingVolume;
+
+/// Exact, uniform re-checking of paths for one group.
+pub struct Rechecker {
+    robot: Robot,
+    group: migu_robots::Group,
+    base: Isometry3<f64>,
+    template: Vec<f64>,
+    shapes: Vec<LinkShapes>,
+    world: Vec<WorldShape>,
+    held: Option<(usize, Isometry3<f64>, WorldShape)>,
+}
+
+impl Rechecker {
+    /// A re-checker for `group` in `scene`.
+    pub fn new(robot: &Robot, scene: &Scene, group: &str) -> Result<Rechecker> {
+        let g = robot.group(group)?.clone();
+        let mut template = robot.reference.clone();
+        for (name, v) in &scene.robot.configuration {
+            template[robot.model.joint(name)?] = *v;
+        }
+        let shapes = (0..robot.model.links.len())
+            .map(|l| link_shapes(&robot.model, l))
+            .collect();
+        let held_name = scene.held.as_ref().map(|h| h.object.clone());
+        let world = scene
+            .obstacles
+            .iter()
+            .map(|o| WorldShape::new(&o.name, &o.shape, &o.pose.isometry()))
+            .chain(
+                scene
+                    .objects
+                    .iter()
+                    .filter(|o| Some(&o.name) != held_name.as_ref())
+                    .map(|o| WorldShape::new(&o.name, &o.shape, &o.pose.isometry())),
+            )
+            .collect();
+        let held = scene.held.as_ref().and_then(|h| {
+            let o = scene.objects.iter().find(|o| o.name == h.object)?;
+            Some((
+                robot.tool.0,
+                robot.tool.1 * h.grasp.isometry(),
+                WorldShape::new(&o.name, &o.shape, &Isometry3::identity()),
+            ))
+        });
+        Ok(Rechecker {
+            robot: robot.clone(),
+            group: g,
+            base: scene.robot.base.isometry(),
+            template,
+            shapes,
+            world,
+            held,
+        })
+    }
+
+    /// The first problem along the path (`None` when it is free), checking every
+    /// configuration at most `resolution` apart in every joint, endpoints included.
+    pub fn check_path(&mut self, path: &[Vec<f64>], resolution: f64) -> Option<String> {
+        for (s, w) in path.windows(2).enumerate() {
+            let span = w[0]
+                .iter()
+                .zip(&w[1])
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            let n = (span / resolution).ceil().max(1.0) as usize;
+            for i in 0..=n {
+                let t = i as f64 / n as f64;
+                let q: Vec<f64> = w[0]
+                    .iter()
+                    .zip(&w[1])
+                    .map(|(a, b)| a + (b - a) * t)
+                    .collect();
+                if let Some(why) = self.check(&q) {
+                    return Some(format!("segment {s} at t = {t:.3}: {why}"));
+                }
+            }
+        }
+        if path.len() == 1 {
+            return self.check(&path[0]);
+        }
+        None
+    }
+
+    /// The first problem of one configuration.
+    pub fn check(&mut self, q: &[f64]) -> Option<String> {
+        let model = &self.robot.model;
+        let mut full = self.template.clone();
+        let (mut x, mut y, mut yaw) = (
+            self.base.translation.x,
+            self.base.translation.y,
+            self.base.rotation.euler_angles().2,
+        );
+        let mut planar = false;
+        for (v, &value) in self.group.variables.iter().zip(q) {
+            if value < v.limits.lower - 1e-9 || value > v.limits.upper + 1e-9 {
+                return Some(format!(
+                    "{} = {value} is outside [{}, {}]",
+                    v.name, v.limits.lower, v.limits.upper
+                ));
+            }
+            match v.variable {
+                Variable::Joint(j) => full[j] = value,
+                Variable::BaseX => (x, planar) = (value, true),
+                Variable::BaseY => (y, planar) = (value, true),
+                Variable::BaseYaw => (yaw, planar) = (value, true),
+            }
+        }
+        model.apply_mimics(&mut full);
+        let root = if planar {
+            crate::collision::planar(x, y, yaw, self.base.translation.z)
+        } else {
+            self.base
+        };
+        let mut poses = Vec::new();
+        model.forward_kinematics(&full, &mut poses);
+        let poses: Vec<Isometry3<f64>> = poses.iter().map(|p| root * p).collect();
+        for (l, shapes) in self.shapes.iter().enumerate() {
+            for w in &self.world {
+                if touches(shapes, &poses[l], w) {
+                    return Some(format!("{} touches {}", model.links[l].name, w.name));
+                }
+            }
+        }
+        for a in 0..self.shapes.len() {
+            for b in a + 1..self.shapes.len() {
+                if !self.shapes[a].is_empty()
+                    && !self.shapes[b].is_empty()
+                    && !self.robot.is_allowed(a, b)
+                    && links_collide(&self.shapes[a], &poses[a], &self.shapes[b], &poses[b])
+                {
+                    return Some(format!(
+                        "{} touches {}",
+                        model.links[a].name, model.links[b].name
+                    ));
+                }
+            }
+        }
+        if let Some((link, offset, held)) = &self.held {
+            let pose = poses[*link] * offset;
+            let placed = (pose.cast::<f32>(), held.shape.clone());
+            for w in &self.world {
+                if parry3d::query::intersection_test(
+                    &(placed.0 * held.shape_pose),
+                    &*placed.1,
+                    &w.shape_pose,
+                    &*w.shape,
+                )
+                .unwrap_or(true)
+                {
+                    return Some(format!("the held {} touches {}", held.name, w.name));
+                }
+            }
+        }
+        None
+    }
+}
+
+fn touches(shapes: &LinkShapes, pose: &Isometry3<f64>, w: &WorldShape) -> bool {
+    let p = pose.cast::<f32>();
+    shapes.iter().any(|(o, s)| {
+        let q = p * o;
+        s.compute_aabb(&q).intersects(&w.aabb)
+            && parry3d::query::intersection_test(&q, &**s, &w.shape_pose, &*w.shape).unwrap_or(true)
+    })
+}

@@ -1,0 +1,303 @@
+//! Collision answers on hand-built cases, segment checks, planning determinism.
+
+use migu_robots::Robot;
+use migu_tamp::motion::{RrtOptions, plan_motion};
+use migu_tamp::recheck::Rechecker;
+use migu_tamp::scene::{Held, Movable, Obstacle, Pose, RobotSpec, Scene, ShapeSpec};
+use migu_tamp::{Checker, TampError};
+use nalgebra::{Isometry3, Point3};
+use rand::{Rng, SeedableRng};
+
+fn empty_scene() -> Scene {
+    Scene {
+        robot: RobotSpec {
+            name: "fetch".into(),
+            base: Pose::default(),
+            configuration: Default::default(),
+        },
+        obstacles: vec![],
+        surfaces: vec![],
+        objects: vec![],
+        held: None,
+        goal: vec![],
+        feasible: true,
+    }
+}
+
+fn boxed(name: &str, half: [f64; 3], at: Point3<f64>) -> Obstacle {
+    Obstacle {
+        name: name.into(),
+        shape: ShapeSpec::Box { half_extents: half },
+        pose: Pose {
+            xyz: at.coords.into(),
+            ..Pose::default()
+        },
+    }
+}
+
+/// An arm pose with the gripper out in front, and the gripper link's world pose there.
+fn reach_pose(robot: &Robot) -> (Vec<f64>, Isometry3<f64>) {
+    let q = vec![0.2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let mut c = Checker::new(robot, &empty_scene(), "arm_with_torso").unwrap();
+    let pose = c
+        .body_poses(&q)
+        .into_iter()
+        .find(|(n, _)| n == "gripper_link")
+        .unwrap()
+        .1;
+    (q, pose)
+}
+
+#[test]
+fn scene_errors_name_the_field() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../domains/scenes/table_box.json"
+    ))
+    .unwrap();
+    assert!(Scene::from_json("s.json", &text).is_ok());
+    let cases = [
+        (
+            text.replace("\"radius\": 0.03", "\"radius\": -0.03"),
+            "obstacles[1].shape.radius: expected a positive length",
+        ),
+        (
+            text.replace("\"type\": \"box\"", "\"type\": \"cube\""),
+            "obstacles[0].shape.type: unknown variant `cube`, expected one of `box`",
+        ),
+        (
+            text.replace("\"name\": \"shelf_post\"", "\"name\": \"table\""),
+            "obstacles[1].name: `table` is already the name of obstacles[0]",
+        ),
+        (
+            text.replace("\"on\": \"table\"", "\"on\": \"desk\""),
+            "surfaces[0].on: no obstacle is named `desk`",
+        ),
+        (
+            text.replace(
+                "\"half_extents\": [0.4, 0.6, 0.37]",
+                "\"half_extents\": [0.4, 0.6]",
+            ),
+            "obstacles[0].shape: invalid length 2, expected an array of length 3",
+        ),
+        (
+            text.replace(
+                "\"xyz\": [0.85, 0.2, 0.85]",
+                "\"xyz\": [0.85, 0.2, 0.85], \"colour\": 1",
+            ),
+            "objects[0].pose.colour: unknown field `colour`, expected one of `xyz`",
+        ),
+    ];
+    for (bad, expected) in cases {
+        let e = Scene::from_json("s.json", &bad).unwrap_err().to_string();
+        assert!(
+            e.starts_with("s.json: ") && e.contains(expected),
+            "{e}\n  expected: {expected}"
+        );
+    }
+    let e = Scene::from_json(
+        "s.json",
+        "{\"robot\": {\"name\": \"fetch\"}, \"held\": {\"object\": \"cup\", \"grasp\": {}}}",
+    )
+    .unwrap_err();
+    assert!(
+        matches!(e, TampError::Scene { ref path, .. } if path == "held.object"),
+        "{e}"
+    );
+}
+
+#[test]
+fn touching_and_one_millimetre_near_miss() {
+    let robot = Robot::fetch().unwrap();
+    let (q, g) = reach_pose(&robot);
+    // The gripper link's box: centre (-0.085, 0, 0), half extents (0.065, 0.065, 0.05).
+    for (gap, valid) in [(0.001, true), (-0.001, false)] {
+        let centre = g * Point3::new(-0.085, 0.0, 0.05 + 0.02 + gap);
+        let mut scene = empty_scene();
+        scene
+            .obstacles
+            .push(boxed("block", [0.02, 0.02, 0.02], centre));
+        let mut c = Checker::new(&robot, &scene, "arm_with_torso").unwrap();
+        assert_eq!(c.is_valid(&q), valid, "gap {gap}");
+        let mut re = Rechecker::new(&robot, &scene, "arm_with_torso").unwrap();
+        assert_eq!(
+            re.check(&q).is_none(),
+            valid,
+            "the re-checker agrees at gap {gap}"
+        );
+        if valid {
+            let d = c.min_distance(&q);
+            assert!((d - 0.001).abs() < 2e-4, "clearance {d}");
+        }
+    }
+}
+
+#[test]
+fn held_object_moves_with_the_gripper() {
+    let robot = Robot::fetch().unwrap();
+    let (q, g) = reach_pose(&robot);
+    let mut scene = empty_scene();
+    // A wall 10 cm beyond the fingertips, and a 30 cm rod held along the tool x axis.
+    scene.obstacles.push(boxed(
+        "wall",
+        [0.01, 0.5, 0.5],
+        g * Point3::new(0.15, 0.0, 0.0),
+    ));
+    let rod = ShapeSpec::Box {
+        half_extents: [0.15, 0.01, 0.01],
+    };
+    scene.objects.push(Movable {
+        name: "rod".into(),
+        shape: rod,
+        pose: Pose::default(),
+        attributes: Default::default(),
+    });
+    let mut free = scene.clone();
+    free.objects.clear();
+    assert!(
+        Checker::new(&robot, &free, "arm_with_torso")
+            .unwrap()
+            .is_valid(&q),
+        "without the rod the wall is out of reach"
+    );
+    scene.held = Some(Held {
+        object: "rod".into(),
+        grasp: Pose {
+            xyz: [0.1, 0.0, 0.0],
+            ..Pose::default()
+        },
+    });
+    let mut c = Checker::new(&robot, &scene, "arm_with_torso").unwrap();
+    let contact = c.contact(&q).expect("the rod reaches the wall");
+    assert_eq!(
+        (contact.body.as_str(), contact.other.as_str()),
+        ("rod", "wall")
+    );
+    // Touching the gripper itself is allowed: a short rod inside the fingers is fine.
+    let mut inside = scene.clone();
+    inside.obstacles.clear();
+    inside.held = Some(Held {
+        object: "rod".into(),
+        grasp: Pose {
+            xyz: [0.0, 0.0, 0.0],
+            ..Pose::default()
+        },
+    });
+    assert!(
+        Checker::new(&robot, &inside, "arm_with_torso")
+            .unwrap()
+            .is_valid(&q)
+    );
+}
+
+#[test]
+fn folded_arm_self_collision_is_found_and_agreed() {
+    let robot = Robot::fetch().unwrap();
+    let scene = empty_scene();
+    let mut c = Checker::new(&robot, &scene, "arm_with_torso").unwrap();
+    let mut re = Rechecker::new(&robot, &scene, "arm_with_torso").unwrap();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+    let g = c.group().clone();
+    let (mut found, mut agree) = (0, 0);
+    for _ in 0..3000 {
+        let q: Vec<f64> = g
+            .variables
+            .iter()
+            .map(|v| rng.random_range(v.limits.lower..=v.limits.upper))
+            .collect();
+        let mine = c.contact(&q);
+        let theirs = re.check(&q);
+        agree += usize::from(mine.is_some() == theirs.is_some());
+        if let Some(k) = mine {
+            assert!(
+                robot.model.link(&k.other).is_ok(),
+                "an empty scene has only self-collisions: {k:?}"
+            );
+            found += 1;
+        }
+    }
+    assert!(
+        found > 100,
+        "random configurations of the arm often fold into the robot ({found})"
+    );
+    assert_eq!(
+        agree, 3000,
+        "the planner's checker and the independent re-checker agree"
+    );
+    // The default pose, fingers touching the gripper body (adjacent, allowed), is valid.
+    assert!(c.is_valid(&c.start()));
+}
+
+#[test]
+fn segment_check_finds_a_thin_obstacle() {
+    let robot = Robot::fetch().unwrap();
+    let (q, g) = reach_pose(&robot);
+    // Swing the shoulder pan from -0.6 to 0.6: the gripper sweeps through x-z plane y = 0.
+    let mut a = q.clone();
+    a[1] = -0.6;
+    let mut b = q.clone();
+    b[1] = 0.6;
+    let mut scene = empty_scene();
+    scene.obstacles.push(boxed(
+        "sheet",
+        [0.2, 0.001, 0.2],
+        Point3::new(g.translation.x, 0.0, g.translation.z),
+    ));
+    let mut c = Checker::new(&robot, &scene, "arm_with_torso").unwrap();
+    assert!(
+        c.is_valid(&a) && c.is_valid(&b),
+        "both ends are clear of the 2 mm sheet"
+    );
+    assert!(!c.segment_valid(&a, &b, 0.01), "the sweep crosses it");
+}
+
+#[test]
+fn planning_is_deterministic_and_rechecked() {
+    let robot = Robot::fetch().unwrap();
+    let scene = Scene::load(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../domains/scenes/table_box.json"
+    )))
+    .unwrap();
+    let start = Checker::new(&robot, &scene, "arm_with_torso")
+        .unwrap()
+        .start();
+    let goal = vec![0.3, 0.2, 0.3, 0.0, 1.2, 0.0, 1.2, 0.0];
+    let opts = RrtOptions {
+        seed: 7,
+        ..RrtOptions::default()
+    };
+    let a = plan_motion(
+        &robot,
+        &scene,
+        "arm_with_torso",
+        &start,
+        std::slice::from_ref(&goal),
+        &opts,
+    )
+    .unwrap();
+    let b = plan_motion(
+        &robot,
+        &scene,
+        "arm_with_torso",
+        &start,
+        std::slice::from_ref(&goal),
+        &opts,
+    )
+    .unwrap();
+    assert_eq!(a.path, b.path);
+    assert_eq!(a.path.first(), Some(&start));
+    assert_eq!(a.path.last(), Some(&goal));
+    let mut re = Rechecker::new(&robot, &scene, "arm_with_torso").unwrap();
+    assert!(re.check_path(&a.path, 0.01).is_none());
+    // The trajectory respects every velocity limit and moves forward in time.
+    let g = robot.group("arm_with_torso").unwrap();
+    for w in a.trajectory.points.windows(2) {
+        assert!(w[1].time > w[0].time);
+    }
+    for p in &a.trajectory.points {
+        for (v, lim) in p.velocities.iter().zip(&g.variables) {
+            assert!(v.abs() <= lim.limits.velocity + 1e-9, "{} at {v}", lim.name);
+        }
+    }
+}
