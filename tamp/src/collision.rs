@@ -28,6 +28,9 @@ pub struct Body {
     spheres: Vec<(Point3<f32>, f32)>,
     bound: (Point3<f32>, f32),
     shapes: LinkShapes,
+    /// For bodies with many spheres: their primitives in the body frame, tested
+    /// analytically against another body's spheres.
+    prims: Vec<WorldShape>,
     /// Whether the group moves it.
     pub moving: bool,
 }
@@ -63,6 +66,7 @@ impl Body {
             spheres,
             bound: (center, radius),
             shapes,
+            prims: Vec::new(),
             moving,
         }
     }
@@ -100,6 +104,12 @@ pub struct Checker {
     static_contact: Option<Contact>,
     poses: Vec<Isometry3<f64>>,
     body_poses: Vec<Isometry<Real>>,
+    /// World centres of each body's bounding sphere, for the current configuration.
+    bound_centres: Vec<Point3<f32>>,
+    /// World sphere centres per body, filled on first use for the current configuration.
+    world_spheres: Vec<Vec<Point3<f32>>>,
+    sphere_stamp: Vec<u64>,
+    stamp: u64,
     /// Work counters.
     pub stats: CheckStats,
 }
@@ -143,15 +153,30 @@ impl Checker {
             if link.collisions.is_empty() {
                 continue;
             }
-            let sp = spheres[l].iter().map(|s| (s.center, s.radius)).collect();
-            bodies.push(Body::new(
+            let sp: Vec<_> = spheres[l].iter().map(|s| (s.center, s.radius)).collect();
+            let many = sp.len() > MAX_SPHERES;
+            let mut body = Body::new(
                 link.name.clone(),
                 l,
                 Isometry3::identity(),
                 sp,
                 link_shapes(&model, l),
                 moved[l],
-            ));
+            );
+            if many {
+                body.prims = link
+                    .collisions
+                    .iter()
+                    .filter_map(|c| {
+                        scene_shape(&c.shape)
+                            .map(|spec| WorldShape::new(&link.name, &spec, &c.origin))
+                    })
+                    .collect();
+                if body.prims.len() != link.collisions.len() {
+                    body.prims.clear(); // a mesh: stay with exact tests
+                }
+            }
+            bodies.push(body);
         }
         let held = scene.held.as_ref().and_then(|h| {
             scene
@@ -225,6 +250,10 @@ impl Checker {
             static_contact: None,
             poses: Vec::new(),
             body_poses: vec![Isometry::identity(); n],
+            bound_centres: vec![Point3::origin(); n],
+            world_spheres: vec![Vec::new(); n],
+            sphere_stamp: vec![0; n],
+            stamp: 1,
             stats: CheckStats::default(),
         };
         // Static bodies cannot change: check them once.
@@ -287,61 +316,103 @@ impl Checker {
         self.model.apply_mimics(&mut full);
         self.model.forward_kinematics(&full, &mut self.poses);
         self.template = full;
-        for (b, pose) in self.bodies.iter().zip(self.body_poses.iter_mut()) {
-            *pose = (root * self.poses[b.link] * b.offset).cast::<f32>();
+        for (k, b) in self.bodies.iter().enumerate() {
+            let pose = (root * self.poses[b.link] * b.offset).cast::<f32>();
+            self.bound_centres[k] = pose * b.bound.0;
+            self.body_poses[k] = pose;
+        }
+        self.stamp += 1;
+    }
+
+    /// World centres of body `bi`'s spheres at the current configuration.
+    fn spheres_of(&mut self, bi: usize) {
+        if self.sphere_stamp[bi] != self.stamp {
+            let pose = self.body_poses[bi];
+            let out = &mut self.world_spheres[bi];
+            out.clear();
+            out.extend(self.bodies[bi].spheres.iter().map(|(c, _)| pose * c));
+            self.sphere_stamp[bi] = self.stamp;
         }
     }
 
     fn body_hits_world(&mut self, bi: usize, wi: usize) -> bool {
-        let (b, w, pose) = (&self.bodies[bi], &self.world[wi], &self.body_poses[bi]);
-        let bc = pose * b.bound.0;
         self.stats.sphere_tests += 1;
-        if !w.ball_overlaps(&bc, b.bound.1) {
+        if !self.world[wi].ball_overlaps(&self.bound_centres[bi], self.bodies[bi].bound.1) {
             return false;
         }
-        if b.spheres.len() <= MAX_SPHERES {
-            let mut any = false;
-            for (c, r) in &b.spheres {
-                self.stats.sphere_tests += 1;
-                if w.ball_overlaps(&(pose * c), *r) {
-                    any = true;
-                    break;
-                }
-            }
-            if !any {
+        if self.bodies[bi].spheres.len() <= MAX_SPHERES {
+            self.spheres_of(bi);
+            let (b, w) = (&self.bodies[bi], &self.world[wi]);
+            let hit = self.world_spheres[bi]
+                .iter()
+                .zip(&b.spheres)
+                .any(|(c, (_, r))| w.ball_overlaps(c, *r));
+            self.stats.sphere_tests += b.spheres.len() as u64;
+            if !hit {
                 return false;
             }
         }
         self.stats.exact_tests += 1;
-        link_hits(&b.shapes, pose, w)
+        link_hits(
+            &self.bodies[bi].shapes,
+            &self.body_poses[bi],
+            &self.world[wi],
+        )
     }
 
     fn bodies_hit(&mut self, a: usize, b: usize) -> bool {
-        let (ba, bb) = (&self.bodies[a], &self.bodies[b]);
-        let (pa, pb) = (&self.body_poses[a], &self.body_poses[b]);
-        let (ca, cb) = (pa * ba.bound.0, pb * bb.bound.0);
+        let (ra, rb) = (self.bodies[a].bound.1, self.bodies[b].bound.1);
         self.stats.sphere_tests += 1;
-        if (ca - cb).norm_squared() > (ba.bound.1 + bb.bound.1).powi(2) {
+        if (self.bound_centres[a] - self.bound_centres[b]).norm_squared() > (ra + rb) * (ra + rb) {
             return false;
         }
-        if ba.spheres.len() <= MAX_SPHERES && bb.spheres.len() <= MAX_SPHERES {
-            let mut any = false;
-            'outer: for (c1, r1) in &ba.spheres {
-                let w1 = pa * c1;
-                for (c2, r2) in &bb.spheres {
-                    self.stats.sphere_tests += 1;
-                    if (w1 - pb * c2).norm_squared() <= (r1 + r2) * (r1 + r2) {
-                        any = true;
-                        break 'outer;
-                    }
+        let (small_a, small_b) = (
+            self.bodies[a].spheres.len() <= MAX_SPHERES,
+            self.bodies[b].spheres.len() <= MAX_SPHERES,
+        );
+        if small_a != small_b {
+            // One big body with analytic primitives: the small one's spheres in its frame.
+            let (s, big) = if small_a { (a, b) } else { (b, a) };
+            if !self.bodies[big].prims.is_empty() {
+                self.spheres_of(s);
+                let inv = self.body_poses[big].inverse();
+                let (bs, bb) = (&self.bodies[s], &self.bodies[big]);
+                self.stats.sphere_tests += (bs.spheres.len() * bb.prims.len()) as u64;
+                let hit = self.world_spheres[s]
+                    .iter()
+                    .zip(&bs.spheres)
+                    .any(|(c, (_, r))| {
+                        let local = inv * c;
+                        bb.prims.iter().any(|p| p.ball_overlaps(&local, *r))
+                    });
+                if !hit {
+                    return false;
                 }
             }
-            if !any {
+        }
+        if small_a && small_b {
+            self.spheres_of(a);
+            self.spheres_of(b);
+            let (ba, bb) = (&self.bodies[a], &self.bodies[b]);
+            let (wa, wb) = (&self.world_spheres[a], &self.world_spheres[b]);
+            self.stats.sphere_tests += (wa.len() * wb.len()) as u64;
+            let hit = wa.iter().zip(&ba.spheres).any(|(c1, (_, r1))| {
+                wb.iter()
+                    .zip(&bb.spheres)
+                    .any(|(c2, (_, r2))| (c1 - c2).norm_squared() <= (r1 + r2) * (r1 + r2))
+            });
+            if !hit {
                 return false;
             }
         }
         self.stats.exact_tests += 1;
-        links_hit(&ba.shapes, pa, &bb.shapes, pb)
+        let (ba, bb) = (&self.bodies[a], &self.bodies[b]);
+        links_hit(
+            &ba.shapes,
+            &self.body_poses[a],
+            &bb.shapes,
+            &self.body_poses[b],
+        )
     }
 
     /// The first contact among bodies that move (or, with `statics`, among those that do not).
@@ -483,6 +554,24 @@ fn robot_shape(s: &ShapeSpec) -> Shape {
             triangles: triangles.clone(),
         },
     }
+}
+
+fn scene_shape(s: &Shape) -> Option<ShapeSpec> {
+    Some(match s {
+        Shape::Box { half_extents } => ShapeSpec::Box {
+            half_extents: (*half_extents).into(),
+        },
+        Shape::Cylinder { radius, length } => ShapeSpec::Cylinder {
+            radius: *radius,
+            length: *length,
+        },
+        Shape::Sphere { radius } => ShapeSpec::Sphere { radius: *radius },
+        Shape::Capsule { radius, length } => ShapeSpec::Capsule {
+            radius: *radius,
+            length: *length,
+        },
+        Shape::Mesh { .. } => return None,
+    })
 }
 
 fn held_shapes(s: &ShapeSpec) -> LinkShapes {
