@@ -188,6 +188,7 @@ const DEMO_PROBLEM: (&str, &str) = (
 );
 
 fn plan(args: &PlanArgs) -> Result<ExitCode, CliError> {
+    let parse_start = std::time::Instant::now();
     let (domain, problem) = match (&args.domain, &args.problem) {
         (Some(d), Some(p)) => (load_domain(d)?, load_problem(p)?),
         _ => {
@@ -213,15 +214,18 @@ fn plan(args: &PlanArgs) -> Result<ExitCode, CliError> {
         time_limit: args.time_limit.map(Duration::from_secs_f64),
         max_expansions: args.max_expansions,
     };
+    let parse_seconds = parse_start.elapsed().as_secs_f64();
     let solution = solve(&domain, &problem, &cfg)?;
     let s = &solution.statistics;
     if let Some(path) = &args.stats_json {
-        let json =
-            serde_json::to_vec_pretty(&solution).map_err(|e| CliError::Input(e.to_string()))?;
+        let mut value =
+            serde_json::to_value(&solution).map_err(|e| CliError::Input(e.to_string()))?;
+        value["statistics"]["parse_seconds"] = serde_json::json!(parse_seconds);
+        let json = serde_json::to_vec_pretty(&value).map_err(|e| CliError::Input(e.to_string()))?;
         write_atomic(path, &json)?;
     }
     let stats_line = format!(
-        "facts {} (+{} derived), operators {}, axioms {}, expansions {}, evaluations {}, generated {}, ground {:.3}s, search {:.3}s",
+        "facts {} (+{} derived), operators {}, axioms {}, expansions {}, evaluations {}, generated {}, parse {:.3}s, ground {:.3}s, search {:.3}s",
         s.facts,
         s.derived_facts,
         s.operators,
@@ -229,6 +233,7 @@ fn plan(args: &PlanArgs) -> Result<ExitCode, CliError> {
         s.search.expansions,
         s.search.evaluations,
         s.search.generated,
+        parse_seconds,
         s.ground_seconds,
         s.search.search_seconds
     );
