@@ -152,3 +152,28 @@ fn shipped_fetch_file_loads_from_disk_too() {
     assert_eq!(model.links[model.root].name, "base_link");
     assert!(model.warnings.is_empty());
 }
+
+#[test]
+fn mimic_joints_follow_their_source() {
+    let text = urdf(
+        r#"<link name="a"/><link name="b"/><link name="c"/>
+        <joint name="drive" type="prismatic"><parent link="a"/><child link="b"/><axis xyz="1 0 0"/><limit lower="0" upper="1" effort="1" velocity="1"/></joint>
+        <joint name="follower" type="prismatic"><parent link="a"/><child link="c"/><axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="1" velocity="1"/>
+          <mimic joint="drive" multiplier="-2" offset="0.1"/></joint>"#,
+    );
+    let model = parse_urdf("r.urdf", &text, &UrdfOptions::default()).unwrap();
+    let values = [("drive".to_string(), 0.3)].into_iter().collect();
+    let poses = migu_robots::poses_by_link(&model, &values).unwrap();
+    assert!((poses["b"][0] - 0.3).abs() < 1e-12);
+    assert!(
+        (poses["c"][1] - (-2.0 * 0.3 + 0.1)).abs() < 1e-12,
+        "{:?}",
+        poses["c"]
+    );
+    assert!(!model.joints[model.joint("follower").unwrap()].is_variable());
+    let bad = text.replace("joint=\"drive\" multiplier", "joint=\"nothing\" multiplier");
+    assert_eq!(
+        error(&bad),
+        "r.urdf: joint `follower` mimics `nothing`, which is not defined"
+    );
+}
