@@ -1,0 +1,134 @@
+//! Semantic prior and fusion, equations (10)-(12): each hypothesis spreads its confidence
+//! over the 3D points of its mask; the fused score of a point is its gesture likelihood
+//! times that prior; a hypothesis scores its best point (max pooling); normalising gives
+//! the belief. All in the log domain, so that far-off points cannot underflow.
+
+use crate::baselines::{GestureModel, ray_log_score};
+use crate::likelihood::{GestureNoise, Pointing};
+use nalgebra::Point3;
+
+/// A candidate from the vision-language model, resolved to scene points.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Candidate {
+    /// Its label.
+    pub label: String,
+    /// Confidence c_h in [0, 1].
+    pub confidence: f64,
+    /// Indices of the scene points inside its mask, X_h.
+    pub points: Vec<usize>,
+}
+
+/// Whether the semantic prior is used (the modality ablation removes it).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum Semantics {
+    /// c_h as given.
+    Confidence,
+    /// Every candidate equally confident.
+    Uniform,
+}
+
+/// The fused belief.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Belief {
+    /// b(h), in candidate order.
+    pub hypotheses: Vec<f64>,
+    /// For each candidate, the point attaining its max (the grounded point of a region);
+    /// ties go to the lowest point index. `None` for an empty mask.
+    pub best_point: Vec<Option<usize>>,
+    /// The spatial belief over the scene points in any mask, as (index, probability),
+    /// proportional to the sum over hypotheses of the fused scores.
+    pub points: Vec<(usize, f64)>,
+}
+
+fn log_sum_exp(xs: impl Iterator<Item = f64> + Clone) -> f64 {
+    let m = xs.clone().fold(f64::NEG_INFINITY, f64::max);
+    if m == f64::NEG_INFINITY {
+        return m;
+    }
+    m + xs.map(|x| (x - m).exp()).sum::<f64>().ln()
+}
+
+/// log p(g_obs | x) under a gesture model.
+pub fn gesture_log_score(
+    model: &GestureModel,
+    pointing: &Pointing,
+    noise: &GestureNoise,
+    x: &Point3<f64>,
+) -> f64 {
+    match model {
+        GestureModel::Geometric => pointing.log_likelihood(x, noise),
+        other => ray_log_score(other, pointing, x),
+    }
+}
+
+/// Fuses the gesture with the candidates over `points`. With no evidence at all (every
+/// score zero), the belief is uniform over candidates with points.
+pub fn fuse(
+    points: &[Point3<f64>],
+    candidates: &[Candidate],
+    pointing: &Pointing,
+    model: &GestureModel,
+    noise: &GestureNoise,
+    semantics: Semantics,
+) -> Belief {
+    // Gesture scores once per point used by any candidate.
+    let mut score = vec![f64::NAN; points.len()];
+    for c in candidates {
+        for &i in &c.points {
+            if i < points.len() && score[i].is_nan() {
+                score[i] = gesture_log_score(model, pointing, noise, &points[i]);
+            }
+        }
+    }
+    let log_c = |c: &Candidate| match semantics {
+        Semantics::Confidence => c.confidence.max(0.0).ln(),
+        Semantics::Uniform => 0.0,
+    };
+    let mut best_point = Vec::with_capacity(candidates.len());
+    let mut tilde = Vec::with_capacity(candidates.len());
+    for c in candidates {
+        let mut best: Option<(f64, usize)> = None;
+        for &i in c.points.iter().filter(|&&i| i < points.len()) {
+            let s = score[i];
+            if best.is_none_or(|(b, bi)| s > b || (s == b && i < bi)) {
+                best = Some((s, i));
+            }
+        }
+        best_point.push(best.map(|(_, i)| i));
+        tilde.push(best.map_or(f64::NEG_INFINITY, |(s, _)| s + log_c(c)));
+    }
+    let z = log_sum_exp(tilde.iter().copied());
+    let with_points = best_point.iter().filter(|b| b.is_some()).count().max(1) as f64;
+    let hypotheses = if z == f64::NEG_INFINITY {
+        best_point
+            .iter()
+            .map(|b| if b.is_some() { 1.0 / with_points } else { 0.0 })
+            .collect()
+    } else {
+        tilde.iter().map(|t| (t - z).exp()).collect()
+    };
+    // Spatial belief: sum over hypotheses of the fused scores at each point.
+    let mut per_point: std::collections::BTreeMap<usize, Vec<f64>> =
+        std::collections::BTreeMap::new();
+    for c in candidates {
+        for &i in c.points.iter().filter(|&&i| i < points.len()) {
+            per_point.entry(i).or_default().push(score[i] + log_c(c));
+        }
+    }
+    let logs: Vec<(usize, f64)> = per_point
+        .into_iter()
+        .map(|(i, v)| (i, log_sum_exp(v.into_iter())))
+        .collect();
+    let zp = log_sum_exp(logs.iter().map(|(_, l)| *l));
+    let points = if zp == f64::NEG_INFINITY {
+        let n = logs.len().max(1) as f64;
+        logs.iter().map(|(i, _)| (*i, 1.0 / n)).collect()
+    } else {
+        logs.iter().map(|(i, l)| (*i, (l - zp).exp())).collect()
+    };
+    Belief {
+        hypotheses,
+        best_point,
+        points,
+    }
+}
