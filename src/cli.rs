@@ -2,6 +2,7 @@
 
 mod bench;
 mod errors;
+mod ground;
 mod motion;
 mod output;
 mod pddl;
@@ -32,6 +33,8 @@ enum Command {
     /// Benchmarks on published problem sets.
     #[command(subcommand)]
     Bench(BenchCommand),
+    /// Ground a pointing instruction: belief, execute-or-clarify, and the goal.
+    Ground(ground::GroundArgs),
     /// Robot models: info, forward and inverse kinematics, inverse reachability.
     #[command(subcommand)]
     Robots(robots::RobotsCommand),
@@ -54,6 +57,7 @@ pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
     match cli.command {
         Command::Pddl(cmd) => pddl::run(cmd),
         Command::Robots(cmd) => robots::run(cmd),
+        Command::Ground(a) => ground::run(&a),
         Command::Motion(MotionCommand::Plan(a)) => motion::motion_plan(&a),
         Command::Bench(BenchCommand::Mbm(a)) => motion::bench_mbm(&a),
     }

@@ -2,11 +2,19 @@
 #![warn(missing_docs)]
 
 pub mod baselines;
+pub mod boxes;
 pub mod decision;
+pub mod errors;
 pub mod fusion;
+pub mod images;
+pub mod keyframes;
 pub mod likelihood;
+pub mod observation;
+pub mod pipeline;
+pub mod synthetic;
 
 pub use baselines::GestureModel;
 pub use decision::{Decision, DecisionParams, Query, decide};
+pub use errors::{GroundingError, Result};
 pub use fusion::{Belief, Candidate, Semantics, fuse};
 pub use likelihood::{GestureNoise, Pointing};

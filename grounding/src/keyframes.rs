@@ -1,0 +1,154 @@
+//! Pointing keyframes from MediaPipe-style hand landmark streams (the method's System
+//! Integration rules), back-projection of the index finger, and the fitted direction.
+
+use nalgebra::{Matrix3, Point3, SymmetricEigen, Unit, Vector3};
+
+/// Index-finger landmarks (MediaPipe Hands numbering): MCP, PIP, DIP, tip.
+pub const INDEX: [usize; 4] = [5, 6, 7, 8];
+
+/// The rules, with the method's values as defaults.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct KeyframeRules {
+    /// Shortest projected segment between consecutive index landmarks (px).
+    pub min_segment_px: f64,
+    /// Least cosine between adjacent segments.
+    pub min_cosine: f64,
+    /// Fastest fingertip speed (px/s).
+    pub max_speed_px: f64,
+    /// Consecutive slow observations needed.
+    pub stable_frames: usize,
+    /// A gap longer than this resets continuity (s).
+    pub max_gap_s: f64,
+}
+
+impl Default for KeyframeRules {
+    fn default() -> Self {
+        KeyframeRules {
+            min_segment_px: 2.0,
+            min_cosine: 0.75,
+            max_speed_px: 80.0,
+            stable_frames: 3,
+            max_gap_s: 0.5,
+        }
+    }
+}
+
+/// One frame: its time and, if a hand was detected, the index landmarks in pixels.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FingerFrame {
+    /// Seconds.
+    pub time: f64,
+    /// Landmarks 5-8 in pixels, or `None` for no (valid) detection.
+    pub index: Option<[[f64; 2]; 4]>,
+}
+
+/// Whether the index finger is extended straight: segments long enough, directions aligned.
+pub fn finger_straight(index: &[[f64; 2]; 4], rules: &KeyframeRules) -> bool {
+    let seg: Vec<[f64; 2]> = index
+        .windows(2)
+        .map(|w| [w[1][0] - w[0][0], w[1][1] - w[0][1]])
+        .collect();
+    let len = |s: &[f64; 2]| s[0].hypot(s[1]);
+    if seg.iter().any(|s| len(s) < rules.min_segment_px) {
+        return false;
+    }
+    seg.windows(2).all(|w| {
+        (w[0][0] * w[1][0] + w[0][1] * w[1][1]) / (len(&w[0]) * len(&w[1])) >= rules.min_cosine
+    })
+}
+
+/// Indices of keyframes: frames whose finger is straight and whose fingertip has moved at
+/// most `max_speed_px` per second over `stable_frames` consecutive valid observations.
+/// Continuity resets on an invalid frame or a gap longer than `max_gap_s`.
+pub fn keyframes(frames: &[FingerFrame], rules: &KeyframeRules) -> Vec<usize> {
+    let mut out = Vec::new();
+    let mut run = 0usize; // consecutive slow, straight observations
+    let mut prev: Option<(f64, [f64; 2])> = None;
+    for (i, f) in frames.iter().enumerate() {
+        let Some(index) = f.index.filter(|ix| finger_straight(ix, rules)) else {
+            run = 0;
+            prev = None;
+            continue;
+        };
+        let tip = index[3];
+        match prev {
+            Some((t, p)) if f.time - t <= rules.max_gap_s && f.time > t => {
+                let speed = (tip[0] - p[0]).hypot(tip[1] - p[1]) / (f.time - t);
+                run = if speed <= rules.max_speed_px {
+                    run + 1
+                } else {
+                    1
+                };
+            }
+            _ => run = 1,
+        }
+        prev = Some((f.time, tip));
+        // `run` counts observations; the speed is defined from the second one on.
+        if run > rules.stable_frames {
+            out.push(i);
+        }
+    }
+    out
+}
+
+/// The median of the valid (finite, positive) depths in the `(2k+1)²` window around `(u, v)`.
+pub fn median_depth(
+    depth: &dyn Fn(usize, usize) -> f64,
+    width: usize,
+    height: usize,
+    u: f64,
+    v: f64,
+    k: usize,
+) -> Option<f64> {
+    let (cu, cv) = (u.floor() as i64, v.floor() as i64);
+    let mut vals: Vec<f64> = Vec::new();
+    for dv in -(k as i64)..=k as i64 {
+        for du in -(k as i64)..=k as i64 {
+            let (x, y) = (cu + du, cv + dv);
+            if x >= 0 && y >= 0 && (x as usize) < width && (y as usize) < height {
+                let d = depth(x as usize, y as usize);
+                if d.is_finite() && d > 0.0 {
+                    vals.push(d);
+                }
+            }
+        }
+    }
+    if vals.is_empty() {
+        return None;
+    }
+    vals.sort_by(f64::total_cmp);
+    let n = vals.len();
+    Some(if n % 2 == 1 {
+        vals[n / 2]
+    } else {
+        0.5 * (vals[n / 2 - 1] + vals[n / 2])
+    })
+}
+
+/// The direction of a line fitted to points ordered base to tip (principal axis, oriented
+/// toward the last point), and the covariance of that direction estimate from the fit's
+/// residuals: the spread across the axis over the squared extent along it.
+pub fn fit_direction(points: &[Point3<f64>]) -> Option<(Unit<Vector3<f64>>, Matrix3<f64>)> {
+    if points.len() < 2 {
+        return None;
+    }
+    let n = points.len() as f64;
+    let c = points.iter().fold(Vector3::zeros(), |a, p| a + p.coords) / n;
+    let scatter = points.iter().fold(Matrix3::zeros(), |a, p| {
+        let d = p.coords - c;
+        a + d * d.transpose()
+    });
+    let eig = SymmetricEigen::new(scatter);
+    let k = eig.eigenvalues.imax();
+    let mut axis = eig.eigenvectors.column(k).into_owned();
+    if axis.dot(&(points[points.len() - 1] - points[0])) < 0.0 {
+        axis = -axis;
+    }
+    let along = eig.eigenvalues[k].max(1e-12);
+    let across = (eig.eigenvalues.sum() - eig.eigenvalues[k]).max(0.0);
+    // Residual variance per transverse direction over the extent: the slope's variance.
+    let dof = (points.len() as f64 - 2.0).max(1.0);
+    let var = across / (2.0 * dof) / along;
+    let proj = Matrix3::identity() - axis * axis.transpose();
+    Some((Unit::new_normalize(axis), proj * var))
+}

@@ -1,0 +1,147 @@
+//! Keyframe rules, box conventions, masks, and an end-to-end synthetic observation.
+
+use migu_grounding::boxes::{BoxConvention, to_pixels};
+use migu_grounding::decision::Decision;
+use migu_grounding::images::decode_rle;
+use migu_grounding::keyframes::{
+    FingerFrame, KeyframeRules, finger_straight, fit_direction, keyframes,
+};
+use migu_grounding::observation::Observation;
+use migu_grounding::pipeline::{Settings, ground};
+use nalgebra::{Point3, Vector3};
+
+fn straight(x: f64, y: f64) -> [[f64; 2]; 4] {
+    [
+        [x, y],
+        [x + 10.0, y],
+        [x + 20.0, y + 1.0],
+        [x + 30.0, y + 1.0],
+    ]
+}
+
+#[test]
+fn finger_must_be_long_and_straight() {
+    let r = KeyframeRules::default();
+    assert!(finger_straight(&straight(100.0, 100.0), &r));
+    let short = [[0.0, 0.0], [1.5, 0.0], [12.0, 0.0], [22.0, 0.0]];
+    assert!(!finger_straight(&short, &r), "a segment under 2 px");
+    let bent = [[0.0, 0.0], [10.0, 0.0], [20.0, 0.0], [20.0, 10.0]];
+    assert!(
+        !finger_straight(&bent, &r),
+        "cosine 0 between the last segments"
+    );
+    let slight = [[0.0, 0.0], [10.0, 0.0], [20.0, 0.0], [28.0, 6.0]]; // cos = 0.8
+    assert!(finger_straight(&slight, &r));
+}
+
+fn frame(t: f64, x: f64) -> FingerFrame {
+    FingerFrame {
+        time: t,
+        index: Some(straight(x, 100.0)),
+    }
+}
+
+#[test]
+fn keyframes_need_three_slow_observations_and_reset_on_gaps_and_misses() {
+    let r = KeyframeRules::default();
+    // 30 fps, still: frames 0-2 build up three speed observations; frame 3 is the first keyframe.
+    let still: Vec<FingerFrame> = (0..6).map(|i| frame(i as f64 / 30.0, 100.0)).collect();
+    assert_eq!(keyframes(&still, &r), vec![3, 4, 5]);
+    // 2 px per frame at 30 fps = 60 px/s: slow enough. 3 px = 90 px/s: too fast.
+    let slow: Vec<FingerFrame> = (0..5)
+        .map(|i| frame(i as f64 / 30.0, 100.0 + 2.0 * i as f64))
+        .collect();
+    assert_eq!(keyframes(&slow, &r), vec![3, 4]);
+    let fast: Vec<FingerFrame> = (0..5)
+        .map(|i| frame(i as f64 / 30.0, 100.0 + 3.0 * i as f64))
+        .collect();
+    assert!(keyframes(&fast, &r).is_empty());
+    // A gap over 0.5 s resets continuity.
+    let mut gap = still.clone();
+    for f in &mut gap[2..] {
+        f.time += 0.6;
+    }
+    assert_eq!(keyframes(&gap, &r), vec![5]);
+    // So does a frame without a detection.
+    let mut miss = still.clone();
+    miss[2].index = None;
+    assert!(keyframes(&miss, &r).is_empty());
+}
+
+#[test]
+fn box_conventions_map_to_the_same_pixels() {
+    let (w, h) = (640, 480);
+    let px = to_pixels([64.0, 48.0, 320.0, 240.0], BoxConvention::XyxyPixels, w, h).unwrap();
+    let qwen = to_pixels([100.0, 100.0, 500.0, 500.0], BoxConvention::Xyxy1000, w, h).unwrap();
+    let gemini = to_pixels([100.0, 100.0, 500.0, 500.0], BoxConvention::Yxyx1000, w, h).unwrap();
+    assert_eq!(px, qwen);
+    assert_eq!(px, gemini);
+    let g2 = to_pixels([50.0, 100.0, 250.0, 500.0], BoxConvention::Yxyx1000, w, h).unwrap();
+    assert_eq!((g2.x0, g2.y0, g2.x1, g2.y1), (64.0, 24.0, 320.0, 120.0));
+    assert!(
+        to_pixels([10.0, 10.0, 5.0, 20.0], BoxConvention::XyxyPixels, w, h)
+            .unwrap_err()
+            .contains("inverted")
+    );
+}
+
+#[test]
+fn rle_masks_decode_column_major() {
+    // 3 x 2 image (h = 2, w = 3): counts zeros-first, column-major.
+    let m = decode_rle([2, 3], &[1, 2, 3], 3, 2).unwrap();
+    // Column-major order: (r0,c0)=0, (r1,c0)=1, (r0,c1)=1, (r1,c1)=0, (r0,c2)=0, (r1,c2)=0.
+    assert_eq!(m, vec![false, true, false, true, false, false]);
+    assert!(
+        decode_rle([2, 3], &[1, 2], 3, 2)
+            .unwrap_err()
+            .contains("add up")
+    );
+}
+
+#[test]
+fn direction_fit_recovers_a_line() {
+    let d = Vector3::new(1.0, 2.0, -0.5).normalize();
+    let pts: Vec<Point3<f64>> = (0..4)
+        .map(|i| Point3::new(0.1, 0.2, 1.0) + d * (0.03 * i as f64))
+        .collect();
+    let (g, cov) = fit_direction(&pts).unwrap();
+    assert!((g.into_inner() - d).norm() < 1e-9);
+    assert!(cov.norm() < 1e-12, "no scatter, no uncertainty");
+}
+
+#[test]
+fn synthetic_observation_is_grounded_to_the_pointed_region() {
+    let dir = std::env::temp_dir().join(format!("migu-ground-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = migu_grounding::synthetic::two_regions(&dir).unwrap();
+    let o = Observation::load(&path).unwrap();
+    let g = ground(&o, &Settings::default(), None).unwrap();
+    assert!(g.belief.hypotheses[0] > 0.95, "{:?}", g.belief.hypotheses);
+    assert!(
+        matches!(g.decision, Decision::Execute { hypothesis: 0, .. }),
+        "{:?}",
+        g.decision
+    );
+    let goal = g.goal.unwrap();
+    assert_eq!(goal.literal, "(near apple r_g)");
+    let r = goal.point.unwrap();
+    assert!(
+        (r[2] - 1.8).abs() < 1e-3,
+        "the grounded point lies on the box: {r:?}"
+    );
+    // A bad field is named.
+    let text = std::fs::read_to_string(&path).unwrap().replacen(
+        "\"confidence\": 0.5",
+        "\"confidence\": 1.5",
+        1,
+    );
+    std::fs::write(dir.join("bad.json"), text).unwrap();
+    let e = Observation::load(&dir.join("bad.json"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("vlm.candidates[0].confidence: expected a number in [0, 1]"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}

@@ -1,0 +1,101 @@
+//! `migu ground OBSERVATION.json`: belief, decision and the question, or the goal.
+
+use super::CliError;
+use super::output::emit;
+use clap::{Args, ValueEnum};
+use migu_grounding::decision::Decision;
+use migu_grounding::observation::Observation;
+use migu_grounding::pipeline::{Settings, ground};
+use std::io::{BufRead, IsTerminal, Write};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// A yes/no answer.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum Answer {
+    /// Yes.
+    Yes,
+    /// No.
+    No,
+}
+
+/// Arguments of `migu ground`.
+#[derive(Debug, Args)]
+pub struct GroundArgs {
+    /// The observation file (depth and masks are resolved beside it).
+    observation: PathBuf,
+    /// The answer to the clarification question, if one is asked.
+    #[arg(long)]
+    answer: Option<Answer>,
+    /// Print everything as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+impl From<migu_grounding::GroundingError> for CliError {
+    fn from(e: migu_grounding::GroundingError) -> Self {
+        CliError::Input(e.to_string())
+    }
+}
+
+/// Runs `migu ground`.
+pub fn run(a: &GroundArgs) -> Result<ExitCode, CliError> {
+    let obs = Observation::load(&a.observation)?;
+    let settings = Settings::default();
+    let mut answer = a.answer.map(|x| matches!(x, Answer::Yes));
+    let mut g = ground(&obs, &settings, answer)?;
+    // On a terminal without --answer, ask the question and read y/n.
+    if let (Decision::Ask { query, .. }, None, false) = (&g.decision, answer, a.json) {
+        if std::io::stdin().is_terminal() {
+            eprint!("{} [y/n] ", query.question);
+            let _ = std::io::stderr().flush();
+            let mut line = String::new();
+            let _ = std::io::stdin().lock().read_line(&mut line);
+            answer = match line.trim().to_lowercase().as_str() {
+                "y" | "yes" => Some(true),
+                "n" | "no" => Some(false),
+                other => return Err(CliError::Input(format!("expected y or n, got `{other}`"))),
+            };
+            g = ground(&obs, &settings, answer)?;
+        }
+    }
+    if a.json {
+        let text = serde_json::to_string_pretty(&g).map_err(|e| CliError::Input(e.to_string()))?;
+        emit(&format!("{text}\n"));
+        return Ok(ExitCode::SUCCESS);
+    }
+    let mut out = String::from("belief:\n");
+    for (i, (l, b)) in g.labels.iter().zip(&g.belief.hypotheses).enumerate() {
+        out += &format!("  {i:2} {l:<24} {b:.4}\n");
+    }
+    match &g.decision {
+        Decision::Execute { hypothesis, value } => {
+            out += &format!(
+                "decision: execute {} (value {value:.3})\n",
+                g.labels[*hypothesis]
+            )
+        }
+        Decision::Ask {
+            query,
+            value,
+            execute_value,
+        } => {
+            out += &format!(
+                "decision: ask \"{}\" (value {value:.3} > execute {execute_value:.3})\n",
+                query.question
+            );
+        }
+    }
+    match &g.goal {
+        Some(goal) => {
+            out += &format!("goal: {}", goal.literal);
+            if let Some(p) = goal.point {
+                out += &format!("  with r_g = [{:.3}, {:.3}, {:.3}]", p[0], p[1], p[2]);
+            }
+            out += "\n";
+        }
+        None => out += "goal: waiting for the answer (--answer yes|no)\n",
+    }
+    emit(&out);
+    Ok(ExitCode::SUCCESS)
+}

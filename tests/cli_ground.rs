@@ -1,0 +1,68 @@
+//! `migu ground`: execute on a clear gesture, ask on an ambiguous one, then use the answer.
+
+use std::process::Command;
+
+fn migu(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_migu"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn shipped_observation_grounds_to_a_goal() {
+    let o = migu(&["ground", "domains/observations/near_here/observation.json"]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let s = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        s.contains("decision: execute left spot") && s.contains("goal: (near apple r_g)"),
+        "{s}"
+    );
+}
+
+#[test]
+fn ambiguous_gesture_asks_and_the_answer_decides() {
+    let dir = tempfile::tempdir().unwrap();
+    // Two candidates both cover the pointed spot (overlapping VLM boxes): the gesture
+    // cannot tell them apart, the confidences are equal, so asking is worth it.
+    let path = migu_grounding::synthetic::two_regions(dir.path()).unwrap();
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    v["vlm"]["candidates"][1]["box"] = serde_json::json!([15, 45, 55, 85]);
+    std::fs::write(&path, v.to_string()).unwrap();
+    let p = path.to_str().unwrap();
+    let o = migu(&["ground", p, "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["decision"]["action"], "ask", "{v}");
+    assert_eq!(
+        v["decision"]["query"]["question"],
+        "Do you mean the one on the left?"
+    );
+    assert!(v["goal"].is_null());
+    for (answer, label) in [("yes", "left spot"), ("no", "right spot")] {
+        let o = migu(&["ground", p, "--answer", answer, "--json"]);
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(v["goal"]["label"], label, "{answer}");
+        assert_eq!(v["goal"]["literal"], "(near apple r_g)");
+    }
+}
+
+#[test]
+fn bad_observation_exits_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("o.json");
+    std::fs::write(&bad, "{\"camera\": {}}").unwrap();
+    let o = migu(&["ground", bad.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("o.json: camera"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
