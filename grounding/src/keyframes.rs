@@ -19,6 +19,8 @@ pub struct KeyframeRules {
     pub stable_frames: usize,
     /// A gap longer than this resets continuity (s).
     pub max_gap_s: f64,
+    /// Pixel noise of detected landmarks, which bounds how well the direction is known.
+    pub landmark_noise_px: f64,
 }
 
 impl Default for KeyframeRules {
@@ -29,6 +31,7 @@ impl Default for KeyframeRules {
             max_speed_px: 80.0,
             stable_frames: 3,
             max_gap_s: 0.5,
+            landmark_noise_px: 1.0,
         }
     }
 }

@@ -2,10 +2,12 @@
 #![warn(missing_docs)]
 
 pub mod baselines;
+pub mod bench;
 pub mod boxes;
 pub mod decision;
 pub mod errors;
 pub mod fusion;
+pub mod generate;
 pub mod images;
 pub mod keyframes;
 pub mod likelihood;

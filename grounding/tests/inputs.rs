@@ -145,3 +145,34 @@ fn synthetic_observation_is_grounded_to_the_pointed_region() {
     );
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+#[test]
+fn generated_benchmark_is_deterministic_and_evaluates() {
+    let base = std::env::temp_dir().join(format!("migu-gen-{}", std::process::id()));
+    let (a, b) = (base.join("a"), base.join("b"));
+    migu_grounding::generate::generate(&a, 6, 3).unwrap();
+    migu_grounding::generate::generate(&b, 6, 3).unwrap();
+    for s in 0..6 {
+        for f in ["observation.json", "truth.json", "depth.png"] {
+            let p = format!("{s:04}/{f}");
+            assert_eq!(
+                std::fs::read(a.join(&p)).unwrap(),
+                std::fs::read(b.join(&p)).unwrap(),
+                "{p}"
+            );
+        }
+    }
+    let (n, results) = migu_grounding::bench::evaluate(&a).unwrap();
+    assert_eq!(n, 6);
+    assert_eq!(results.len(), 6, "MIGU and five variants");
+    for m in results.values() {
+        assert!(
+            (0.0..=1.0).contains(&m.accuracy)
+                && m.top2 >= m.accuracy
+                && m.nll >= 0.0
+                && m.brier >= 0.0
+        );
+    }
+    assert!(migu_grounding::bench::table(&results).contains("MIGU (full)"));
+    std::fs::remove_dir_all(base).unwrap();
+}

@@ -21,9 +21,13 @@ pub enum Answer {
 
 /// Arguments of `migu ground`.
 #[derive(Debug, Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct GroundArgs {
+    #[command(subcommand)]
+    command: Option<GroundCommand>,
     /// The observation file (depth and masks are resolved beside it).
-    observation: PathBuf,
+    #[arg(required = true)]
+    observation: Option<PathBuf>,
     /// The answer to the clarification question, if one is asked.
     #[arg(long)]
     answer: Option<Answer>,
@@ -38,9 +42,62 @@ impl From<migu_grounding::GroundingError> for CliError {
     }
 }
 
+/// The benchmark subcommands of `migu ground`.
+#[derive(Debug, clap::Subcommand)]
+pub enum GroundCommand {
+    /// Writes a benchmark set of generated scenarios.
+    Generate {
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// Number of scenarios.
+        #[arg(long, default_value_t = 100)]
+        count: usize,
+        /// Seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+    },
+    /// Runs MIGU and every ablation variant on a benchmark set and prints the table.
+    Bench {
+        /// The benchmark folder.
+        dir: PathBuf,
+        /// Write the results as JSON.
+        #[arg(long)]
+        json: Option<PathBuf>,
+    },
+}
+
 /// Runs `migu ground`.
 pub fn run(a: &GroundArgs) -> Result<ExitCode, CliError> {
-    let obs = Observation::load(&a.observation)?;
+    match &a.command {
+        Some(GroundCommand::Generate { out, count, seed }) => {
+            migu_grounding::generate::generate(out, *count, *seed)?;
+            eprintln!("wrote {count} scenarios to {}", out.display());
+            return Ok(ExitCode::SUCCESS);
+        }
+        Some(GroundCommand::Bench { dir, json }) => {
+            let (n, results) = migu_grounding::bench::evaluate(dir)?;
+            emit(&format!(
+                "{n} scenarios\n{}",
+                migu_grounding::bench::table(&results)
+            ));
+            if let Some(path) = json {
+                let v = serde_json::json!({ "scenarios": n, "variants": results });
+                super::output::write_atomic(
+                    path,
+                    serde_json::to_string_pretty(&v)
+                        .map_err(|e| CliError::Input(e.to_string()))?
+                        .as_bytes(),
+                )?;
+            }
+            return Ok(ExitCode::SUCCESS);
+        }
+        None => {}
+    }
+    let Some(path) = &a.observation else {
+        return Err(CliError::Input("expected an observation file".into()));
+    };
+    let obs = Observation::load(path)?;
     let settings = Settings::default();
     let mut answer = a.answer.map(|x| matches!(x, Answer::Yes));
     let mut g = ground(&obs, &settings, answer)?;

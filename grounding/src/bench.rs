@@ -1,0 +1,174 @@
+//! The grounding benchmark: MIGU and every ablation variant on a folder of scenarios, with
+//! accuracy, top-2 accuracy, scaled 2D deviation, negative log-likelihood and Brier score.
+
+use crate::baselines::GestureModel;
+use crate::errors::{GroundingError, Result};
+use crate::generate::Truth;
+use crate::observation::Observation;
+use crate::pipeline::{Settings, ground};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// Beliefs below this count as this much in the NLL, so one confident miss stays finite.
+const MIN_PROBABILITY: f64 = 1e-6;
+
+/// The variants of the ablation table, by name.
+pub fn variants() -> Vec<(&'static str, Settings)> {
+    let s = Settings::default();
+    vec![
+        (
+            "w/o semantics",
+            Settings {
+                uniform_semantics: true,
+                ..s
+            },
+        ),
+        (
+            "w/o geometry",
+            Settings {
+                model: Some(GestureModel::Uniform),
+                ..s
+            },
+        ),
+        (
+            "geo -> ray-distance",
+            Settings {
+                model: Some(GestureModel::RayDistance { sigma: 0.1 }),
+                ..s
+            },
+        ),
+        (
+            "geo -> ray-angle",
+            Settings {
+                model: Some(GestureModel::RayAngle { sigma: 1.0 }),
+                ..s
+            },
+        ),
+        (
+            "geo -> distance-threshold",
+            Settings {
+                model: Some(GestureModel::DistanceThreshold { radius: 0.2 }),
+                ..s
+            },
+        ),
+        ("migu", s),
+    ]
+}
+
+/// Averages of the metrics for one variant.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
+pub struct Metrics {
+    /// Share of scenarios whose most likely candidate is the target.
+    pub accuracy: f64,
+    /// Share whose target is among the two most likely.
+    pub top2: f64,
+    /// Image distance from the predicted to the true target point, over the image diagonal.
+    pub deviation: f64,
+    /// Mean -ln b(target), with b floored at 1e-6.
+    pub nll: f64,
+    /// Mean Σ_h (b(h) - [h = target])².
+    pub brier: f64,
+}
+
+/// Runs every variant on every scenario folder under `dir` (those with observation.json
+/// and truth.json). Returns the number of scenarios and the metrics by variant.
+pub fn evaluate(dir: &Path) -> Result<(usize, BTreeMap<String, Metrics>)> {
+    let mut folders: Vec<_> = std::fs::read_dir(dir)
+        .map_err(|e| GroundingError::Io {
+            path: dir.display().to_string(),
+            message: e.to_string(),
+        })?
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.join("observation.json").is_file() && p.join("truth.json").is_file())
+        .collect();
+    folders.sort();
+    if folders.is_empty() {
+        return Err(GroundingError::Io {
+            path: dir.display().to_string(),
+            message: "no scenarios (folders with observation.json and truth.json)".into(),
+        });
+    }
+    let mut sums: BTreeMap<String, Metrics> = BTreeMap::new();
+    for f in &folders {
+        let obs = Observation::load(&f.join("observation.json"))?;
+        let tpath = f.join("truth.json");
+        let text = std::fs::read_to_string(&tpath).map_err(|e| GroundingError::Io {
+            path: tpath.display().to_string(),
+            message: e.to_string(),
+        })?;
+        let truth: Truth = serde_json::from_str(&text).map_err(|e| GroundingError::Input {
+            file: tpath.display().to_string(),
+            path: String::new(),
+            message: e.to_string(),
+        })?;
+        let cam = &obs.camera;
+        let project = |p: &[f64; 3]| {
+            let c = cam.pose().inverse() * nalgebra::Point3::from(*p);
+            (c.x / c.z * cam.fx + cam.cx, c.y / c.z * cam.fy + cam.cy)
+        };
+        let diagonal = (cam.width as f64).hypot(cam.height as f64);
+        for (name, settings) in variants() {
+            let g = ground(&obs, &settings, None).map_err(|e| GroundingError::Io {
+                path: f.display().to_string(),
+                message: e.to_string(),
+            })?;
+            let b = &g.belief.hypotheses;
+            let mut order: Vec<usize> = (0..b.len()).collect();
+            order.sort_by(|&x, &y| b[y].total_cmp(&b[x]).then(x.cmp(&y)));
+            let m = sums.entry(name.to_string()).or_default();
+            m.accuracy += f64::from(u8::from(order[0] == truth.target));
+            m.top2 += f64::from(u8::from(order.iter().take(2).any(|&h| h == truth.target)));
+            m.nll += -b
+                .get(truth.target)
+                .copied()
+                .unwrap_or(0.0)
+                .max(MIN_PROBABILITY)
+                .ln();
+            m.brier += b
+                .iter()
+                .enumerate()
+                .map(|(h, p)| (p - f64::from(u8::from(h == truth.target))).powi(2))
+                .sum::<f64>();
+            let predicted = g.belief.best_point[order[0]]
+                .map(|i| g.points[i].coords.into())
+                .unwrap_or(truth.point);
+            let (pu, pv) = project(&predicted);
+            let (tu, tv) = project(&truth.point);
+            m.deviation += (pu - tu).hypot(pv - tv) / diagonal;
+        }
+    }
+    let n = folders.len() as f64;
+    for m in sums.values_mut() {
+        m.accuracy /= n;
+        m.top2 /= n;
+        m.deviation /= n;
+        m.nll /= n;
+        m.brier /= n;
+    }
+    Ok((folders.len(), sums))
+}
+
+/// The table in the layout of the paper's ablation table, MIGU last.
+pub fn table(results: &BTreeMap<String, Metrics>) -> String {
+    let mut s = format!(
+        "{:<28}{:>8}{:>8}{:>11}{:>8}{:>8}\n",
+        "Variant", "Acc.", "Top-2", "Deviation", "NLL", "Brier"
+    );
+    let names: Vec<&str> = variants().iter().map(|(n, _)| *n).collect();
+    for n in names {
+        if let Some(m) = results.get(n) {
+            let label = if n == "migu" { "MIGU (full)" } else { n };
+            s += &format!(
+                "{:<28}{:>7.0}%{:>7.0}%{:>11.4}{:>8.2}{:>8.2}\n",
+                label,
+                m.accuracy * 100.0,
+                m.top2 * 100.0,
+                m.deviation,
+                m.nll,
+                m.brier
+            );
+        }
+    }
+    s
+}
