@@ -107,17 +107,29 @@ pub fn fuse(
     } else {
         tilde.iter().map(|t| (t - z).exp()).collect()
     };
-    // Spatial belief: sum over hypotheses of the fused scores at each point.
-    let mut per_point: std::collections::BTreeMap<usize, Vec<f64>> =
-        std::collections::BTreeMap::new();
+    // Spatial belief: sum over hypotheses of the fused scores at each point (log domain).
+    let mut acc = vec![f64::NAN; points.len()];
     for c in candidates {
+        let lc = log_c(c);
         for &i in c.points.iter().filter(|&&i| i < points.len()) {
-            per_point.entry(i).or_default().push(score[i] + log_c(c));
+            let x = score[i] + lc;
+            acc[i] = if acc[i].is_nan() {
+                x
+            } else {
+                let m = acc[i].max(x);
+                if m == f64::NEG_INFINITY {
+                    m
+                } else {
+                    m + ((acc[i] - m).exp() + (x - m).exp()).ln()
+                }
+            };
         }
     }
-    let logs: Vec<(usize, f64)> = per_point
-        .into_iter()
-        .map(|(i, v)| (i, log_sum_exp(v.into_iter())))
+    let logs: Vec<(usize, f64)> = acc
+        .iter()
+        .enumerate()
+        .filter(|(_, l)| !l.is_nan())
+        .map(|(i, l)| (i, *l))
         .collect();
     let zp = log_sum_exp(logs.iter().map(|(_, l)| *l));
     let points = if zp == f64::NEG_INFINITY {

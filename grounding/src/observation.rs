@@ -49,7 +49,13 @@ impl Camera {
 
     /// The world point seen at pixel `(u, v)` at depth `z` (m, along the optical axis).
     pub fn back_project(&self, u: f64, v: f64, z: f64) -> Point3<f64> {
-        self.pose() * Point3::new((u - self.cx) / self.fx * z, (v - self.cy) / self.fy * z, z)
+        self.back_project_from(&self.pose(), u, v, z)
+    }
+
+    /// As [`back_project`](Self::back_project), with the camera pose computed once by the caller.
+    #[inline]
+    pub fn back_project_from(&self, pose: &Isometry3<f64>, u: f64, v: f64, z: f64) -> Point3<f64> {
+        pose * Point3::new((u - self.cx) / self.fx * z, (v - self.cy) / self.fy * z, z)
     }
 }
 

@@ -139,6 +139,7 @@ pub fn ground(o: &Observation, s: &Settings, answer: Option<bool>) -> Result<Gro
     let mut points: Vec<Point3<f64>> = Vec::new();
     let mut index_of = vec![u32::MAX; w * h];
     let mut candidates = Vec::new();
+    let pose = o.camera.pose();
     for (ci, c) in o.vlm.candidates.iter().enumerate() {
         let field = |m: String| GroundingError::Input {
             file: "observation".into(),
@@ -168,7 +169,12 @@ pub fn ground(o: &Observation, s: &Settings, answer: Option<bool>) -> Result<Gro
                 let k = &mut index_of[v * w + u];
                 if *k == u32::MAX {
                     *k = points.len() as u32;
-                    points.push(o.camera.back_project(u as f64 + 0.5, v as f64 + 0.5, z));
+                    points.push(o.camera.back_project_from(
+                        &pose,
+                        u as f64 + 0.5,
+                        v as f64 + 0.5,
+                        z,
+                    ));
                 }
                 idx.push(*k as usize);
             }
