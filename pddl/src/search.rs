@@ -177,6 +177,29 @@ fn lama(task: &GroundTask, limits: &Limits) -> (SearchOutcome, SearchStatistics)
     (best, stats)
 }
 
+/// On closing `state`: the outcome when a limit is hit or the state is a goal (filling
+/// `full` with its expansion either way); `None` to go on expanding it.
+fn stop_at(
+    task: &GroundTask,
+    limits: &Limits,
+    stats: &SearchStatistics,
+    registry: &StateRegistry,
+    parents: &[(u32, u32)],
+    state: u32,
+    full: &mut Vec<u64>,
+) -> Option<SearchOutcome> {
+    if let Some(o) = limits.exceeded(stats.expansions) {
+        return Some(o);
+    }
+    task.expand(registry.get(state), full);
+    if task.is_goal(full) {
+        let operators = trace(parents, state);
+        let cost = plan_cost(task, &operators);
+        return Some(SearchOutcome::Plan { operators, cost });
+    }
+    None
+}
+
 /// Follows parent links from `state` back to the root, returning the operators in order.
 fn trace(parents: &[(u32, u32)], mut state: u32) -> Vec<u32> {
     let mut ops = Vec::new();

@@ -2,7 +2,7 @@
 
 use super::registry::StateRegistry;
 use super::successors::SuccessorGenerator;
-use super::{Limits, SearchOutcome, SearchStatistics, plan_cost, trace};
+use super::{Limits, SearchOutcome, SearchStatistics, stop_at};
 use crate::heuristic::{CostType, INFINITY, RelaxedTask};
 use crate::task::GroundTask;
 use std::cmp::Reverse;
@@ -48,20 +48,8 @@ pub fn search(task: &GroundTask, limits: &Limits) -> (SearchOutcome, SearchStati
             continue;
         }
         closed[si] = true;
-        if let Some(o) = limits.exceeded(stats.expansions) {
+        if let Some(o) = stop_at(task, limits, &stats, &registry, &parents, s, &mut full) {
             return (o, stats);
-        }
-        task.expand(registry.get(s), &mut full);
-        if task.is_goal(&full) {
-            let ops = trace(&parents, s);
-            let cost = plan_cost(task, &ops);
-            return (
-                SearchOutcome::Plan {
-                    operators: ops,
-                    cost,
-                },
-                stats,
-            );
         }
         stats.expansions += 1;
         succ.applicable(task, &full, &mut applicable);

@@ -5,7 +5,7 @@
 
 use super::registry::StateRegistry;
 use super::successors::SuccessorGenerator;
-use super::{Limits, SearchOutcome, SearchStatistics, plan_cost, trace};
+use super::{Limits, SearchOutcome, SearchStatistics, stop_at};
 use crate::heuristic::{CostType, INFINITY, LandmarkGraph, RelaxedTask};
 use crate::task::GroundTask;
 use std::cmp::Reverse;
@@ -150,20 +150,8 @@ pub fn search(
             }
         };
         closed[state as usize] = true;
-        if let Some(o) = limits.exceeded(stats.expansions) {
+        if let Some(o) = stop_at(task, limits, &stats, &registry, &parents, state, &mut full) {
             return (o, stats);
-        }
-        task.expand(registry.get(state), &mut full);
-        if task.is_goal(&full) {
-            let ops = trace(&parents, state);
-            let cost = plan_cost(task, &ops);
-            return (
-                SearchOutcome::Plan {
-                    operators: ops,
-                    cost,
-                },
-                stats,
-            );
         }
         stats.expansions += 1;
         stats.evaluations += 1;
