@@ -82,12 +82,16 @@ impl Joint {
     }
 }
 
-/// A collision primitive or mesh.
-#[derive(Debug, Clone, PartialEq)]
+/// A collision primitive or mesh: the one shape type of migu (robot links, scene obstacles,
+/// movable objects). In JSON: `{"type": "box", "half_extents": [x, y, z]}`, `{"type":
+/// "cylinder", "radius": r, "length": l}`, ... Cylinders and capsules are along local z.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(tag = "type", rename_all = "lowercase", deny_unknown_fields)]
 pub enum Shape {
     /// A box with these half extents.
     Box {
         /// Half extents along x, y, z.
+        #[serde(deserialize_with = "vector3")]
         half_extents: Vector3<f64>,
     },
     /// A cylinder along local z.
@@ -111,13 +115,20 @@ pub enum Shape {
     },
     /// A triangle mesh (scaled vertices in the geometry frame).
     Mesh {
-        /// The file it was read from.
+        /// The file it was read from (empty for meshes given inline).
+        #[serde(default, skip_serializing_if = "String::is_empty")]
         path: String,
         /// Vertices.
         vertices: Vec<Point3<f64>>,
         /// Triangles as vertex indices.
         triangles: Vec<[u32; 3]>,
     },
+}
+
+/// Reads `[x, y, z]` (serde's message for a wrong length names the expected length).
+fn vector3<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Vector3<f64>, D::Error> {
+    let a: [f64; 3] = serde::Deserialize::deserialize(d)?;
+    Ok(Vector3::from(a))
 }
 
 /// A shape placed in its link frame.

@@ -5,7 +5,7 @@
 
 use crate::errors::{Result, TampError};
 use crate::geometry::{WorldShape, link_distance, link_hits, links_hit};
-use crate::scene::{Scene, ShapeSpec};
+use crate::scene::Scene;
 use migu_robots::acm::{LinkShapes, link_shapes};
 use migu_robots::model::{Collision, Shape};
 use migu_robots::robot::{Group, Robot, Variable};
@@ -167,12 +167,13 @@ impl Checker {
                 body.prims = link
                     .collisions
                     .iter()
-                    .filter_map(|c| {
-                        scene_shape(&c.shape)
-                            .map(|spec| WorldShape::new(&link.name, &spec, &c.origin))
-                    })
+                    .map(|c| WorldShape::new(&link.name, &c.shape, &c.origin))
                     .collect();
-                if body.prims.len() != link.collisions.len() {
+                if link
+                    .collisions
+                    .iter()
+                    .any(|c| matches!(c.shape, Shape::Mesh { .. }))
+                {
                     body.prims.clear(); // a mesh: stay with exact tests
                 }
             }
@@ -191,7 +192,7 @@ impl Checker {
             let offset = tool_offset * h.grasp.isometry();
             let collision = Collision {
                 origin: Isometry3::identity(),
-                shape: robot_shape(&o.shape),
+                shape: o.shape.clone(),
             };
             let sp = cover(&collision)
                 .into_iter()
@@ -531,50 +532,7 @@ pub fn spread_order(n: usize) -> impl Iterator<Item = usize> {
         .chain(if size < n { size..n } else { n..n })
 }
 
-fn robot_shape(s: &ShapeSpec) -> Shape {
-    match s {
-        ShapeSpec::Box { half_extents } => Shape::Box {
-            half_extents: Vector3::from(*half_extents),
-        },
-        ShapeSpec::Cylinder { radius, length } => Shape::Cylinder {
-            radius: *radius,
-            length: *length,
-        },
-        ShapeSpec::Sphere { radius } => Shape::Sphere { radius: *radius },
-        ShapeSpec::Capsule { radius, length } => Shape::Capsule {
-            radius: *radius,
-            length: *length,
-        },
-        ShapeSpec::Mesh {
-            vertices,
-            triangles,
-        } => Shape::Mesh {
-            path: String::new(),
-            vertices: vertices.iter().map(|v| Point3::from(*v)).collect(),
-            triangles: triangles.clone(),
-        },
-    }
-}
-
-fn scene_shape(s: &Shape) -> Option<ShapeSpec> {
-    Some(match s {
-        Shape::Box { half_extents } => ShapeSpec::Box {
-            half_extents: (*half_extents).into(),
-        },
-        Shape::Cylinder { radius, length } => ShapeSpec::Cylinder {
-            radius: *radius,
-            length: *length,
-        },
-        Shape::Sphere { radius } => ShapeSpec::Sphere { radius: *radius },
-        Shape::Capsule { radius, length } => ShapeSpec::Capsule {
-            radius: *radius,
-            length: *length,
-        },
-        Shape::Mesh { .. } => return None,
-    })
-}
-
-fn held_shapes(s: &ShapeSpec) -> LinkShapes {
+fn held_shapes(s: &Shape) -> LinkShapes {
     let w = WorldShape::new("held", s, &Isometry3::identity());
     vec![(w.shape_pose, w.shape)]
 }

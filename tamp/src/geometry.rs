@@ -1,7 +1,7 @@
 //! World geometry: scene shapes as parry shapes, and fast sphere-overlap tests against
 //! the analytic primitives (the conservative pass before an exact parry query).
 
-use crate::scene::ShapeSpec;
+use migu_robots::Shape;
 use migu_robots::acm::LinkShapes;
 use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d::bounding_volume::{Aabb, BoundingVolume};
@@ -41,19 +41,19 @@ pub fn z_to_y() -> Isometry3<f64> {
 
 impl WorldShape {
     /// A scene shape at a world pose.
-    pub fn new(name: &str, spec: &ShapeSpec, pose: &Isometry3<f64>) -> WorldShape {
+    pub fn new(name: &str, spec: &Shape, pose: &Isometry3<f64>) -> WorldShape {
         let (shape, primitive, fix) = match spec {
-            ShapeSpec::Box { half_extents: h } => (
-                SharedShape::cuboid(h[0] as f32, h[1] as f32, h[2] as f32),
-                Primitive::Cuboid(Vector3::new(h[0] as f32, h[1] as f32, h[2] as f32)),
+            Shape::Box { half_extents: h } => (
+                SharedShape::cuboid(h.x as f32, h.y as f32, h.z as f32),
+                Primitive::Cuboid(h.cast::<f32>()),
                 Isometry3::identity(),
             ),
-            ShapeSpec::Sphere { radius } => (
+            Shape::Sphere { radius } => (
                 SharedShape::ball(*radius as f32),
                 Primitive::Ball(*radius as f32),
                 Isometry3::identity(),
             ),
-            ShapeSpec::Cylinder { radius, length } => (
+            Shape::Cylinder { radius, length } => (
                 SharedShape::cylinder(*length as f32 / 2.0, *radius as f32),
                 Primitive::Cylinder {
                     radius: *radius as f32,
@@ -61,7 +61,7 @@ impl WorldShape {
                 },
                 z_to_y(),
             ),
-            ShapeSpec::Capsule { radius, length } => (
+            Shape::Capsule { radius, length } => (
                 SharedShape::capsule_z(*length as f32 / 2.0, *radius as f32),
                 Primitive::Capsule {
                     radius: *radius as f32,
@@ -69,14 +69,12 @@ impl WorldShape {
                 },
                 Isometry3::identity(),
             ),
-            ShapeSpec::Mesh {
+            Shape::Mesh {
                 vertices,
                 triangles,
+                ..
             } => {
-                let v: Vec<Point3<f32>> = vertices
-                    .iter()
-                    .map(|p| Point3::new(p[0] as f32, p[1] as f32, p[2] as f32))
-                    .collect();
+                let v: Vec<Point3<f32>> = vertices.iter().map(|p| p.cast::<f32>()).collect();
                 let shape = SharedShape::trimesh(v, triangles.clone())
                     .unwrap_or_else(|_| SharedShape::ball(0.0));
                 (shape, Primitive::Mesh, Isometry3::identity())

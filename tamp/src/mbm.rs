@@ -2,7 +2,7 @@
 //! robot's base frame, a start and goal configurations over named joints.
 
 use crate::errors::{Result, TampError};
-use crate::scene::{Obstacle, Pose, RobotSpec, Scene, ShapeSpec};
+use crate::scene::{Obstacle, Pose, RobotSpec, Scene, Shape};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 
@@ -117,8 +117,8 @@ pub fn load(path: &std::path::Path) -> Result<MbmFile> {
             for b in p.boxes {
                 obstacles.push(Obstacle {
                     name: b.name,
-                    shape: ShapeSpec::Box {
-                        half_extents: b.half_extents,
+                    shape: Shape::Box {
+                        half_extents: b.half_extents.into(),
                     },
                     pose: Pose {
                         xyz: b.position,
@@ -130,7 +130,7 @@ pub fn load(path: &std::path::Path) -> Result<MbmFile> {
             for c in p.cylinders {
                 obstacles.push(Obstacle {
                     name: c.name,
-                    shape: ShapeSpec::Cylinder {
+                    shape: Shape::Cylinder {
                         radius: c.radius,
                         length: c.length,
                     },
@@ -144,7 +144,7 @@ pub fn load(path: &std::path::Path) -> Result<MbmFile> {
             for s in p.spheres {
                 obstacles.push(Obstacle {
                     name: s.name,
-                    shape: ShapeSpec::Sphere { radius: s.radius },
+                    shape: Shape::Sphere { radius: s.radius },
                     pose: Pose {
                         xyz: s.position,
                         ..Pose::default()

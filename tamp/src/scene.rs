@@ -74,90 +74,59 @@ impl Pose {
     }
 }
 
-/// A shape. Cylinders and capsules are along their local z axis; `length` is the full
-/// length of the cylindrical part.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "type", rename_all = "lowercase", deny_unknown_fields)]
-pub enum ShapeSpec {
-    /// A box.
-    Box {
-        /// Half extents (m).
-        half_extents: [f64; 3],
-    },
-    /// A cylinder.
-    Cylinder {
-        /// Radius (m).
-        radius: f64,
-        /// Full length (m).
-        length: f64,
-    },
-    /// A sphere.
-    Sphere {
-        /// Radius (m).
-        radius: f64,
-    },
-    /// A capsule.
-    Capsule {
-        /// Radius (m).
-        radius: f64,
-        /// Length of the cylindrical part (m).
-        length: f64,
-    },
-    /// A triangle mesh given inline.
-    Mesh {
-        /// Vertices (m).
-        vertices: Vec<[f64; 3]>,
-        /// Triangles as vertex indices.
-        triangles: Vec<[u32; 3]>,
-    },
-}
+/// Scene shapes are the robot model's shapes: `{"type": "box", "half_extents": [...]}` and so on.
+pub use migu_robots::Shape;
 
-impl ShapeSpec {
-    fn check(&self, path: &str) -> std::result::Result<(), (String, String)> {
-        let pos = |name: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
+/// Checks a shape's numbers: positive sizes, valid mesh indices.
+fn check_shape(shape: &Shape, path: &str) -> std::result::Result<(), (String, String)> {
+    let pos = |name: &str, v: f64| {
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err((
+                format!("{path}.{name}"),
+                format!("expected a positive length, found {v}"),
+            ))
+        }
+    };
+    match shape {
+        Shape::Box { half_extents } => half_extents
+            .iter()
+            .try_for_each(|&h| pos("half_extents", h)),
+        Shape::Cylinder { radius, length } => {
+            pos("radius", *radius)?;
+            pos("length", *length)
+        }
+        Shape::Capsule { radius, length } => {
+            pos("radius", *radius)?;
+            if *length == 0.0 {
                 Ok(())
             } else {
-                Err((
-                    format!("{path}.{name}"),
-                    format!("expected a positive length, found {v}"),
-                ))
+                pos("length", *length)
             }
-        };
-        match self {
-            ShapeSpec::Box { half_extents } => half_extents
+        }
+        Shape::Sphere { radius } => pos("radius", *radius),
+        Shape::Mesh {
+            vertices,
+            triangles,
+            ..
+        } => {
+            if triangles.is_empty() {
+                return Err((
+                    format!("{path}.triangles"),
+                    "expected at least one triangle".into(),
+                ));
+            }
+            match triangles
                 .iter()
-                .try_for_each(|&h| pos("half_extents", h)),
-            ShapeSpec::Cylinder { radius, length } | ShapeSpec::Capsule { radius, length } => {
-                pos("radius", *radius)?;
-                if matches!(self, ShapeSpec::Capsule { .. }) && *length == 0.0 {
-                    Ok(())
-                } else {
-                    pos("length", *length)
-                }
-            }
-            ShapeSpec::Sphere { radius } => pos("radius", *radius),
-            ShapeSpec::Mesh {
-                vertices,
-                triangles,
-            } => {
-                if triangles.is_empty() {
-                    return Err((
-                        format!("{path}.triangles"),
-                        "expected at least one triangle".into(),
-                    ));
-                }
-                match triangles
-                    .iter()
-                    .flatten()
-                    .find(|&&i| i as usize >= vertices.len())
-                {
-                    Some(i) => Err((
-                        format!("{path}.triangles"),
-                        format!("vertex index {i} is past the {} vertices", vertices.len()),
-                    )),
-                    None => Ok(()),
-                }
+                .flatten()
+                .find(|&&i| i as usize >= vertices.len())
+            {
+                Some(i) => Err((
+                    format!("{path}.triangles"),
+                    format!("vertex index {i} is past the {} vertices", vertices.len()),
+                )),
+                None => Ok(()),
             }
         }
     }
@@ -184,7 +153,7 @@ pub struct Obstacle {
     /// Unique name.
     pub name: String,
     /// Shape.
-    pub shape: ShapeSpec,
+    pub shape: Shape,
     /// Pose in the world.
     pub pose: Pose,
 }
@@ -210,7 +179,7 @@ pub struct Movable {
     /// Unique name.
     pub name: String,
     /// Shape.
-    pub shape: ShapeSpec,
+    pub shape: Shape,
     /// Pose in the world.
     pub pose: Pose,
     /// Free-form attributes (colour, category, ...) for grounding.
@@ -313,13 +282,13 @@ impl Scene {
         for (i, o) in self.obstacles.iter().enumerate() {
             let p = format!("obstacles[{i}]");
             unique(&o.name, p.clone())?;
-            o.shape.check(&format!("{p}.shape"))?;
+            check_shape(&o.shape, &format!("{p}.shape"))?;
             o.pose.check(&format!("{p}.pose"))?;
         }
         for (i, o) in self.objects.iter().enumerate() {
             let p = format!("objects[{i}]");
             unique(&o.name, p.clone())?;
-            o.shape.check(&format!("{p}.shape"))?;
+            check_shape(&o.shape, &format!("{p}.shape"))?;
             o.pose.check(&format!("{p}.pose"))?;
         }
         for (i, s) in self.surfaces.iter().enumerate() {
@@ -366,12 +335,12 @@ impl Scene {
 }
 
 /// The z half-height of a shape (for placing things on top of it).
-pub fn half_height(shape: &ShapeSpec) -> f64 {
+pub fn half_height(shape: &Shape) -> f64 {
     match shape {
-        ShapeSpec::Box { half_extents } => half_extents[2],
-        ShapeSpec::Cylinder { length, .. } => length / 2.0,
-        ShapeSpec::Sphere { radius } => *radius,
-        ShapeSpec::Capsule { radius, length } => length / 2.0 + radius,
-        ShapeSpec::Mesh { vertices, .. } => vertices.iter().map(|v| v[2].abs()).fold(0.0, f64::max),
+        Shape::Box { half_extents } => half_extents.z,
+        Shape::Cylinder { length, .. } => length / 2.0,
+        Shape::Sphere { radius } => *radius,
+        Shape::Capsule { radius, length } => length / 2.0 + radius,
+        Shape::Mesh { vertices, .. } => vertices.iter().map(|v| v.z.abs()).fold(0.0, f64::max),
     }
 }

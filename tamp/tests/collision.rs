@@ -3,7 +3,7 @@
 use migu_robots::Robot;
 use migu_tamp::motion::{RrtOptions, plan_motion};
 use migu_tamp::recheck::Rechecker;
-use migu_tamp::scene::{Held, Movable, Obstacle, Pose, RobotSpec, Scene, ShapeSpec};
+use migu_tamp::scene::{Held, Movable, Obstacle, Pose, RobotSpec, Scene, Shape};
 use migu_tamp::{Checker, TampError};
 use nalgebra::{Isometry3, Point3};
 use rand::{Rng, SeedableRng};
@@ -27,7 +27,9 @@ fn empty_scene() -> Scene {
 fn boxed(name: &str, half: [f64; 3], at: Point3<f64>) -> Obstacle {
     Obstacle {
         name: name.into(),
-        shape: ShapeSpec::Box { half_extents: half },
+        shape: Shape::Box {
+            half_extents: half.into(),
+        },
         pose: Pose {
             xyz: at.coords.into(),
             ..Pose::default()
@@ -143,8 +145,8 @@ fn held_object_moves_with_the_gripper() {
         [0.01, 0.5, 0.5],
         g * Point3::new(0.15, 0.0, 0.0),
     ));
-    let rod = ShapeSpec::Box {
-        half_extents: [0.15, 0.01, 0.01],
+    let rod = Shape::Box {
+        half_extents: [0.15, 0.01, 0.01].into(),
     };
     scene.objects.push(Movable {
         name: "rod".into(),
