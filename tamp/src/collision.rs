@@ -297,30 +297,38 @@ impl Checker {
     fn place(&mut self, q: &[f64]) {
         let mut full = std::mem::take(&mut self.template);
         let mut root = self.root_pose;
-        let (mut x, mut y, mut yaw, mut base) = (
-            root.translation.x,
-            root.translation.y,
-            root.rotation.euler_angles().2,
-            false,
-        );
+        let has_base = self.group.has_base();
+        let (mut x, mut y, mut yaw) = if has_base {
+            (
+                root.translation.x,
+                root.translation.y,
+                root.rotation.euler_angles().2,
+            )
+        } else {
+            (0.0, 0.0, 0.0)
+        };
         for (v, &value) in self.group.variables.iter().zip(q) {
             match v.variable {
                 Variable::Joint(j) => full[j] = value,
-                Variable::BaseX => (x, base) = (value, true),
-                Variable::BaseY => (y, base) = (value, true),
-                Variable::BaseYaw => (yaw, base) = (value, true),
+                Variable::BaseX => x = value,
+                Variable::BaseY => y = value,
+                Variable::BaseYaw => yaw = value,
             }
         }
-        if base {
+        if has_base {
             root = planar(x, y, yaw, root.translation.z);
         }
         self.model.apply_mimics(&mut full);
         self.model.forward_kinematics(&full, &mut self.poses);
         self.template = full;
+        // Static bodies cannot move: after the first placement only moving ones are updated.
+        let first = self.stamp == 1;
         for (k, b) in self.bodies.iter().enumerate() {
-            let pose = (root * self.poses[b.link] * b.offset).cast::<f32>();
-            self.bound_centres[k] = pose * b.bound.0;
-            self.body_poses[k] = pose;
+            if b.moving || first {
+                let pose = (root * self.poses[b.link] * b.offset).cast::<f32>();
+                self.bound_centres[k] = pose * b.bound.0;
+                self.body_poses[k] = pose;
+            }
         }
         self.stamp += 1;
     }

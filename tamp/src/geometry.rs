@@ -27,8 +27,10 @@ pub struct WorldShape {
     pub shape: SharedShape,
     /// Pose of the parry shape (parry's cylinders are along y).
     pub shape_pose: Isometry<Real>,
-    /// Inverse of the scene pose (z-axis convention), for the analytic tests.
-    inverse: Isometry<Real>,
+    /// Inverse of the scene pose (z-axis convention) as a matrix and offset: a point moves
+    /// into the shape's frame with 9 multiplies, cheaper than a quaternion rotation.
+    inverse_rotation: nalgebra::Matrix3<f32>,
+    inverse_translation: Vector3<f32>,
     /// World bounding box.
     pub aabb: Aabb,
     primitive: Primitive,
@@ -82,11 +84,13 @@ impl WorldShape {
         };
         let shape_pose = (pose * fix).cast::<f32>();
         let aabb = shape.compute_aabb(&shape_pose);
+        let inverse = pose.cast::<f32>().inverse();
         WorldShape {
             name: name.to_string(),
             shape,
             shape_pose,
-            inverse: pose.cast::<f32>().inverse(),
+            inverse_rotation: inverse.rotation.to_rotation_matrix().into_inner(),
+            inverse_translation: inverse.translation.vector,
             aabb,
             primitive,
         }
@@ -101,7 +105,7 @@ impl WorldShape {
         if d.norm_squared() > r * r {
             return false;
         }
-        let p = self.inverse * c;
+        let p = Point3::from(self.inverse_rotation * c.coords + self.inverse_translation);
         match self.primitive {
             Primitive::Cuboid(h) => {
                 (p.coords.abs() - h).sup(&Vector3::zeros()).norm_squared() <= r * r
