@@ -1,6 +1,6 @@
 //! The token tree of a PDDL file: nested lists of atoms, each with its byte span.
 
-use crate::errors::{PddlError, Result};
+use crate::errors::Result;
 use crate::source::{Source, Span};
 use pest::Parser;
 use std::sync::Arc;
@@ -103,12 +103,4 @@ fn build(pair: pest::iterators::Pair<'_, Rule>) -> Sexpr {
         Rule::list => Sexpr::List(pair.into_inner().map(build).collect(), span),
         _ => Sexpr::Atom(pair.as_str().to_lowercase(), span),
     }
-}
-
-/// Convenience for callers that only need one error type.
-pub fn expect_err(source: &Source, span: Span, expected: &str, found: &Sexpr) -> PddlError {
-    source.error(
-        span,
-        format!("expected {expected}, found {}", found.describe()),
-    )
 }

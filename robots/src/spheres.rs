@@ -37,14 +37,14 @@ pub fn cover(c: &Collision) -> Vec<Sphere> {
     };
     match &c.shape {
         Shape::Sphere { radius } => vec![place(Point3::origin(), *radius)],
-        Shape::Capsule { radius, length } => along_axis(*radius, *length, true)
+        Shape::Capsule { radius, length } => along_axis(*radius, *length)
             .into_iter()
             .map(|(p, r)| place(p, r))
             .collect(),
         Shape::Cylinder { radius, length }
             if *radius <= 0.6 * length.max(*radius * 0.1) || *radius <= MAX_CELL =>
         {
-            along_axis(*radius, *length, false)
+            along_axis(*radius, *length)
                 .into_iter()
                 .map(|(p, r)| place(p, r))
                 .collect()
@@ -62,7 +62,7 @@ pub fn cover(c: &Collision) -> Vec<Sphere> {
 
 /// A row of spheres on the z axis from `-length/2` to `length/2`, spaced at most `radius/2`,
 /// each enlarged so the rim between two centres is covered too.
-fn along_axis(radius: f64, length: f64, _capsule: bool) -> Vec<(Point3<f64>, f64)> {
+fn along_axis(radius: f64, length: f64) -> Vec<(Point3<f64>, f64)> {
     let spacing = (radius * 0.5).max(1e-6);
     let n = (length / spacing).ceil().max(1.0) as usize;
     let step = length / n as f64;

@@ -367,10 +367,10 @@ impl<'a> SchemaBuilder<'a> {
             }
             Condition::Not(c) => self.nnf(c, !positive)?,
             Condition::Imply(a, b) => {
-                let na = self.nnf(a, !positive)?;
+                // a -> b is (not a) or b; negated, a and (not b).
                 let nb = self.nnf(b, positive)?;
                 if positive {
-                    disj(vec![na, nb])
+                    disj(vec![self.nnf(a, false)?, nb])
                 } else {
                     conj(vec![self.nnf(a, true)?, nb])
                 }
