@@ -39,14 +39,7 @@ fn bench(c: &mut Criterion) {
     for group in ["arm", "arm_with_torso"] {
         let g = robot.group(group).unwrap();
         let chain = Chain::new(&robot, g, true, &robot.reference);
-        let qs: Vec<Vec<f64>> = (0..256)
-            .map(|_| {
-                g.variables
-                    .iter()
-                    .map(|v| rng.random_range(v.limits.lower..=v.limits.upper))
-                    .collect()
-            })
-            .collect();
+        let qs: Vec<Vec<f64>> = (0..256).map(|_| g.sample(&mut rng)).collect();
         c.bench_function(&format!("fetch fk, {group} tip"), |b| {
             b.iter(|| {
                 i = (i + 1) % qs.len();

@@ -5,7 +5,7 @@
 use crate::chain::Chain;
 use crate::robot::Group;
 use nalgebra::{Isometry3, Matrix6, Matrix6xX, Vector6};
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 /// Solver settings.
@@ -169,11 +169,7 @@ impl<'a> IkSolver<'a> {
             let mut q = if attempt == 0 {
                 start.clone()
             } else {
-                self.group
-                    .variables
-                    .iter()
-                    .map(|v| rng.random_range(v.limits.lower..=v.limits.upper))
-                    .collect()
+                self.group.sample(&mut rng)
             };
             self.clamp(&mut q);
             let (ok, ep, er) = self.descend(target, &mut q, o);

@@ -10,7 +10,7 @@ use crate::chain::Chain;
 use crate::errors::{Result, RobotError};
 use crate::robot::{Group, Robot};
 use nalgebra::Isometry3;
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::collections::HashMap;
 use std::f64::consts::PI;
@@ -132,9 +132,7 @@ impl InverseReachability {
         let mut counts: HashMap<Cell, HashMap<Cell, u32>> = HashMap::new();
         let mut q = vec![0.0; group.variables.len()];
         for _ in 0..samples {
-            for (x, v) in q.iter_mut().zip(&group.variables) {
-                *x = rng.random_range(v.limits.lower..=v.limits.upper);
-            }
+            group.sample_into(&mut rng, &mut q);
             let pose = chain.forward(&q);
             let Some(key) = grid.key(&pose) else { continue };
             let (_, _, heading) = pose.rotation.euler_angles();

@@ -46,6 +46,20 @@ pub struct Group {
 }
 
 impl Group {
+    /// A configuration drawn uniformly within every variable's limits, in variable order.
+    pub fn sample(&self, rng: &mut impl rand::Rng) -> Vec<f64> {
+        let mut q = vec![0.0; self.variables.len()];
+        self.sample_into(rng, &mut q);
+        q
+    }
+
+    /// As [`sample`](Self::sample), into a buffer the caller reuses (hot sampling loops).
+    pub fn sample_into(&self, rng: &mut impl rand::Rng, q: &mut [f64]) {
+        for (x, v) in q.iter_mut().zip(&self.variables) {
+            *x = rng.random_range(v.limits.lower..=v.limits.upper);
+        }
+    }
+
     /// Whether the group moves the base in the world.
     pub fn has_base(&self) -> bool {
         self.variables

@@ -50,13 +50,7 @@ fn fetch_forward_kinematics_matches_the_official_model() {
 }
 
 fn random_group_config(robot: &Robot, group: &str, rng: &mut ChaCha8Rng) -> Vec<f64> {
-    robot
-        .group(group)
-        .unwrap()
-        .variables
-        .iter()
-        .map(|v| rng.random_range(v.limits.lower..=v.limits.upper))
-        .collect()
+    robot.group(group).unwrap().sample(rng)
 }
 
 #[test]

@@ -133,11 +133,7 @@ fn first_base_pose_from_the_shipped_map_admits_ik() {
     let n = 200;
     let mut ok = 0;
     for i in 0..n {
-        let q: Vec<f64> = g
-            .variables
-            .iter()
-            .map(|v| rng.random_range(v.limits.lower..=v.limits.upper))
-            .collect();
+        let q: Vec<f64> = g.sample(&mut rng);
         let base = Isometry3::from_parts(
             Translation3::new(1.0, -0.5, 0.0),
             UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 0.7),

@@ -326,18 +326,14 @@ fn ik(robot: &Robot, a: &IkArgs) -> Result<ExitCode, CliError> {
 }
 
 fn bench_ik(robot: &Robot, a: &BenchIkArgs) -> Result<ExitCode, CliError> {
-    use rand::{Rng, SeedableRng};
+    use rand::SeedableRng;
     let group = robot.group(&a.group)?;
     let chain = Chain::new(robot, group, true, &robot.reference);
     let mut solver = IkSolver::new(&chain, group);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(a.seed);
     let targets: Vec<Isometry3<f64>> = (0..a.targets)
         .map(|_| {
-            let q: Vec<f64> = group
-                .variables
-                .iter()
-                .map(|v| rng.random_range(v.limits.lower..=v.limits.upper))
-                .collect();
+            let q: Vec<f64> = group.sample(&mut rng);
             chain.forward(&q)
         })
         .collect();

@@ -27,11 +27,7 @@ pub fn bench_irm(
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let (mut first_ok, mut any_ok, mut proposed) = (0usize, 0usize, 0usize);
     for i in 0..targets {
-        let q: Vec<f64> = group
-            .variables
-            .iter()
-            .map(|v| rng.random_range(v.limits.lower..=v.limits.upper))
-            .collect();
+        let q: Vec<f64> = group.sample(&mut rng);
         let base = Isometry3::from_parts(
             Translation3::new(
                 rng.random_range(-2.0..2.0),

@@ -19,14 +19,7 @@ fn bench(c: &mut Criterion) {
     let mut checker = Checker::new(&robot, &scene, "arm_with_torso").unwrap();
     let g = checker.group().clone();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
-    let qs: Vec<Vec<f64>> = (0..1024)
-        .map(|_| {
-            g.variables
-                .iter()
-                .map(|v| rng.random_range(v.limits.lower..=v.limits.upper))
-                .collect()
-        })
-        .collect();
+    let qs: Vec<Vec<f64>> = (0..1024).map(|_| g.sample(&mut rng)).collect();
     let mut i = 0;
     c.bench_function(
         "fetch validity check, table scene, random configurations",

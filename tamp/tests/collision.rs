@@ -202,11 +202,7 @@ fn folded_arm_self_collision_is_found_and_agreed() {
     let g = c.group().clone();
     let (mut found, mut agree) = (0, 0);
     for _ in 0..3000 {
-        let q: Vec<f64> = g
-            .variables
-            .iter()
-            .map(|v| rng.random_range(v.limits.lower..=v.limits.upper))
-            .collect();
+        let q: Vec<f64> = g.sample(&mut rng);
         let mine = c.contact(&q);
         let theirs = re.check(&q);
         agree += usize::from(mine.is_some() == theirs.is_some());
