@@ -101,6 +101,166 @@ fn render(items: &[Item]) -> (Depth, Vec<i32>) {
     )
 }
 
+/// Everything sampled for one scenario before files are written.
+struct Sampled {
+    depth: Depth,
+    ids: Vec<i32>,
+    landmarks: Vec<Vec<f64>>,
+    keep: Vec<usize>,
+    items: Vec<Item>,
+    target_cat: &'static str,
+    ambiguity: &'static str,
+    room: bool,
+    eye: Point3<f64>,
+    target_point: Point3<f64>,
+}
+
+/// Draws scenario `s`; `None` when the draw has to be repeated (target hidden, finger out of
+/// view or foreshortened).
+fn sample_scenario(
+    rng: &mut ChaCha8Rng,
+    n01: &Normal<f64>,
+    s: usize,
+    dir: &Path,
+) -> Result<Option<Sampled>> {
+    let room = s % 2 == 1;
+    let ambiguity = ["semantic", "geometric", "both"][s % 3];
+    // The person stands beside the camera.
+    let head = Point3::new(
+        rng.random_range(0.12..0.22),
+        -0.3,
+        rng.random_range(-0.05..0.05),
+    );
+    let eye = head + Vector3::new(if rng.random_bool(0.7) { 0.03 } else { -0.03 }, 0.0, 0.0); // dominant eye
+    let reach = if room {
+        rng.random_range(0.5..3.0)
+    } else {
+        rng.random_range(0.2..0.5)
+    };
+    let hand_base = head + Vector3::new(-0.1, 0.35, 0.3);
+    // Items: a target at the reach distance from the hand, distractors around it.
+    let target_pos = hand_base + Vector3::new(rng.random_range(-0.5..0.2), 0.0, reach + 0.3);
+    let spacing = if ambiguity == "semantic" {
+        rng.random_range(0.15..0.3)
+    } else {
+        rng.random_range(0.06..0.12)
+    } * if room { 2.0 } else { 1.0 };
+    let n = rng.random_range(3..=5);
+    let target_cat = CATEGORIES[rng.random_range(0..4)];
+    let mut items = Vec::new();
+    for k in 0..n {
+        let angle = k as f64 * std::f64::consts::TAU / n as f64 + rng.random_range(0.0..0.5);
+        let offset = if k == 0 {
+            Vector3::zeros()
+        } else {
+            Vector3::new(angle.cos(), 0.0, angle.sin()) * spacing * (1.0 + 0.3 * k as f64)
+        };
+        let same = ambiguity != "geometric" && (k == 0 || rng.random_bool(0.6));
+        let category = if k == 0 || same {
+            target_cat
+        } else {
+            CATEGORIES[(CATEGORIES
+                .iter()
+                .position(|c| *c == target_cat)
+                .unwrap_or(0)
+                + 1
+                + k % 3)
+                % 4]
+        };
+        let size = rng.random_range(0.025..0.05);
+        items.push(Item {
+            centre: Point3::new(
+                target_pos.x + offset.x,
+                TABLE_Y,
+                (target_pos.z + offset.z).max(0.4),
+            ),
+            half: [size, rng.random_range(0.03..0.08), size],
+            category,
+            color: COLORS[rng.random_range(0..4)],
+        });
+    }
+    let (depth, ids) = render(&items);
+    // The target must be visible, with at least one other candidate.
+    if !ids.contains(&0) || !(1..items.len() as i32).any(|k| ids.contains(&k)) {
+        return Ok(None);
+    }
+    let keep: Vec<usize> = (0..items.len())
+        .filter(|k| ids.contains(&(*k as i32)))
+        .collect();
+    let t = &items[0];
+    let target_point = Point3::new(t.centre.x, TABLE_Y - 2.0 * t.half[1], t.centre.z);
+    // Eye-fingertip alignment with an aim error that grows with distance and an upward bias.
+    let d = (target_point - eye).norm();
+    let sigma = (1.5 + 1.0 * d).to_radians();
+    let to_target = (target_point - eye).normalize();
+    // Up in the world is -y (image y points down); side is horizontal.
+    let up = (-Vector3::y() + to_target * to_target.y).normalize();
+    let side = to_target.cross(&up).normalize();
+    let bias = 3.0f64.to_radians();
+    let (yaw, pitch) = (
+        n01.sample(rng) * sigma,
+        n01.sample(rng) * sigma + bias,
+    );
+    let aim_dir = (to_target + up * pitch.tan() + side * yaw.tan()).normalize();
+    let fingertip = eye + aim_dir * 0.55;
+    let finger = aim_dir; // the finger lies along the eye-fingertip line
+    let landmarks3: Vec<Point3<f64>> = (0..4)
+        .map(|i| fingertip - finger * (0.045 * (3 - i) as f64))
+        .collect();
+    let mut depth = depth;
+    let mut lm = vec![vec![0.5, 0.5]; 21];
+    let pix = Normal::new(0.0, 0.7).map_err(|e| io(dir, e))?;
+    let in_view = landmarks3.iter().all(|p| {
+        let (u, v) = (
+            p.x / p.z * F + WIDTH as f64 / 2.0,
+            p.y / p.z * F + HEIGHT as f64 / 2.0,
+        );
+        p.z > 0.2
+            && (3.0..WIDTH as f64 - 3.0).contains(&u)
+            && (3.0..HEIGHT as f64 - 3.0).contains(&v)
+    });
+    // A finger pointing along the camera axis is foreshortened: its landmarks' depth
+    // patches would overlap. Real pipelines see this too; the benchmark avoids it.
+    let px: Vec<(f64, f64)> = landmarks3
+        .iter()
+        .map(|p| (p.x / p.z * F, p.y / p.z * F))
+        .collect();
+    let spread = px
+        .windows(2)
+        .all(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1) >= 6.0);
+    if !in_view || !spread {
+        return Ok(None);
+    }
+    for (k, p) in landmarks3.iter().enumerate() {
+        let (u, v) = (
+            p.x / p.z * F + WIDTH as f64 / 2.0,
+            p.y / p.z * F + HEIGHT as f64 / 2.0,
+        );
+        let (un, vn) = (u + pix.sample(rng), v + pix.sample(rng));
+        lm[5 + k] = vec![un / WIDTH as f64, vn / HEIGHT as f64];
+        for dv in -2i64..=2 {
+            for du in -2i64..=2 {
+                let (x, y) = (u.floor() as i64 + du, v.floor() as i64 + dv);
+                if x >= 0 && y >= 0 && (x as usize) < WIDTH && (y as usize) < HEIGHT {
+                    depth.metres[y as usize * WIDTH + x as usize] = p.z as f32;
+                }
+            }
+        }
+    }
+    Ok(Some(Sampled {
+        depth,
+        ids,
+        landmarks: lm,
+        keep,
+        items,
+        target_cat,
+        ambiguity,
+        room,
+        eye,
+        target_point,
+    }))
+}
+
 /// Writes `count` scenarios into `dir/NNNN/` (observation.json, depth.png, truth.json).
 pub fn generate(dir: &Path, count: usize, seed: u64) -> Result<()> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -108,10 +268,10 @@ pub fn generate(dir: &Path, count: usize, seed: u64) -> Result<()> {
     for s in 0..count {
         let sdir = dir.join(format!("{s:04}"));
         std::fs::create_dir_all(&sdir).map_err(|e| io(&sdir, e))?;
-        let (
+        let Sampled {
             depth,
             ids,
-            landmark_json,
+            landmarks: lm,
             keep,
             items,
             target_cat,
@@ -119,148 +279,11 @@ pub fn generate(dir: &Path, count: usize, seed: u64) -> Result<()> {
             room,
             eye,
             target_point,
-        ) = loop {
-            let room = s % 2 == 1;
-            let ambiguity = ["semantic", "geometric", "both"][s % 3];
-            // The person stands beside the camera.
-            let head = Point3::new(
-                rng.random_range(0.12..0.22),
-                -0.3,
-                rng.random_range(-0.05..0.05),
-            );
-            let eye =
-                head + Vector3::new(if rng.random_bool(0.7) { 0.03 } else { -0.03 }, 0.0, 0.0); // dominant eye
-            let reach = if room {
-                rng.random_range(0.5..3.0)
-            } else {
-                rng.random_range(0.2..0.5)
-            };
-            let hand_base = head + Vector3::new(-0.1, 0.35, 0.3);
-            // Items: a target at the reach distance from the hand, distractors around it.
-            let target_pos =
-                hand_base + Vector3::new(rng.random_range(-0.5..0.2), 0.0, reach + 0.3);
-            let spacing = if ambiguity == "semantic" {
-                rng.random_range(0.15..0.3)
-            } else {
-                rng.random_range(0.06..0.12)
-            } * if room { 2.0 } else { 1.0 };
-            let n = rng.random_range(3..=5);
-            let target_cat = CATEGORIES[rng.random_range(0..4)];
-            let mut items = Vec::new();
-            for k in 0..n {
-                let angle =
-                    k as f64 * std::f64::consts::TAU / n as f64 + rng.random_range(0.0..0.5);
-                let offset = if k == 0 {
-                    Vector3::zeros()
-                } else {
-                    Vector3::new(angle.cos(), 0.0, angle.sin()) * spacing * (1.0 + 0.3 * k as f64)
-                };
-                let same = ambiguity != "geometric" && (k == 0 || rng.random_bool(0.6));
-                let category = if k == 0 || same {
-                    target_cat
-                } else {
-                    CATEGORIES[(CATEGORIES
-                        .iter()
-                        .position(|c| *c == target_cat)
-                        .unwrap_or(0)
-                        + 1
-                        + k % 3)
-                        % 4]
-                };
-                let size = rng.random_range(0.025..0.05);
-                items.push(Item {
-                    centre: Point3::new(
-                        target_pos.x + offset.x,
-                        TABLE_Y,
-                        (target_pos.z + offset.z).max(0.4),
-                    ),
-                    half: [size, rng.random_range(0.03..0.08), size],
-                    category,
-                    color: COLORS[rng.random_range(0..4)],
-                });
+        } = loop {
+            if let Some(sampled) = sample_scenario(&mut rng, &n01, s, dir)? {
+                break sampled;
             }
-            let (depth, ids) = render(&items);
-            // The target must be visible, with at least one other candidate.
-            if !ids.contains(&0) || !(1..items.len() as i32).any(|k| ids.contains(&k)) {
-                continue;
-            }
-            let keep: Vec<usize> = (0..items.len())
-                .filter(|k| ids.contains(&(*k as i32)))
-                .collect();
-            let t = &items[0];
-            let target_point = Point3::new(t.centre.x, TABLE_Y - 2.0 * t.half[1], t.centre.z);
-            // Eye-fingertip alignment with an aim error that grows with distance and an upward bias.
-            let d = (target_point - eye).norm();
-            let sigma = (1.5 + 1.0 * d).to_radians();
-            let to_target = (target_point - eye).normalize();
-            // Up in the world is -y (image y points down); side is horizontal.
-            let up = (-Vector3::y() + to_target * to_target.y).normalize();
-            let side = to_target.cross(&up).normalize();
-            let bias = 3.0f64.to_radians();
-            let (yaw, pitch) = (
-                n01.sample(&mut rng) * sigma,
-                n01.sample(&mut rng) * sigma + bias,
-            );
-            let aim_dir = (to_target + up * pitch.tan() + side * yaw.tan()).normalize();
-            let fingertip = eye + aim_dir * 0.55;
-            let finger = aim_dir; // the finger lies along the eye-fingertip line
-            let landmarks3: Vec<Point3<f64>> = (0..4)
-                .map(|i| fingertip - finger * (0.045 * (3 - i) as f64))
-                .collect();
-            let mut depth = depth;
-            let mut lm = vec![vec![0.5, 0.5]; 21];
-            let pix = Normal::new(0.0, 0.7).map_err(|e| io(dir, e))?;
-            let in_view = landmarks3.iter().all(|p| {
-                let (u, v) = (
-                    p.x / p.z * F + WIDTH as f64 / 2.0,
-                    p.y / p.z * F + HEIGHT as f64 / 2.0,
-                );
-                p.z > 0.2
-                    && (3.0..WIDTH as f64 - 3.0).contains(&u)
-                    && (3.0..HEIGHT as f64 - 3.0).contains(&v)
-            });
-            // A finger pointing along the camera axis is foreshortened: its landmarks' depth
-            // patches would overlap. Real pipelines see this too; the benchmark avoids it.
-            let px: Vec<(f64, f64)> = landmarks3
-                .iter()
-                .map(|p| (p.x / p.z * F, p.y / p.z * F))
-                .collect();
-            let spread = px
-                .windows(2)
-                .all(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1) >= 6.0);
-            if !in_view || !spread {
-                continue;
-            }
-            for (k, p) in landmarks3.iter().enumerate() {
-                let (u, v) = (
-                    p.x / p.z * F + WIDTH as f64 / 2.0,
-                    p.y / p.z * F + HEIGHT as f64 / 2.0,
-                );
-                let (un, vn) = (u + pix.sample(&mut rng), v + pix.sample(&mut rng));
-                lm[5 + k] = vec![un / WIDTH as f64, vn / HEIGHT as f64];
-                for dv in -2i64..=2 {
-                    for du in -2i64..=2 {
-                        let (x, y) = (u.floor() as i64 + du, v.floor() as i64 + dv);
-                        if x >= 0 && y >= 0 && (x as usize) < WIDTH && (y as usize) < HEIGHT {
-                            depth.metres[y as usize * WIDTH + x as usize] = p.z as f32;
-                        }
-                    }
-                }
-            }
-            break (
-                depth,
-                ids,
-                lm,
-                keep,
-                items,
-                target_cat,
-                ambiguity,
-                room,
-                eye,
-                target_point,
-            );
         };
-        let lm = landmark_json;
         write_depth_png(&sdir.join("depth.png"), &depth)?;
         // The VLM: the named category scores higher, but sometimes it is confidently wrong.
         let wrong = rng.random_bool(0.15) && keep.len() > 1;
