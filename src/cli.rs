@@ -6,6 +6,7 @@ mod ground;
 mod motion;
 mod output;
 mod pddl;
+mod plan;
 mod robots;
 mod robots_irm;
 
@@ -35,6 +36,10 @@ enum Command {
     Bench(BenchCommand),
     /// Ground a pointing instruction: belief, execute-or-clarify, and the goal.
     Ground(ground::GroundArgs),
+    /// Task-and-motion planning of a tabletop scene (a built-in demo without one).
+    Plan(plan::PlanArgs),
+    /// Runs every scene below a folder several times and tabulates the results.
+    Suite(plan::SuiteArgs),
     /// Robot models: info, forward and inverse kinematics, inverse reachability.
     #[command(subcommand)]
     Robots(robots::RobotsCommand),
@@ -58,6 +63,8 @@ pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
         Command::Pddl(cmd) => pddl::run(cmd),
         Command::Robots(cmd) => robots::run(cmd),
         Command::Ground(a) => ground::run(&a),
+        Command::Plan(a) => plan::plan(&a),
+        Command::Suite(a) => plan::suite(&a),
         Command::Motion(MotionCommand::Plan(a)) => motion::motion_plan(&a),
         Command::Bench(BenchCommand::Mbm(a)) => motion::bench_mbm(&a),
     }

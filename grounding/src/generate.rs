@@ -197,10 +197,7 @@ fn sample_scenario(
     let up = (-Vector3::y() + to_target * to_target.y).normalize();
     let side = to_target.cross(&up).normalize();
     let bias = 3.0f64.to_radians();
-    let (yaw, pitch) = (
-        n01.sample(rng) * sigma,
-        n01.sample(rng) * sigma + bias,
-    );
+    let (yaw, pitch) = (n01.sample(rng) * sigma, n01.sample(rng) * sigma + bias);
     let aim_dir = (to_target + up * pitch.tan() + side * yaw.tan()).normalize();
     let fingertip = eye + aim_dir * 0.55;
     let finger = aim_dir; // the finger lies along the eye-fingertip line

@@ -60,6 +60,12 @@ impl Source {
         (line + 1, column)
     }
 
+    /// `file:line:column` of a span's start.
+    pub fn location(&self, span: Span) -> String {
+        let (line, column) = self.line_column(span.start);
+        format!("{}:{line}:{column}", self.name)
+    }
+
     /// An error located at `span`.
     pub fn error(&self, span: Span, message: impl Into<String>) -> PddlError {
         let (line, column) = self.line_column(span.start);

@@ -235,7 +235,8 @@ impl<'a> Model<'a> {
                 let mut new = Vec::new();
                 for &ri in stratum {
                     let rule = &self.domain.derived[ri];
-                    self.bindings(&rule.head.params, &mut FxHashMap::default(), &mut |env| {
+                    let mut env = FxHashMap::default();
+                    self.candidates(&rule.head.params, &rule.body, &mut env, &full, &mut |env| {
                         let head = (
                             rule.head.name.text.clone(),
                             rule.head
@@ -279,8 +280,108 @@ impl<'a> Model<'a> {
         };
     }
 
+    /// Bindings of `vars` under which `body` may hold: those matching a state fact of an
+    /// atom the body requires (all bindings when it requires none).
+    fn candidates(
+        &self,
+        vars: &[Typed],
+        body: &Condition,
+        env: &mut FxHashMap<String, String>,
+        s: &FxHashSet<Fact>,
+        f: &mut dyn FnMut(&FxHashMap<String, String>),
+    ) {
+        let mut req = Vec::new();
+        required(body, &mut req);
+        let names: Vec<&str> = vars.iter().map(|v| v.name.text.as_str()).collect();
+        let covered = |a: &Atom| {
+            a.args
+                .iter()
+                .filter(|t| matches!(t, Term::Var(v) if names.contains(&v.text.as_str())))
+                .count()
+        };
+        let Some(atom) = req
+            .into_iter()
+            .filter(|a| covered(a) > 0)
+            .max_by_key(|a| covered(a))
+        else {
+            self.bindings(vars, env, f);
+            return;
+        };
+        let mut seen: FxHashSet<Vec<String>> = FxHashSet::default();
+        for (pred, args) in s {
+            if *pred != atom.predicate.text || args.len() != atom.args.len() {
+                continue;
+            }
+            let mut local: FxHashMap<&str, &str> = FxHashMap::default();
+            let ok = atom.args.iter().zip(args).all(|(t, o)| match t {
+                Term::Const(c) => c.text == *o,
+                Term::Var(v) if names.contains(&v.text.as_str()) => {
+                    match local.get(v.text.as_str()) {
+                        Some(b) => *b == o,
+                        None => {
+                            local.insert(&v.text, o);
+                            true
+                        }
+                    }
+                }
+                Term::Var(v) => env.get(&v.text).is_none_or(|b| b == o),
+            });
+            if !ok {
+                continue;
+            }
+            let typed = vars.iter().all(|v| {
+                local
+                    .get(v.name.text.as_str())
+                    .is_none_or(|o| self.has_type(o, v))
+            });
+            let key: Vec<String> = names
+                .iter()
+                .map(|n| local.get(n).map_or(String::new(), |o| o.to_string()))
+                .collect();
+            if !typed || !seen.insert(key) {
+                continue;
+            }
+            let saved: Vec<(String, Option<String>)> = vars
+                .iter()
+                .map(|v| (v.name.text.clone(), env.get(&v.name.text).cloned()))
+                .collect();
+            for (v, o) in &local {
+                env.insert(v.to_string(), o.to_string());
+            }
+            let rest: Vec<Typed> = vars
+                .iter()
+                .filter(|v| !local.contains_key(v.name.text.as_str()))
+                .cloned()
+                .collect();
+            self.bindings(&rest, env, f);
+            for (v, old) in saved {
+                match old {
+                    Some(o) => env.insert(v, o),
+                    None => env.remove(&v),
+                };
+            }
+        }
+    }
+
     fn holds(&self, c: &Condition, env: &FxHashMap<String, String>, s: &FxHashSet<Fact>) -> bool {
-        self.explain(c, env, s).is_none()
+        match c {
+            Condition::And(cs) => cs.iter().all(|c| self.holds(c, env, s)),
+            Condition::Or(cs) => cs.iter().any(|c| self.holds(c, env, s)),
+            Condition::Not(inner) => !self.holds(inner, env, s),
+            Condition::Imply(a, b) => !self.holds(a, env, s) || self.holds(b, env, s),
+            Condition::Atom(a) => s.contains(&ground_atom(a, env)),
+            Condition::Equals(a, b, _) => resolve(a, env) == resolve(b, env),
+            Condition::Compare(..) => false,
+            Condition::Forall(..) => self.explain(c, env, s).is_none(),
+            Condition::Exists(vars, body) => {
+                let mut found = false;
+                let mut e = env.clone();
+                self.candidates(vars, body, &mut e, s, &mut |env| {
+                    found = found || self.holds(body, env, s)
+                });
+                found
+            }
+        }
     }
 
     /// `None` when `c` holds; otherwise the part of it that fails, instantiated.
@@ -344,13 +445,8 @@ impl<'a> Model<'a> {
                 });
                 why
             }
-            Condition::Exists(vars, body) => {
-                let mut found = false;
-                let mut e = env.clone();
-                self.bindings(vars, &mut e, &mut |env| {
-                    found = found || self.holds(body, env, s)
-                });
-                if found {
+            Condition::Exists(..) => {
+                if self.holds(c, env, s) {
                     None
                 } else {
                     Some(format!("no binding satisfies {}", self.render(c, env)))
@@ -460,6 +556,16 @@ impl<'a> Model<'a> {
             }
             NumExpr::Neg(a) => -self.number(a, env),
         }
+    }
+}
+
+/// Atoms that must be in the state for `c` to hold.
+fn required<'c>(c: &'c Condition, out: &mut Vec<&'c Atom>) {
+    match c {
+        Condition::And(cs) => cs.iter().for_each(|c| required(c, out)),
+        Condition::Atom(a) => out.push(a),
+        Condition::Exists(_, b) => required(b, out),
+        _ => {}
     }
 }
 

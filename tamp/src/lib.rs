@@ -8,6 +8,10 @@ pub mod mbm;
 pub mod motion;
 pub mod recheck;
 pub mod scene;
+pub mod solver;
+pub mod stream;
+pub mod tabletop;
+pub mod world2d;
 
 pub use collision::{Checker, Contact};
 pub use errors::{Result, TampError};

@@ -176,6 +176,7 @@ pub fn load(path: &std::path::Path) -> Result<MbmFile> {
                 surfaces: Vec::new(),
                 objects: Vec::new(),
                 held: None,
+                points: Default::default(),
                 goal: Vec::new(),
                 feasible: true,
             };

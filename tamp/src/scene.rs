@@ -197,6 +197,16 @@ pub struct Held {
     pub grasp: Pose,
 }
 
+/// A continuous goal point with the radius within which an object counts as near it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GoalPoint {
+    /// World position.
+    pub xyz: [f64; 3],
+    /// Radius (m) of `near`, measured in the horizontal plane.
+    pub radius: f64,
+}
+
 /// A scene file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -215,6 +225,9 @@ pub struct Scene {
     /// What is held at the start.
     #[serde(default)]
     pub held: Option<Held>,
+    /// Named goal points, such as the grounded region `r_g` of `(near apple r_g)`.
+    #[serde(default)]
+    pub points: BTreeMap<String, GoalPoint>,
     /// Goal literals, such as `(on apple tray)`.
     #[serde(default)]
     pub goal: Vec<String>,

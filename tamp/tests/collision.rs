@@ -19,6 +19,7 @@ fn empty_scene() -> Scene {
         surfaces: vec![],
         objects: vec![],
         held: None,
+        points: Default::default(),
         goal: vec![],
         feasible: true,
     }

@@ -194,7 +194,7 @@ impl Context<'_> {
                 let universal = matches!(c, Nnf::Forall(..));
                 let mut acc = Vec::new();
                 let mut decided = false;
-                self.for_each_binding(vars, var_types, b, &mut |b| {
+                let mut visit = |b: &mut Vec<u32>| {
                     if decided {
                         return;
                     }
@@ -208,13 +208,71 @@ impl Context<'_> {
                         (Gf::True, true) | (Gf::False, false) => {}
                         (g, _) => acc.push(g),
                     }
-                });
+                };
+                match generator(body, universal, vars) {
+                    // Only bindings under which the generator atom is reachable can matter:
+                    // elsewhere the body is false (exists) or true (forall) outright.
+                    Some(atom) => self.for_each_matching(atom, vars, var_types, b, &mut visit),
+                    None => self.for_each_binding(vars, var_types, b, &mut visit),
+                }
                 match (decided, universal) {
                     (true, true) => Gf::False,
                     (true, false) => Gf::True,
                     (false, true) => gconj(acc),
                     (false, false) => gdisj(acc),
                 }
+            }
+        }
+    }
+
+    /// Bindings of `vars` that make `atom` a reached fact (other variables of `vars`
+    /// enumerated over their types).
+    fn for_each_matching(
+        &self,
+        atom: &LAtom,
+        vars: &[u32],
+        var_types: &[Vec<u32>],
+        b: &mut Vec<u32>,
+        f: &mut dyn FnMut(&mut Vec<u32>),
+    ) {
+        let domains: Vec<Vec<u32>> = vars
+            .iter()
+            .map(|&v| self.syms.domain_of(&var_types[v as usize]))
+            .collect();
+        let rest: Vec<u32> = vars
+            .iter()
+            .copied()
+            .filter(|v| !atom.args.contains(&LTerm::Var(*v)))
+            .collect();
+        for tuple in self.db.tuples_of(atom.pred) {
+            let mut ok = true;
+            let mut set: Vec<u32> = Vec::new();
+            for (t, &o) in atom.args.iter().zip(tuple) {
+                let want = match *t {
+                    LTerm::Obj(x) => Some(x),
+                    LTerm::Var(v) => match vars.iter().position(|&q| q == v) {
+                        Some(k) if b[v as usize] == UNBOUND => {
+                            if domains[k].binary_search(&o).is_err() {
+                                ok = false;
+                                break;
+                            }
+                            b[v as usize] = o;
+                            set.push(v);
+                            None
+                        }
+                        _ => Some(b[v as usize]),
+                    },
+                };
+                if want.is_some_and(|w| w != o) {
+                    ok = false;
+                    break;
+                }
+            }
+            if ok {
+                self.for_each_binding(&rest, var_types, b, f);
+            }
+            for v in set {
+                b[v as usize] = UNBOUND;
             }
         }
     }
@@ -499,4 +557,27 @@ fn stratify(out: &Out, domain: &Domain) -> Result<(Vec<Axiom>, Vec<usize>)> {
         starts = vec![0, 0];
     }
     Ok((axioms, starts))
+}
+
+/// A literal of a quantifier's body that must hold (exists: a positive conjunct) or whose
+/// negation must fail (forall: a negative disjunct) for a binding to matter, naming the
+/// most quantified variables.
+fn generator<'n>(body: &'n Nnf, universal: bool, vars: &[u32]) -> Option<&'n LAtom> {
+    let parts: &[Nnf] = match (body, universal) {
+        (Nnf::And(ps), false) | (Nnf::Or(ps), true) => ps,
+        (lit @ Nnf::Lit(..), _) => std::slice::from_ref(lit),
+        _ => return None,
+    };
+    parts
+        .iter()
+        .filter_map(|p| match p {
+            Nnf::Lit(pos, a) if *pos != universal => Some(a),
+            _ => None,
+        })
+        .max_by_key(|a| {
+            vars.iter()
+                .filter(|v| a.args.contains(&LTerm::Var(**v)))
+                .count()
+        })
+        .filter(|a| vars.iter().any(|v| a.args.contains(&LTerm::Var(*v))))
 }

@@ -71,6 +71,13 @@ impl FactDb {
         self.counts[pred as usize]
     }
 
+    /// The argument tuples of a predicate's reached atoms, in insertion order.
+    pub fn tuples_of(&self, pred: u32) -> impl Iterator<Item = &[u32]> {
+        let a = self.arity[pred as usize];
+        let all = &self.tuples[pred as usize];
+        (0..self.counts[pred as usize]).map(move |t| &all[t * a..(t + 1) * a])
+    }
+
     /// The arguments of fact `id`.
     pub fn args(&self, id: u32) -> (u32, &[u32]) {
         let (p, t) = self.facts[id as usize];

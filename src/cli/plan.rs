@@ -1,0 +1,302 @@
+//! `migu plan` and `migu suite`: the TAMP solver on tabletop scenes.
+
+use super::CliError;
+use super::output::{emit, write_atomic};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use migu_tamp::scene::Scene;
+use migu_tamp::solver::{SolverAlgorithm, SolverConfig};
+use migu_tamp::tabletop::{SceneOutcome, plan_scene};
+use rayon::prelude::*;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+/// The demo scene built into the program.
+const DEMO: &str = include_str!("../../domains/tabletop/scenes/01_pick_place.json");
+
+/// Arguments of `migu plan`.
+#[derive(Debug, Args)]
+pub struct PlanArgs {
+    /// The scene file; without it, a built-in demo (pick a bottle, place it on the left).
+    scene: Option<PathBuf>,
+    /// Seed of every sampler.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Time limit (s).
+    #[arg(long, default_value_t = 60.0)]
+    time_limit: f64,
+    /// `adaptive` (default) or `incremental`.
+    #[arg(long, default_value = "adaptive")]
+    algorithm: SolverAlgorithm,
+    /// Write the plan JSON here instead of stdout.
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+fn load(path: Option<&Path>) -> Result<(String, Scene), CliError> {
+    match path {
+        Some(p) => Ok((p.display().to_string(), Scene::load(p)?)),
+        None => Ok(("<demo>".into(), Scene::from_json("<demo>", DEMO)?)),
+    }
+}
+
+fn config(seed: u64, time_limit: f64, algorithm: SolverAlgorithm) -> SolverConfig {
+    SolverConfig {
+        seed,
+        algorithm,
+        time_limit: Duration::from_secs_f64(time_limit.max(0.0)),
+        ..Default::default()
+    }
+}
+
+/// Runs `migu plan`: exit 0 with a plan, 1 without one.
+pub fn plan(a: &PlanArgs) -> Result<ExitCode, CliError> {
+    let (name, scene) = load(a.scene.as_deref())?;
+    let t = Instant::now();
+    let outcome = plan_scene(&scene, &config(a.seed, a.time_limit, a.algorithm))
+        .map_err(|e| CliError::Input(format!("{name}: {e}")))?;
+    match outcome {
+        SceneOutcome::Plan(p) => {
+            let json = serde_json::to_string_pretty(&serde_json::json!({
+                "scene": name, "algorithm": a.algorithm, "seed": a.seed,
+                "steps": p.steps, "cost": p.cost, "statistics": p.statistics,
+                "replay": "passed",
+            }))
+            .map_err(|e| CliError::Input(e.to_string()))?;
+            match &a.out {
+                Some(o) => write_atomic(o, format!("{json}\n").as_bytes())?,
+                None => emit(&format!("{json}\n")),
+            }
+            eprintln!(
+                "{name}: plan of {} steps in {:.3} s ({} searches, {} stream calls); replay passed",
+                p.steps.len(),
+                t.elapsed().as_secs_f64(),
+                p.statistics.searches,
+                p.statistics
+                    .evaluations
+                    .values()
+                    .map(|e| e.0)
+                    .sum::<usize>()
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        SceneOutcome::NoPlan(f) => {
+            eprintln!(
+                "{name}: no plan ({:.3} s): {}",
+                t.elapsed().as_secs_f64(),
+                f.reason
+            );
+            Ok(ExitCode::from(1))
+        }
+        SceneOutcome::ReplayFailed(why) => {
+            eprintln!("{name}: the plan failed the independent replay, not written: {why}");
+            Ok(ExitCode::from(1))
+        }
+    }
+}
+
+/// Arguments of `migu suite`.
+#[derive(Debug, Args)]
+pub struct SuiteArgs {
+    /// Folder searched for scene files (`*.json`).
+    dir: PathBuf,
+    /// Runs per scene (seeds 0..K).
+    #[arg(long, default_value_t = 10)]
+    seeds: u64,
+    /// Parallel runs.
+    #[arg(long, default_value_t = 1)]
+    jobs: usize,
+    /// Time limit per run (s).
+    #[arg(long, default_value_t = 30.0)]
+    time_limit: f64,
+    /// `adaptive`, `incremental`, or `both` (side by side).
+    #[arg(long, default_value = "adaptive")]
+    algorithm: String,
+    /// Write the results as JSON here.
+    #[arg(long)]
+    json: Option<PathBuf>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+struct Run {
+    solved: bool,
+    recheck_failure: bool,
+    seconds: f64,
+    steps: usize,
+    evaluations: usize,
+}
+
+#[derive(Debug, Serialize)]
+struct SceneRow {
+    path: String,
+    algorithm: SolverAlgorithm,
+    feasible: bool,
+    runs: usize,
+    solved: usize,
+    recheck_failures: usize,
+    median_s: f64,
+    max_s: f64,
+}
+
+fn scenes_in(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
+    let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)?
+        .map(|e| e.map(|e| e.path()))
+        .collect::<std::io::Result<_>>()?;
+    entries.sort();
+    for p in entries {
+        if p.is_dir() {
+            scenes_in(&p, out)?;
+        } else if p.extension().is_some_and(|e| e == "json") {
+            out.push(p);
+        }
+    }
+    Ok(())
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Runs `migu suite`: exit 0 when every run ended as its scene declares, 1 otherwise.
+pub fn suite(a: &SuiteArgs) -> Result<ExitCode, CliError> {
+    let algorithms: Vec<SolverAlgorithm> = match a.algorithm.as_str() {
+        "both" => vec![SolverAlgorithm::Adaptive, SolverAlgorithm::Incremental],
+        other => vec![other.parse().map_err(CliError::Input)?],
+    };
+    let mut paths = Vec::new();
+    scenes_in(&a.dir, &mut paths)
+        .map_err(|e| CliError::Input(format!("{}: {e}", a.dir.display())))?;
+    if paths.is_empty() {
+        return Err(CliError::Input(format!(
+            "{}: no scene files (*.json)",
+            a.dir.display()
+        )));
+    }
+    let scenes: Vec<(PathBuf, Scene)> = paths
+        .into_iter()
+        .map(|p| Scene::load(&p).map(|s| (p, s)))
+        .collect::<Result<_, _>>()?;
+    let jobs: Vec<(usize, SolverAlgorithm, u64)> = (0..scenes.len())
+        .flat_map(|i| {
+            algorithms
+                .iter()
+                .flat_map(move |&al| (0..a.seeds).map(move |s| (i, al, s)))
+        })
+        .collect();
+    let bar = ProgressBar::new(jobs.len() as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} runs {elapsed}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(a.jobs.max(1))
+        .build()
+        .map_err(|e| CliError::Input(e.to_string()))?;
+    let runs: Vec<Result<Run, String>> = pool.install(|| {
+        jobs.par_iter()
+            .map(|&(i, al, seed)| {
+                let t = Instant::now();
+                let out = plan_scene(&scenes[i].1, &config(seed, a.time_limit, al));
+                bar.inc(1);
+                let seconds = t.elapsed().as_secs_f64();
+                out.map(|o| match o {
+                    SceneOutcome::Plan(p) => Run {
+                        solved: true,
+                        recheck_failure: false,
+                        seconds,
+                        steps: p.steps.len(),
+                        evaluations: p.statistics.evaluations.values().map(|e| e.0).sum(),
+                    },
+                    SceneOutcome::NoPlan(f) => Run {
+                        solved: false,
+                        recheck_failure: false,
+                        seconds,
+                        steps: 0,
+                        evaluations: f.statistics.evaluations.values().map(|e| e.0).sum(),
+                    },
+                    SceneOutcome::ReplayFailed(_) => Run {
+                        solved: false,
+                        recheck_failure: true,
+                        seconds,
+                        steps: 0,
+                        evaluations: 0,
+                    },
+                })
+                .map_err(|e| format!("{}: {e}", scenes[i].0.display()))
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+    let mut rows = Vec::new();
+    let mut table = format!(
+        "{:<42} {:<11} {:>8} {:>9} {:>8} {:>6} {:>7} {:>8}\n",
+        "scene", "algorithm", "ok/runs", "median s", "worst s", "steps", "evals", "recheck"
+    );
+    let mut all_right = true;
+    for (i, (path, scene)) in scenes.iter().enumerate() {
+        for &al in &algorithms {
+            let mine: Vec<Run> = jobs
+                .iter()
+                .zip(&runs)
+                .filter(|((j, a2, _), _)| *j == i && *a2 == al)
+                .map(|(_, r)| r.clone())
+                .collect::<Result<_, _>>()
+                .map_err(CliError::Input)?;
+            // An infeasible scene is right when it ends without a plan.
+            let right = mine
+                .iter()
+                .filter(|r| {
+                    if scene.feasible {
+                        r.solved
+                    } else {
+                        !r.solved && !r.recheck_failure
+                    }
+                })
+                .count();
+            let failures = mine.iter().filter(|r| r.recheck_failure).count();
+            all_right &= right == mine.len();
+            let times: Vec<f64> = mine.iter().map(|r| r.seconds).collect();
+            let row = SceneRow {
+                path: path.display().to_string(),
+                algorithm: al,
+                feasible: scene.feasible,
+                runs: mine.len(),
+                solved: right,
+                recheck_failures: failures,
+                median_s: median(times.clone()),
+                max_s: times.iter().copied().fold(0.0, f64::max),
+            };
+            let solved: Vec<&Run> = mine.iter().filter(|r| r.solved).collect();
+            table.push_str(&format!(
+                "{:<42} {:<11} {:>8} {:>9.3} {:>8.3} {:>6} {:>7} {:>8}\n",
+                path.file_name()
+                    .map_or(String::new(), |f| f.to_string_lossy().to_string()),
+                format!("{al:?}").to_lowercase(),
+                format!("{}/{}", row.solved, row.runs),
+                row.median_s,
+                row.max_s,
+                median(solved.iter().map(|r| r.steps as f64).collect()),
+                median(mine.iter().map(|r| r.evaluations as f64).collect()),
+                failures
+            ));
+            rows.push(row);
+        }
+    }
+    emit(&table);
+    if let Some(p) = &a.json {
+        let json = serde_json::to_string_pretty(&serde_json::json!({ "scenes": rows }))
+            .map_err(|e| CliError::Input(e.to_string()))?;
+        write_atomic(p, format!("{json}\n").as_bytes())?;
+    }
+    Ok(if all_right {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}

@@ -1,0 +1,43 @@
+//! Solves a tabletop scene and prints the plan, statistics and the replay's verdict.
+//! `cargo run --release -p migu-tamp --example tabletop_solve -- domains/tabletop/scenes/01_pick_place.json [seed] [adaptive|incremental]`
+use migu_robots::Robot;
+use migu_tamp::Checker;
+use migu_tamp::scene::Scene;
+use migu_tamp::solver::{SolverConfig, solve};
+use migu_tamp::tabletop;
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let path = args
+        .get(1)
+        .map_or("domains/tabletop/scenes/01_pick_place.json", |s| s.as_str());
+    let seed = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(0);
+    let algorithm = args.get(3).and_then(|s| s.parse().ok()).unwrap_or_default();
+    let scene = Scene::load(std::path::Path::new(path)).expect("valid scene");
+    let robot = Robot::named(&scene.robot.name).expect("known robot");
+    let start = Checker::new(&robot, &scene, tabletop::GROUP)
+        .expect("checker")
+        .start();
+    let task = tabletop::task(&scene, &start).expect("task");
+    let registry = tabletop::registry(&robot, &scene).expect("streams");
+    let config = SolverConfig {
+        seed,
+        algorithm,
+        ..Default::default()
+    };
+    let t = std::time::Instant::now();
+    match solve(&task, &registry, &config).expect("consistent task") {
+        Ok(plan) => {
+            for s in &plan.steps {
+                println!("({} {})", s.action, s.args.join(" "));
+            }
+            println!("{:.3} s", t.elapsed().as_secs_f64());
+            println!(
+                "replay: {:?}",
+                tabletop::replay(&robot, &scene, &start, &plan)
+            );
+            println!("{:?}", plan.statistics);
+        }
+        Err(f) => println!("no plan ({:.3} s): {}", t.elapsed().as_secs_f64(), f.reason),
+    }
+}

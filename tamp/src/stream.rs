@@ -1,0 +1,304 @@
+//! Streams: the samplers, tests and cost functions a `stream.pddl` names, bound to Rust code.
+//!
+//! A stream instance is a stream with its inputs bound; the solver asks it for one batch of
+//! outputs per call until it says it is exhausted. Values of the application's type `V`
+//! (poses, grasps, configurations, trajectories) live in the solver's store and reach
+//! implementations as [`Object`]s.
+
+use migu_pddl::stream::StreamFile;
+use std::collections::BTreeMap;
+use std::fmt;
+
+/// A PDDL object as a stream sees it: a plain name (a block, a surface) or a value.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Object<V> {
+    /// An object of the problem without a continuous value.
+    Symbol(String),
+    /// A continuous value produced by a stream or given by the problem.
+    Value(V),
+}
+
+impl<V> Object<V> {
+    /// The value, when the object has one.
+    pub fn value(&self) -> Option<&V> {
+        match self {
+            Object::Value(v) => Some(v),
+            Object::Symbol(_) => None,
+        }
+    }
+
+    /// The name, when the object is a plain symbol.
+    pub fn symbol(&self) -> Option<&str> {
+        match self {
+            Object::Symbol(s) => Some(s),
+            Object::Value(_) => None,
+        }
+    }
+}
+
+/// A fluent fact of the state in which a fluent stream's output will be used.
+#[derive(Debug, Clone)]
+pub struct FluentFact<V> {
+    /// The predicate, lower-case.
+    pub predicate: String,
+    /// Its arguments, each with its name.
+    pub args: Vec<(String, Object<V>)>,
+}
+
+/// What one call of a generator returns.
+#[derive(Debug, Clone)]
+pub struct Batch<V> {
+    /// New output tuples, each with one value per declared output (may be empty).
+    pub outputs: Vec<Vec<V>>,
+    /// True when the instance will never produce anything more.
+    pub exhausted: bool,
+}
+
+impl<V> Batch<V> {
+    /// One output tuple; more may follow.
+    pub fn one(values: Vec<V>) -> Self {
+        Batch {
+            outputs: vec![values],
+            exhausted: false,
+        }
+    }
+
+    /// One output tuple and nothing after it.
+    pub fn last(values: Vec<V>) -> Self {
+        Batch {
+            outputs: vec![values],
+            exhausted: true,
+        }
+    }
+
+    /// Nothing this time; the instance may be asked again.
+    pub fn empty() -> Self {
+        Batch {
+            outputs: Vec::new(),
+            exhausted: false,
+        }
+    }
+
+    /// Nothing now or ever.
+    pub fn done() -> Self {
+        Batch {
+            outputs: Vec::new(),
+            exhausted: true,
+        }
+    }
+}
+
+/// A stream instance: a generator over fixed inputs.
+pub trait Generator<V> {
+    /// Produces the next batch of outputs.
+    fn next_batch(&mut self) -> Batch<V>;
+}
+
+/// What a stream implementation is given when it is instantiated.
+pub struct Call<'a, V> {
+    /// The bound inputs, in declaration order.
+    pub inputs: &'a [Object<V>],
+    /// The fluent facts of the state where the output is used (fluent streams only).
+    pub fluents: &'a [FluentFact<V>],
+    /// A seed derived from the solver's seed and the instance, so sampling does not depend
+    /// on the order in which instances are evaluated.
+    pub seed: u64,
+}
+
+/// A conditional generator: makes a [`Generator`] for given inputs.
+pub type StreamFn<V> = Box<dyn Fn(&Call<'_, V>) -> Box<dyn Generator<V>> + Send + Sync>;
+/// A boolean test of inputs.
+pub type TestFn<V> = Box<dyn Fn(&[Object<V>]) -> bool + Send + Sync>;
+/// A numeric function of inputs (a cost).
+pub type FunctionFn<V> = Box<dyn Fn(&[Object<V>]) -> f64 + Send + Sync>;
+
+/// A generator made from a closure called once per batch.
+pub struct FnGenerator<F>(pub F);
+
+impl<V, F: FnMut() -> Batch<V>> Generator<V> for FnGenerator<F> {
+    fn next_batch(&mut self) -> Batch<V> {
+        (self.0)()
+    }
+}
+
+/// An implementation of a declared stream.
+pub enum Implementation<V> {
+    /// A generator with `outputs` outputs.
+    Stream {
+        /// Number of inputs.
+        inputs: usize,
+        /// Number of outputs.
+        outputs: usize,
+        /// The instantiating function.
+        make: StreamFn<V>,
+    },
+    /// A test (a stream without outputs, or a `:predicate`).
+    Test {
+        /// Number of inputs.
+        inputs: usize,
+        /// The test.
+        test: TestFn<V>,
+    },
+    /// A `:function`.
+    Function {
+        /// Number of arguments.
+        inputs: usize,
+        /// The function.
+        eval: FunctionFn<V>,
+    },
+}
+
+impl<V> Implementation<V> {
+    fn shape(&self) -> (usize, usize, &'static str) {
+        match self {
+            Implementation::Stream {
+                inputs, outputs, ..
+            } => (*inputs, *outputs, "stream"),
+            Implementation::Test { inputs, .. } => (*inputs, 0, "test"),
+            Implementation::Function { inputs, .. } => (*inputs, 0, "function"),
+        }
+    }
+}
+
+/// A stream file's declaration does not match the registered implementations.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BindError {
+    /// `file:line:column` of the declaration.
+    pub location: String,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl fmt::Display for BindError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: {}", self.location, self.message)
+    }
+}
+
+impl std::error::Error for BindError {}
+
+/// Named implementations, bound to a stream file by [`Registry::check`].
+pub struct Registry<V> {
+    entries: BTreeMap<String, Implementation<V>>,
+}
+
+impl<V> Default for Registry<V> {
+    fn default() -> Self {
+        Registry {
+            entries: BTreeMap::new(),
+        }
+    }
+}
+
+impl<V> Registry<V> {
+    /// An empty registry.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Registers a generator stream.
+    pub fn stream(
+        &mut self,
+        name: &str,
+        inputs: usize,
+        outputs: usize,
+        make: impl Fn(&Call<'_, V>) -> Box<dyn Generator<V>> + Send + Sync + 'static,
+    ) -> &mut Self {
+        self.entries.insert(
+            name.to_lowercase(),
+            Implementation::Stream {
+                inputs,
+                outputs,
+                make: Box::new(make),
+            },
+        );
+        self
+    }
+
+    /// Registers a test.
+    pub fn test(
+        &mut self,
+        name: &str,
+        inputs: usize,
+        test: impl Fn(&[Object<V>]) -> bool + Send + Sync + 'static,
+    ) -> &mut Self {
+        self.entries.insert(
+            name.to_lowercase(),
+            Implementation::Test {
+                inputs,
+                test: Box::new(test),
+            },
+        );
+        self
+    }
+
+    /// Registers a cost function.
+    pub fn function(
+        &mut self,
+        name: &str,
+        inputs: usize,
+        eval: impl Fn(&[Object<V>]) -> f64 + Send + Sync + 'static,
+    ) -> &mut Self {
+        self.entries.insert(
+            name.to_lowercase(),
+            Implementation::Function {
+                inputs,
+                eval: Box::new(eval),
+            },
+        );
+        self
+    }
+
+    /// The implementation registered under `name`.
+    pub fn get(&self, name: &str) -> Option<&Implementation<V>> {
+        self.entries.get(name)
+    }
+
+    /// Checks that every stream, predicate and function the file declares has an
+    /// implementation of the same kind and arity. Returns every mismatch.
+    pub fn check(&self, file: &StreamFile) -> Result<(), Vec<BindError>> {
+        let mut errors = Vec::new();
+        let mut expect = |name: &str, span, inputs: usize, outputs: usize, kind: &str| {
+            let location = file.source.location(span);
+            match self.entries.get(name) {
+                None => errors.push(BindError {
+                    location,
+                    message: format!("{kind} `{name}` is declared but has no implementation"),
+                }),
+                Some(imp) => {
+                    let (i, o, k) = imp.shape();
+                    if k != kind || i != inputs || o != outputs {
+                        errors.push(BindError {
+                            location,
+                            message: format!(
+                                "{kind} `{name}` is declared with {inputs} input(s) and {outputs} \
+                                 output(s), its implementation is a {k} with {i} and {o}"
+                            ),
+                        });
+                    }
+                }
+            }
+        };
+        for s in &file.streams {
+            let kind = if s.is_test() { "test" } else { "stream" };
+            expect(&s.name.text, s.span, s.inputs.len(), s.outputs.len(), kind);
+        }
+        for p in &file.predicates {
+            expect(&p.head.predicate.text, p.span, p.head.args.len(), 0, "test");
+        }
+        for f in &file.functions {
+            expect(
+                &f.head.predicate.text,
+                f.span,
+                f.head.args.len(),
+                0,
+                "function",
+            );
+        }
+        if errors.is_empty() {
+            Ok(())
+        } else {
+            Err(errors)
+        }
+    }
+}

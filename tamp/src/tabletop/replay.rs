@@ -1,0 +1,298 @@
+//! The geometric replay of a tabletop plan, independent of the streams: the scene is
+//! stepped through the plan, every path re-checked with the exact [`Rechecker`] among the
+//! objects where they stand at that step (the held object attached), grasps checked by
+//! forward kinematics, placements checked for support and overlap, and the goal evaluated
+//! on the final poses.
+//!
+//! The instant of contact is not a collision: an approach is checked up to 85% of the way to
+//! the grasp configuration with the target left out, and the object is attached from there.
+
+use super::{GROUP, TableValue};
+use crate::geometry::WorldShape;
+use crate::recheck::Rechecker;
+use crate::scene::{Held, Pose, Scene, half_height};
+use crate::solver::TampSolution;
+use migu_robots::{Chain, Robot};
+use nalgebra::Isometry3;
+use std::collections::BTreeMap;
+
+/// Checks of paths: the largest joint step between checked configurations (rad).
+pub const REPLAY_RESOLUTION: f64 = 0.005;
+
+struct State<'a> {
+    robot: &'a Robot,
+    scene: &'a Scene,
+    poses: BTreeMap<String, Isometry3<f64>>,
+    held: Option<(String, Isometry3<f64>)>,
+    q: Vec<f64>,
+}
+
+impl State<'_> {
+    fn scene(&self, without: Option<&str>, held: bool) -> Scene {
+        let mut s = self.scene.clone();
+        s.objects.retain(|o| {
+            let n = o.name.to_lowercase();
+            Some(n.as_str()) != without
+                && (self.poses.contains_key(&n)
+                    || (held && self.held.as_ref().is_some_and(|(h, _)| *h == n)))
+        });
+        for o in &mut s.objects {
+            if let Some(p) = self.poses.get(&o.name.to_lowercase()) {
+                o.pose = Pose::from_isometry(p);
+            }
+        }
+        s.held = if held {
+            self.held.as_ref().map(|(o, g)| Held {
+                object: s
+                    .objects
+                    .iter()
+                    .find(|x| x.name.to_lowercase() == *o)
+                    .map_or(o.clone(), |x| x.name.clone()),
+                grasp: Pose::from_isometry(g),
+            })
+        } else {
+            None
+        };
+        s
+    }
+
+    fn check(&self, path: &[Vec<f64>], without: Option<&str>, held: bool) -> Result<(), String> {
+        let scene = self.scene(without, held);
+        let mut re = Rechecker::new(self.robot, &scene, GROUP).map_err(|e| e.to_string())?;
+        match re.check_path(path, REPLAY_RESOLUTION) {
+            None => Ok(()),
+            Some(why) => Err(why),
+        }
+    }
+}
+
+fn lerp(a: &[f64], b: &[f64], t: f64) -> Vec<f64> {
+    a.iter().zip(b).map(|(x, y)| x + t * (y - x)).collect()
+}
+
+fn same_q(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-9)
+}
+
+fn close(a: &Isometry3<f64>, b: &Isometry3<f64>, tol: f64) -> bool {
+    (a.translation.vector - b.translation.vector).norm() < tol
+        && a.rotation.angle_to(&b.rotation) < 10.0 * tol
+}
+
+/// Replays `plan` in `scene` and returns the first problem found.
+pub fn replay(
+    robot: &Robot,
+    scene: &Scene,
+    start: &[f64],
+    plan: &TampSolution<TableValue>,
+) -> Result<(), String> {
+    let mut template = robot.reference.clone();
+    for (name, v) in &scene.robot.configuration {
+        template[robot.model.joint(name).map_err(|e| e.to_string())?] = *v;
+    }
+    let group = robot.group(GROUP).map_err(|e| e.to_string())?;
+    let chain = Chain::new(robot, group, true, &template);
+    let base = scene.robot.base.isometry();
+    let tool_at = |q: &[f64]| base * chain.forward(q);
+    let shapes: BTreeMap<String, _> = scene
+        .objects
+        .iter()
+        .map(|o| (o.name.to_lowercase(), o.shape.clone()))
+        .collect();
+    let mut st = State {
+        robot,
+        scene,
+        poses: scene
+            .objects
+            .iter()
+            .filter(|o| scene.held.as_ref().is_none_or(|h| h.object != o.name))
+            .map(|o| (o.name.to_lowercase(), o.pose.isometry()))
+            .collect(),
+        held: scene
+            .held
+            .as_ref()
+            .map(|h| (h.object.to_lowercase(), h.grasp.isometry())),
+        q: start.to_vec(),
+    };
+    let value = |name: &str| plan.value(name);
+    let conf = |name: &str| match value(name) {
+        Some(TableValue::Conf { q }) => Ok(q.clone()),
+        _ if name == "q0" => Ok(start.to_vec()),
+        _ => Err(format!("`{name}` is not a configuration")),
+    };
+    let iso = |name: &str| -> Result<Isometry3<f64>, String> {
+        if let Some(v) = value(name).and_then(|v| v.isometry()) {
+            return Ok(v);
+        }
+        if let Some(o) = name.strip_prefix("p0-") {
+            if let Some(m) = scene.objects.iter().find(|m| m.name.to_lowercase() == o) {
+                return Ok(m.pose.isometry());
+            }
+        }
+        if let Some(o) = name.strip_prefix("g0-") {
+            if let Some(h) = scene.held.as_ref().filter(|h| h.object.to_lowercase() == o) {
+                return Ok(h.grasp.isometry());
+            }
+        }
+        Err(format!("`{name}` is not a pose or grasp"))
+    };
+    let path = |name: &str| match value(name) {
+        Some(TableValue::Traj { path, .. }) if !path.is_empty() => Ok(path.clone()),
+        _ => Err(format!("`{name}` is not a trajectory")),
+    };
+    for (k, step) in plan.steps.iter().enumerate() {
+        let at = |m: String| {
+            format!(
+                "step {} ({} {}): {m}",
+                k + 1,
+                step.action,
+                step.args.join(" ")
+            )
+        };
+        let a = &step.args;
+        match step.action.as_str() {
+            "move_free" | "move_holding" => {
+                let (q1, q2) = (conf(&a[0]).map_err(at)?, conf(&a[1]).map_err(at)?);
+                let p = path(a.last().expect("trajectory argument")).map_err(at)?;
+                if !same_q(&st.q, &q1)
+                    || !same_q(&p[0], &q1)
+                    || !same_q(p.last().expect("path"), &q2)
+                {
+                    return Err(at("the path does not join the configurations".into()));
+                }
+                let holding = step.action == "move_holding";
+                if holding != st.held.is_some() {
+                    return Err(at("the hand is not as the action assumes".into()));
+                }
+                st.check(&p, None, holding)
+                    .map_err(|w| at(format!("collision: {w}")))?;
+                st.q = q2;
+            }
+            "pick" | "place" => {
+                let o = a[0].clone();
+                let (p, g) = (iso(&a[1]).map_err(at)?, iso(&a[2]).map_err(at)?);
+                let q = conf(&a[3]).map_err(at)?;
+                let approach = path(&a[4]).map_err(at)?;
+                let grasp_q = approach.last().expect("approach").clone();
+                if !same_q(&st.q, &q) || !same_q(&approach[0], &q) {
+                    return Err(at("the robot is not at the approach configuration".into()));
+                }
+                if !close(&tool_at(&grasp_q), &(p * g.inverse()), 2e-3) {
+                    return Err(at("the gripper does not reach the grasp".into()));
+                }
+                let near = lerp(&q, &grasp_q, 0.85);
+                if step.action == "pick" {
+                    if st.held.is_some() || st.poses.get(&o).is_none_or(|x| !close(x, &p, 1e-6)) {
+                        return Err(at(format!(
+                            "`{o}` is not there to pick, or the hand is full"
+                        )));
+                    }
+                    st.check(&[q.clone(), near.clone()], Some(&o), false)
+                        .map_err(|w| at(format!("approach collides: {w}")))?;
+                    st.poses.remove(&o);
+                    st.held = Some((o, g));
+                    st.check(&[near, q.clone()], None, true)
+                        .map_err(|w| at(format!("retreat collides: {w}")))?;
+                } else {
+                    if st
+                        .held
+                        .as_ref()
+                        .is_none_or(|(h, hg)| *h != o || !close(hg, &g, 1e-6))
+                    {
+                        return Err(at(format!("`{o}` is not held with that grasp")));
+                    }
+                    st.check(&[q.clone(), near.clone()], None, true)
+                        .map_err(|w| at(format!("approach collides: {w}")))?;
+                    let shape = shapes
+                        .get(&o)
+                        .ok_or_else(|| at(format!("unknown object `{o}`")))?;
+                    let placed = WorldShape::new(&o, shape, &p);
+                    for (other, pose) in &st.poses {
+                        let s2 = &shapes[other];
+                        let w2 = WorldShape::new(other, s2, pose);
+                        let d = parry3d::query::distance(
+                            &placed.shape_pose,
+                            placed.shape.as_ref(),
+                            &w2.shape_pose,
+                            w2.shape.as_ref(),
+                        )
+                        .unwrap_or(0.0);
+                        if d < 0.0 || (d == 0.0 && !stacked(shape, &p, s2, pose)) {
+                            return Err(at(format!("`{o}` is placed into `{other}`")));
+                        }
+                    }
+                    let supported = super::support_of(scene, shape, &shift_down(&p)).is_some()
+                        || st
+                            .poses
+                            .iter()
+                            .any(|(other, pose)| stacked(shape, &p, &shapes[other], pose));
+                    if !supported {
+                        return Err(at(format!("`{o}` is placed on nothing")));
+                    }
+                    st.held = None;
+                    st.poses.insert(o.clone(), p);
+                    st.check(&[near, q.clone()], Some(&o), false)
+                        .map_err(|w| at(format!("retreat collides: {w}")))?;
+                }
+                st.q = q;
+            }
+            other => return Err(at(format!("unknown action `{other}`"))),
+        }
+    }
+    for literal in &scene.goal {
+        let words: Vec<String> = literal
+            .trim_matches(|c| c == '(' || c == ')')
+            .split_whitespace()
+            .map(|w| w.to_lowercase())
+            .collect();
+        let ok = match words.as_slice() {
+            [p, o] if p == "holding" => st.held.as_ref().is_some_and(|(h, _)| h == o),
+            [p, o, s] if p == "on" => st.poses.get(o).is_some_and(|pose| {
+                let shape = &shapes[o];
+                super::support_of(scene, shape, &shift_down(pose))
+                    .is_some_and(|x| x.to_lowercase() == *s)
+                    || st
+                        .poses
+                        .get(s)
+                        .is_some_and(|below| stacked(shape, pose, &shapes[s], below))
+            }),
+            [p, o, r] if p == "near" => {
+                let point = scene.points.iter().find(|(n, _)| n.to_lowercase() == *r);
+                st.poses.get(o).zip(point).is_some_and(|(pose, (_, pt))| {
+                    (pose.translation.x - pt.xyz[0]).hypot(pose.translation.y - pt.xyz[1])
+                        <= pt.radius + 1e-9
+                })
+            }
+            _ => {
+                return Err(format!(
+                    "the replay cannot evaluate the goal literal {literal}"
+                ));
+            }
+        };
+        if !ok {
+            return Err(format!("the goal {literal} does not hold after the plan"));
+        }
+    }
+    Ok(())
+}
+
+/// The pose lowered by the placement clearance (to test it against its support).
+fn shift_down(p: &Isometry3<f64>) -> Isometry3<f64> {
+    let mut q = *p;
+    q.translation.z -= super::streams::CLEARANCE;
+    q
+}
+
+/// Whether an object at `p` rests on another at `below`.
+fn stacked(
+    shape: &migu_robots::model::Shape,
+    p: &Isometry3<f64>,
+    below_shape: &migu_robots::model::Shape,
+    below: &Isometry3<f64>,
+) -> bool {
+    let gap = p.translation.z - half_height(shape) - below.translation.z - half_height(below_shape);
+    let dxy = (p.translation.vector - below.translation.vector)
+        .xy()
+        .norm();
+    (-1e-4..=2e-3).contains(&gap) && dxy < 0.02
+}

@@ -1,0 +1,45 @@
+//! Binding stream declarations to implementations: every mismatch is an error with its place.
+
+use migu_tamp::stream::{Batch, FnGenerator, Registry};
+
+const STREAMS: &str = "(define (stream s)
+  (:stream sample-pose :inputs (?o) :domain (Block ?o) :outputs (?p) :certified (Pose ?o ?p))
+  (:stream test-free :inputs (?a ?p ?b ?q) :domain (and (Pose ?a ?p) (Pose ?b ?q))
+    :certified (Free ?a ?p ?b ?q))
+  (:function (Dist ?p ?q) (and (Conf ?p) (Conf ?q))))";
+
+fn file() -> migu_pddl::stream::StreamFile {
+    migu_pddl::parse_stream_file("s.pddl", STREAMS).unwrap()
+}
+
+#[test]
+fn a_complete_registry_binds() {
+    let mut r: Registry<f64> = Registry::new();
+    r.stream("sample-pose", 1, 1, |_| {
+        Box::new(FnGenerator(|| Batch::one(vec![1.0])))
+    });
+    r.test("test-free", 4, |_| true);
+    r.function("dist", 2, |_| 1.0);
+    assert!(r.check(&file()).is_ok());
+}
+
+#[test]
+fn missing_and_mismatched_implementations_are_reported_with_their_line() {
+    let mut r: Registry<f64> = Registry::new();
+    r.stream("sample-pose", 1, 2, |_| Box::new(FnGenerator(Batch::done)));
+    r.function("dist", 2, |_| 1.0);
+    let errors = r.check(&file()).unwrap_err();
+    assert_eq!(errors.len(), 2, "{errors:?}");
+    assert!(errors[0].location.starts_with("s.pddl:2:"));
+    assert!(
+        errors[0].message.contains("1 input(s) and 1 output(s)"),
+        "{}",
+        errors[0].message
+    );
+    assert!(
+        errors[1].location.starts_with("s.pddl:3:"),
+        "{}",
+        errors[1].location
+    );
+    assert!(errors[1].message.contains("has no implementation"));
+}

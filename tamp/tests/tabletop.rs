@@ -1,0 +1,92 @@
+//! The fixed tabletop scenes: plans that pass the independent replay (symbolic and
+//! geometric, goal included), determinism under a seed, and a clear "no plan".
+
+use migu_tamp::scene::Scene;
+use migu_tamp::solver::SolverConfig;
+use migu_tamp::tabletop::{SceneOutcome, plan_scene};
+use std::time::Duration;
+
+fn scene(name: &str) -> Scene {
+    let path = format!(
+        "{}/../domains/tabletop/scenes/{name}.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    Scene::load(std::path::Path::new(&path)).unwrap()
+}
+
+fn config(seed: u64) -> SolverConfig {
+    SolverConfig {
+        seed,
+        time_limit: Duration::from_secs(120),
+        ..Default::default()
+    }
+}
+
+fn solved(name: &str, seed: u64) -> migu_tamp::tabletop::ScenePlan {
+    match plan_scene(&scene(name), &config(seed)).unwrap() {
+        SceneOutcome::Plan(p) => p,
+        SceneOutcome::NoPlan(f) => panic!("{name}: no plan: {}", f.reason),
+        SceneOutcome::ReplayFailed(why) => panic!("{name}: replay failed: {why}"),
+    }
+}
+
+// `02_blocked`, `07_blocksworld` and `08_packed` are not solved yet (see the issue notes);
+// they run in `migu suite`, not here.
+#[test]
+fn the_solved_scenes_give_replayed_plans() {
+    for (name, min_steps) in [
+        ("01_pick_place", 4),
+        ("03_near", 4),
+        ("04_stack", 12),
+        ("05_sort", 16),
+        ("06_clutter", 8),
+    ] {
+        let p = solved(name, 0);
+        assert!(
+            p.steps.len() >= min_steps,
+            "{name}: {} steps",
+            p.steps.len()
+        );
+        // Every motion carries a timed trajectory.
+        for s in p.steps.iter().filter(|s| s.action.starts_with("move")) {
+            let t = s.args.last().unwrap();
+            let v = serde_json::to_value(&s.values[t]).unwrap();
+            assert!(
+                v["timed"]["points"]
+                    .as_array()
+                    .is_some_and(|a| a.len() >= 2),
+                "{name}"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_same_seed_gives_the_same_plan() {
+    for name in ["01_pick_place", "03_near"] {
+        let a = serde_json::to_string(&solved(name, 7).steps).unwrap();
+        let b = serde_json::to_string(&solved(name, 7).steps).unwrap();
+        assert_eq!(a, b, "{name}");
+    }
+}
+
+#[test]
+fn the_infeasible_scene_ends_with_no_plan_and_its_reason() {
+    let s = scene("09_infeasible");
+    assert!(!s.feasible);
+    match plan_scene(&s, &config(0)).unwrap() {
+        SceneOutcome::NoPlan(f) => {
+            assert!(f.reason.contains("no symbolic plan"), "{}", f.reason);
+            assert!(f.reason.contains("sample-place"), "{}", f.reason);
+        }
+        other => panic!("expected no plan, got {other:?}"),
+    }
+}
+
+#[test]
+fn a_goal_on_an_unknown_object_is_refused() {
+    let mut s = scene("01_pick_place");
+    s.goal = vec!["(on teapot left)".into()];
+    let e = plan_scene(&s, &config(0)).unwrap_err();
+    assert!(e.contains("teapot"), "{e}");
+}

@@ -1,0 +1,75 @@
+//! `migu plan` and `migu suite` from the command line.
+
+use std::process::Command;
+
+fn migu() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_migu"))
+}
+
+#[test]
+fn plan_without_a_scene_solves_the_demo_and_writes_a_replayed_plan() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("plan.json");
+    let run = migu().args(["plan", "--out"]).arg(&out).output().unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let plan: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(plan["replay"], "passed");
+    let steps = plan["steps"].as_array().unwrap();
+    assert!(steps.iter().any(|s| s["action"] == "pick"));
+    assert!(steps.iter().any(|s| s["action"] == "place"));
+}
+
+#[test]
+fn a_bad_scene_is_refused_with_its_field_and_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.json");
+    std::fs::write(
+        &bad,
+        r#"{"robot": {"name": "fetch", "base": {"xyz": [0, 0]}}}"#,
+    )
+    .unwrap();
+    let run = migu().arg("plan").arg(&bad).output().unwrap();
+    assert_eq!(run.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(err.contains("robot.base.xyz"), "{err}");
+}
+
+#[test]
+fn suite_counts_an_infeasible_scene_as_right_when_it_ends_without_a_plan() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = env!("CARGO_MANIFEST_DIR");
+    for f in ["01_pick_place.json", "09_infeasible.json"] {
+        std::fs::copy(
+            format!("{root}/domains/tabletop/scenes/{f}"),
+            dir.path().join(f),
+        )
+        .unwrap();
+    }
+    let json = dir.path().join("suite.json");
+    let run = migu()
+        .arg("suite")
+        .arg(dir.path())
+        .args(["--seeds", "2", "--json"])
+        .arg(&json)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stdout)
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let scenes = v["scenes"].as_array().unwrap();
+    assert_eq!(scenes.len(), 2);
+    for s in scenes {
+        assert_eq!(s["runs"], 2);
+        assert_eq!(s["solved"], 2);
+        assert_eq!(s["recheck_failures"], 0);
+    }
+}
