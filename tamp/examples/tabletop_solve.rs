@@ -20,9 +20,14 @@ fn main() {
         .start();
     let task = tabletop::task(&scene, &start).expect("task");
     let registry = tabletop::registry(&robot, &scene).expect("streams");
+    let attempts_per_search = std::env::var("K")
+        .ok()
+        .and_then(|k| k.parse().ok())
+        .unwrap_or(SolverConfig::default().attempts_per_search);
     let config = SolverConfig {
         seed,
         algorithm,
+        attempts_per_search,
         ..Default::default()
     };
     let t = std::time::Instant::now();

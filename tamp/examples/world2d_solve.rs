@@ -1,6 +1,6 @@
 //! Solves a 2D `continuous_tamp` problem file and prints the plan and statistics.
 //! `cargo run --release -p migu-tamp --example world2d_solve -- domains/continuous_tamp/tight.json [seed] [adaptive|incremental]`
-use migu_tamp::solver::{SolverConfig, solve};
+use migu_tamp::solver::solve;
 use migu_tamp::world2d::World2d;
 
 fn main() {
@@ -13,16 +13,7 @@ fn main() {
     let text = std::fs::read_to_string(path).expect("readable problem");
     let world = World2d::from_json(path, &text).expect("valid problem");
     let task = world.task().expect("domain parses");
-    let attempts_per_search = std::env::var("K")
-        .ok()
-        .and_then(|k| k.parse().ok())
-        .unwrap_or(4);
-    let config = SolverConfig {
-        seed,
-        algorithm,
-        attempts_per_search,
-        ..Default::default()
-    };
+    let config = World2d::config(seed, algorithm);
     let t = std::time::Instant::now();
     match solve(&task, &world.registry(), &config).expect("consistent task") {
         Ok(plan) => {

@@ -61,7 +61,11 @@ pub struct SolverConfig {
     pub max_depth: u32,
     /// Most optimistic stream instances per iteration.
     pub max_optimistic: usize,
-    /// Skeleton attempts (stream-plan evaluations) after each search (adaptive).
+    /// Skeleton attempts (stream-plan evaluations) after each search (adaptive). A count, not
+    /// a time share, so the split between searching and sampling is the same on any machine.
+    /// More suits expensive streams whose attempts often fail by chance (motion planning);
+    /// fewer suits cheap streams, where extra attempts mostly retry skeletons anchored on bad
+    /// values.
     pub attempts_per_search: usize,
 }
 
@@ -73,7 +77,7 @@ impl Default for SolverConfig {
             time_limit: Duration::from_secs(60),
             max_depth: 6,
             max_optimistic: 50_000,
-            attempts_per_search: 1,
+            attempts_per_search: 4,
         }
     }
 }

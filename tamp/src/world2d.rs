@@ -206,6 +206,20 @@ impl World2d {
         })
     }
 
+    /// Solver settings that suit this world: its streams cost microseconds, so one skeleton
+    /// attempt per search (more would retry plans anchored on bad poses, see the notes).
+    pub fn config(
+        seed: u64,
+        algorithm: crate::solver::SolverAlgorithm,
+    ) -> crate::solver::SolverConfig {
+        crate::solver::SolverConfig {
+            seed,
+            algorithm,
+            attempts_per_search: 1,
+            ..Default::default()
+        }
+    }
+
     /// The stream implementations.
     pub fn registry(&self) -> Registry<Value2d> {
         let regions: BTreeMap<String, [f64; 2]> = self

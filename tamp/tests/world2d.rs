@@ -15,10 +15,8 @@ fn world(name: &str) -> World2d {
 
 fn config(algorithm: SolverAlgorithm, seed: u64) -> SolverConfig {
     SolverConfig {
-        algorithm,
-        seed,
         time_limit: Duration::from_secs(60),
-        ..Default::default()
+        ..World2d::config(seed, algorithm)
     }
 }
 

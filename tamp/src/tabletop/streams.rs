@@ -18,13 +18,14 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex};
-use std::time::Duration;
 
 /// Widest object the open gripper takes (m).
 const MAX_WIDTH: f64 = 0.095;
 /// How far the pre-grasp backs off along the approach (m), and how much it rises.
 const APPROACH: f64 = 0.08;
 const RISE: f64 = 0.03;
+/// RRT-Connect samples per motion-stream call.
+const MOTION_SAMPLES: usize = 8000;
 /// Clearance of sampled placements above their support (m).
 pub const CLEARANCE: f64 = 0.001;
 /// Path checks in the streams (largest joint step, rad): the replay's resolution, so a path
@@ -441,7 +442,10 @@ pub fn registry(robot: &Robot, scene: &Scene) -> crate::Result<Registry<TableVal
                 };
                 let opts = RrtOptions {
                     seed: seed.wrapping_add(calls),
-                    time_limit: Some(Duration::from_millis(500)),
+                    // A sample budget, not the clock: the same seed gives the same path
+                    // however loaded the machine is.
+                    time_limit: None,
+                    max_samples: MOTION_SAMPLES,
                     resolution: RESOLUTION,
                     recheck_resolution: super::replay::REPLAY_RESOLUTION,
                     ..Default::default()
