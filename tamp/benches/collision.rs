@@ -6,7 +6,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use migu_robots::Robot;
 use migu_tamp::motion::{RrtOptions, rrt_connect};
 use migu_tamp::{Checker, Scene};
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {

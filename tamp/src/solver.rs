@@ -168,6 +168,15 @@ pub enum SolverError {
     Unsupported(String),
 }
 
+/// Prints a line of the solver's trace on stderr when `MIGU_TAMP_DEBUG` is set: each search
+/// (task size, time, plan length) and each skeleton attempt with the item that failed.
+pub(crate) fn trace(line: impl FnOnce() -> String) {
+    static ON: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    if *ON.get_or_init(|| std::env::var_os("MIGU_TAMP_DEBUG").is_some()) {
+        eprintln!("{}", line());
+    }
+}
+
 /// Solves a TAMP task. `Ok(Err)` means no plan was found, with the reason.
 pub fn solve<V: Clone + 'static>(
     task: &TampProblem<V>,

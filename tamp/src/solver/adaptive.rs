@@ -101,20 +101,19 @@ pub fn run<V: Clone + 'static>(s: &mut Session<'_, V>) -> Result<TampSolution<V>
             let mut sk = queue.remove(ix);
             live.remove(&sk.key);
             s.stats.attempts += 1;
-            if std::env::var_os("MIGU_TAMP_DEBUG").is_some() {
+            super::trace(|| {
                 let plan: Vec<String> = sk
                     .plan
                     .iter()
                     .map(|(a, args)| format!("{}{:?}", s.task.domain.actions[*a].name, args))
                     .collect();
-                eprintln!(
+                format!(
                     "attempt #{} (tried {}): {}",
                     sk.id,
                     sk.attempts,
                     plan.join(" ")
-                );
-                eprintln!("   items {:?}", sk.items);
-            }
+                )
+            });
             match attempt(s, &sk) {
                 Attempt::Solved(sol) => return Ok(sol),
                 Attempt::Failed { dead } => {
@@ -311,9 +310,7 @@ fn attempt<V: Clone + 'static>(s: &mut Session<'_, V>, sk: &Skeleton) -> Attempt
                         Vec::new()
                     }
                     None if inst.exhausted && fixed(inputs) && fluents.is_empty() => {
-                        if std::env::var_os("MIGU_TAMP_DEBUG").is_some() {
-                            eprintln!("   item {k} failed for good");
-                        }
+                        super::trace(|| format!("   item {k} failed for good"));
                         return Attempt::Failed { dead: true };
                     }
                     None => local_terms(inputs),
@@ -330,9 +327,7 @@ fn attempt<V: Clone + 'static>(s: &mut Session<'_, V>, sk: &Skeleton) -> Attempt
                 if s.test(&(*pred, real)) {
                     Vec::new()
                 } else if fixed(args) {
-                    if std::env::var_os("MIGU_TAMP_DEBUG").is_some() {
-                        eprintln!("   test {k} failed for good");
-                    }
+                    super::trace(|| format!("   test {k} failed for good"));
                     return Attempt::Failed { dead: true };
                 } else {
                     local_terms(args)
@@ -343,13 +338,13 @@ fn attempt<V: Clone + 'static>(s: &mut Session<'_, V>, sk: &Skeleton) -> Attempt
             k += 1;
             continue;
         }
-        if std::env::var_os("MIGU_TAMP_DEBUG").is_some() {
+        super::trace(|| {
             let what = match &sk.items[k] {
                 Item::Generate { stream, .. } => s.streams[*stream].name.clone(),
                 Item::Test { pred, .. } => s.preds.name(*pred).to_string(),
             };
-            eprintln!("   item {k} ({what}) failed");
-        }
+            format!("   item {k} ({what}) failed")
+        });
         // Backtrack to the latest item that bound one of the failing values and may be re-asked.
         let back = failed_locals
             .iter()
@@ -381,17 +376,10 @@ fn attempt<V: Clone + 'static>(s: &mut Session<'_, V>, sk: &Skeleton) -> Attempt
     match plan.map(|p| s.finish(&p)) {
         Some(Ok(sol)) => Attempt::Solved(sol),
         Some(Err(why)) => {
-            if std::env::var_os("MIGU_TAMP_DEBUG").is_some() {
-                eprintln!("   bound plan rejected: {why}");
-            }
+            super::trace(|| format!("   bound plan rejected: {why}"));
             Attempt::Failed { dead: false }
         }
-        None => {
-            if std::env::var_os("MIGU_TAMP_DEBUG").is_some() {
-                eprintln!("   unbound: {:?}", bound);
-            }
-            Attempt::Failed { dead: false }
-        }
+        None => Attempt::Failed { dead: false },
     }
 }
 

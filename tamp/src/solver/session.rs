@@ -618,9 +618,9 @@ impl<'a, V: Clone + 'static> Session<'a, V> {
             max_expansions: None,
         };
         let result = migu_pddl::solve(&self.planning_domain, &problem, &cfg);
-        if std::env::var_os("MIGU_TAMP_DEBUG").is_some() {
-            if let Ok(r) = &result {
-                eprintln!(
+        if let Ok(r) = &result {
+            super::trace(|| {
+                format!(
                     "search: {} objects, {} init, {:?} in {:.1} ms: {}",
                     problem.objects.len(),
                     problem.init.len(),
@@ -633,8 +633,8 @@ impl<'a, V: Clone + 'static> Session<'a, V> {
                     r.plan
                         .as_ref()
                         .map_or("none".into(), |p| p.len().to_string())
-                );
-            }
+                )
+            });
         }
         self.stats.search_seconds += t0.elapsed().as_secs_f64();
         let steps = match result {
