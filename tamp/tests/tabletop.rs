@@ -30,12 +30,13 @@ fn solved(name: &str, seed: u64) -> migu_tamp::tabletop::ScenePlan {
     }
 }
 
-// `02_blocked`, `07_blocksworld` and `08_packed` are not solved yet (see the issue notes);
-// they run in `migu suite`, not here.
+// `07_blocksworld` and `08_packed` are not solved yet (see the issue notes); they run in
+// `migu suite`, not here.
 #[test]
 fn the_solved_scenes_give_replayed_plans() {
     for (name, min_steps) in [
         ("01_pick_place", 4),
+        ("02_blocked", 6),
         ("03_near", 4),
         ("04_stack", 12),
         ("05_sort", 16),
@@ -59,6 +60,19 @@ fn the_solved_scenes_give_replayed_plans() {
             );
         }
     }
+}
+
+#[test]
+fn blocked_retrieval_moves_the_blocker_before_taking_the_bottle() {
+    let p = solved("02_blocked", 0);
+    let picks: Vec<&str> = p
+        .steps
+        .iter()
+        .filter(|s| s.action == "pick")
+        .map(|s| s.args[0].as_str())
+        .collect();
+    assert_eq!(picks.first(), Some(&"blocker"), "{picks:?}");
+    assert_eq!(picks.last(), Some(&"bottle"), "{picks:?}");
 }
 
 #[test]

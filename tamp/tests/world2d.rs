@@ -40,7 +40,7 @@ fn tight_and_blocked_are_solved_by_both_algorithms_for_every_seed() {
 }
 
 #[test]
-fn blocked_moves_the_blocker_first() {
+fn blocked_moves_b_out_of_the_goal_before_placing_a() {
     let w = world("blocked");
     let plan = solve(
         &w.task().unwrap(),
@@ -49,11 +49,18 @@ fn blocked_moves_the_blocker_first() {
     )
     .unwrap()
     .unwrap();
-    let first_pick = plan.steps.iter().find(|s| s.action == "pick").unwrap();
-    assert_eq!(
-        first_pick.args[1], "b",
-        "B stands in the goal region and must go first"
-    );
+    // B stands in the goal region: it must be picked before A's final placement there.
+    let pick_b = plan
+        .steps
+        .iter()
+        .position(|s| s.action == "pick" && s.args[1] == "b")
+        .expect("B is moved");
+    let last_place_a = plan
+        .steps
+        .iter()
+        .rposition(|s| s.action == "place" && s.args[1] == "a")
+        .expect("A is placed");
+    assert!(pick_b < last_place_a, "{:?}", plan.steps);
 }
 
 #[test]

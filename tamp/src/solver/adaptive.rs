@@ -384,7 +384,7 @@ fn attempt<V: Clone + 'static>(s: &mut Session<'_, V>, sk: &Skeleton) -> Attempt
 }
 
 /// Times a generator is re-asked within one attempt when a value it made fails a test.
-const RESAMPLES: usize = 8;
+const RESAMPLES: usize = 2;
 
 fn local_terms(ts: &[Term]) -> Vec<usize> {
     ts.iter()

@@ -34,6 +34,8 @@ struct Oracle {
     name: String,
     /// Input `i` is argument `perm[i]` of the certified atom.
     perm: Vec<usize>,
+    /// The certified atom's arguments over the inputs.
+    atom: Vec<Slot>,
     /// Domain atoms over inputs, checked before the test is called.
     domain: Vec<Pattern>,
 }
@@ -95,6 +97,8 @@ pub struct Session<'a, V> {
     declared: FxHashSet<u32>,
     pub stats: SolverStatistics,
     counter: usize,
+    /// Static facts over objects of the initial state only.
+    start_facts: FactBase,
 }
 
 fn failed_name(p: &str) -> String {
@@ -225,12 +229,16 @@ impl<'a, V: Clone + 'static> Session<'a, V> {
                 })
                 .collect();
             let domain = patterns(dom, inputs, &mut preds, &objects);
+            let slots = patterns(std::slice::from_ref(*atom), inputs, &mut preds, &objects)
+                .remove(0)
+                .args;
             oracle_names.insert(atom.predicate.text.clone());
             oracles.insert(
                 pred,
                 Oracle {
                     name: name.clone(),
                     perm,
+                    atom: slots,
                     domain,
                 },
             );
@@ -293,6 +301,7 @@ impl<'a, V: Clone + 'static> Session<'a, V> {
             declared,
             stats: SolverStatistics::default(),
             counter: 0,
+            start_facts: FactBase::default(),
         };
         for item in &problem.init {
             let InitItem::Fact(a) = item else { continue };
@@ -321,7 +330,81 @@ impl<'a, V: Clone + 'static> Session<'a, V> {
                 }
             }
         }
+        let start: FxHashSet<Obj> = session
+            .init_state
+            .iter_sorted()
+            .into_iter()
+            .flat_map(|(_, a)| a.to_vec())
+            .collect();
+        for (p, a) in session.real.iter_sorted() {
+            if a.iter().all(|o| start.contains(o)) {
+                session.start_facts.insert((p, a.to_vec()));
+            }
+        }
         Ok(session)
+    }
+
+    /// Evaluates the oracle tests between a new value and the objects of the initial state
+    /// (a new trajectory against the objects where they start, a new pose against the others'
+    /// start poses): cheap, and it keeps the planner from proposing, one search at a time,
+    /// every sample that a start object rules out.
+    fn test_against_start(&mut self, new: &[Obj]) {
+        let mut preds: Vec<u32> = self.oracles.keys().copied().collect();
+        preds.sort_unstable();
+        for &x in new {
+            let mut mine = FactBase::default();
+            for (p, a) in self.real.iter_sorted() {
+                if a.contains(&x) {
+                    mine.insert((p, a.to_vec()));
+                }
+            }
+            for &pred in &preds {
+                let oracle = &self.oracles[&pred];
+                let n = oracle.perm.len();
+                let mut facts = Vec::new();
+                for k in 0..n {
+                    let fixed: Vec<Pattern> = oracle
+                        .domain
+                        .iter()
+                        .map(|p| Pattern {
+                            pred: p.pred,
+                            args: p
+                                .args
+                                .iter()
+                                .map(|s| match *s {
+                                    Slot::Var(v) if v == k => Slot::Const(x),
+                                    other => other,
+                                })
+                                .collect(),
+                        })
+                        .collect();
+                    if !fixed.iter().any(|p| p.args.contains(&Slot::Const(x))) {
+                        continue;
+                    }
+                    for b in join(&fixed, &[&self.start_facts, &mine], n) {
+                        let inputs: Vec<Obj> = (0..n)
+                            .map(|i| if i == k { Some(x) } else { b[i] })
+                            .collect::<Option<_>>()
+                            .unwrap_or_default();
+                        if inputs.len() != n {
+                            continue;
+                        }
+                        let args = oracle
+                            .atom
+                            .iter()
+                            .map(|s| match *s {
+                                Slot::Var(i) => inputs[i],
+                                Slot::Const(c) => c,
+                            })
+                            .collect();
+                        facts.push((pred, args));
+                    }
+                }
+                for f in facts {
+                    self.test(&f);
+                }
+            }
+        }
     }
 
     pub fn out_of_time(&self) -> bool {
@@ -491,6 +574,8 @@ impl<'a, V: Clone + 'static> Session<'a, V> {
         e.0 += 1;
         e.1 += usize::from(!new.is_empty());
         self.stats.sampling_seconds += t0.elapsed().as_secs_f64();
+        let made: Vec<Obj> = new.iter().flatten().copied().collect();
+        self.test_against_start(&made);
         new
     }
 
