@@ -6,7 +6,7 @@ use migu_tamp::recheck::Rechecker;
 use migu_tamp::scene::{Held, Movable, Obstacle, Pose, RobotSpec, Scene, Shape};
 use migu_tamp::{Checker, TampError};
 use nalgebra::{Isometry3, Point3};
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 
 fn empty_scene() -> Scene {
     Scene {
