@@ -402,7 +402,8 @@ pub fn registry(robot: &Robot, scene: &Scene) -> crate::Result<Registry<TableVal
                 TableValue::Conf { q: q_pre.clone() },
                 TableValue::Traj {
                     path: vec![q_pre, q_grasp],
-                    attached: None,
+                    // Carried on the way out after a pick, on the way in before a place.
+                    attached: Some((o.clone(), grasp_pose.clone())),
                     target: Some(o.clone()),
                     timed: None,
                 },
@@ -510,11 +511,24 @@ pub fn registry(robot: &Robot, scene: &Scene) -> crate::Result<Registry<TableVal
         };
         let mut poses = BTreeMap::new();
         poses.insert(o2, p2);
-        let mut scene = w.scene_with(&poses, attached.as_ref().map(|(o, g)| (o.as_str(), g)));
-        scene.obstacles.clear();
-        match Rechecker::new(&w.robot, &scene, GROUP) {
-            Ok(mut re) => re.check_path(path, 0.02).is_none(),
-            Err(_) => false,
+        let check = |held: Option<(&str, &Pose)>, path: &[Vec<f64>]| {
+            let mut scene = w.scene_with(&poses, held);
+            scene.obstacles.clear();
+            Rechecker::new(&w.robot, &scene, GROUP)
+                .is_ok_and(|mut re| re.check_path(path, 0.02).is_none())
+        };
+        let held = attached.as_ref().map(|(o, g)| (o.as_str(), g));
+        if target.is_some() && path.len() == 2 {
+            // An approach: the robot all the way, the carried object until just short of
+            // contact (as the replay checks it).
+            let near: Vec<f64> = path[0]
+                .iter()
+                .zip(&path[1])
+                .map(|(a, b)| a + 0.85 * (b - a))
+                .collect();
+            check(None, path) && check(held, &[path[0].clone(), near])
+        } else {
+            check(held, path)
         }
     });
     Ok(reg)
