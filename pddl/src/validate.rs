@@ -372,7 +372,14 @@ impl<'a> Model<'a> {
             Condition::Atom(a) => s.contains(&ground_atom(a, env)),
             Condition::Equals(a, b, _) => resolve(a, env) == resolve(b, env),
             Condition::Compare(..) => false,
-            Condition::Forall(..) => self.explain(c, env, s).is_none(),
+            Condition::Forall(vars, body) => {
+                let mut all = true;
+                let mut e = env.clone();
+                self.bindings(vars, &mut e, &mut |env| {
+                    all = all && self.holds(body, env, s)
+                });
+                all
+            }
             Condition::Exists(vars, body) => {
                 let mut found = false;
                 let mut e = env.clone();

@@ -97,6 +97,33 @@ pub fn support_of(scene: &Scene, shape: &Shape, pose: &Isometry3<f64>) -> Option
     None
 }
 
+/// Whether an object at `p` rests on another at `below` (centred within 2 cm, its bottom at
+/// most 2 mm above the other's top).
+pub fn rests_on(
+    shape: &Shape,
+    p: &Isometry3<f64>,
+    below_shape: &Shape,
+    below: &Isometry3<f64>,
+) -> bool {
+    let gap = p.translation.z - half_height(shape) - below.translation.z - half_height(below_shape);
+    let dxy = (p.translation.vector - below.translation.vector)
+        .xy()
+        .norm();
+    (-1e-4..=2e-3).contains(&gap) && dxy < 0.02
+}
+
+/// How far toward the grasp an approach is collision-checked with the carried object: the
+/// instant of contact with the support is not a collision.
+pub const SHORT_OF_CONTACT: f64 = 0.85;
+
+/// The configuration [`SHORT_OF_CONTACT`] of the way from the pre-grasp to the grasp.
+pub fn short_of_contact(pre: &[f64], grasp: &[f64]) -> Vec<f64> {
+    pre.iter()
+        .zip(grasp)
+        .map(|(a, b)| a + SHORT_OF_CONTACT * (b - a))
+        .collect()
+}
+
 /// The task of a scene: the tabletop domain and streams, the scene's objects, surfaces,
 /// points and start, and its goal literals. Errors name the scene and what is wrong.
 pub fn task(scene: &Scene, start: &[f64]) -> Result<TampProblem<TableValue>, String> {
@@ -180,11 +207,7 @@ pub fn task(scene: &Scene, start: &[f64]) -> Result<TampProblem<TableValue>, Str
             if o.name == o2.name {
                 continue;
             }
-            let (a, b) = (o.pose.isometry(), o2.pose.isometry());
-            let dz =
-                a.translation.z - half_height(&o.shape) - b.translation.z - half_height(&o2.shape);
-            let dxy = (a.translation.vector - b.translation.vector).xy().norm();
-            if dz.abs() < 2e-3 && dxy < 0.02 {
+            if rests_on(&o.shape, &o.pose.isometry(), &o2.shape, &o2.pose.isometry()) {
                 init.push(format!(
                     "(SupportedBy {} p0-{} {} p0-{})",
                     lower(&o.name),

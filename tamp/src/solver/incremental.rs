@@ -52,6 +52,8 @@ pub fn run<V: Clone + 'static>(s: &mut Session<'_, V>) -> Result<TampSolution<V>
 fn evaluate_all<V: Clone + 'static>(s: &mut Session<'_, V>, depth: u32) -> bool {
     for st in 0..s.streams.len() {
         let bindings = join(&s.streams[st].domain, &[&s.real], s.streams[st].inputs);
+        // Incremental has no plan state: fluent streams read the initial state.
+        let fluents = s.fluents_for(st, &s.init_state);
         for b in bindings {
             let Some(inputs) = b.into_iter().collect::<Option<Vec<Obj>>>() else {
                 continue;
@@ -62,8 +64,7 @@ fn evaluate_all<V: Clone + 'static>(s: &mut Session<'_, V>, depth: u32) -> bool 
                 .max()
                 .unwrap_or(0);
             if level <= depth {
-                let fluents = s.fluents_for(st, &s.init_state.clone());
-                s.instance(st, inputs, fluents);
+                s.instance(st, inputs, fluents.clone());
             }
         }
     }

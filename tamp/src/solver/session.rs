@@ -348,15 +348,15 @@ impl<'a, V: Clone + 'static> Session<'a, V> {
     /// (a new trajectory against the objects where they start, a new pose against the others'
     /// start poses): cheap, and it keeps the planner from proposing, one search at a time,
     /// every sample that a start object rules out.
-    fn test_against_start(&mut self, new: &[Obj]) {
+    /// `certified` holds the facts just certified for the new values: the only real facts
+    /// that mention them yet.
+    fn test_against_start(&mut self, new: &[Obj], certified: &[Fact]) {
         let mut preds: Vec<u32> = self.oracles.keys().copied().collect();
         preds.sort_unstable();
         for &x in new {
             let mut mine = FactBase::default();
-            for (p, a) in self.real.iter_sorted() {
-                if a.contains(&x) {
-                    mine.insert((p, a.to_vec()));
-                }
+            for f in certified.iter().filter(|f| f.1.contains(&x)) {
+                mine.insert(f.clone());
             }
             for &pred in &preds {
                 let oracle = &self.oracles[&pred];
@@ -527,6 +527,7 @@ impl<'a, V: Clone + 'static> Session<'a, V> {
             .map_or_else(crate::stream::Batch::done, |g| g.next_batch());
         let outputs_len = self.streams[stream].outputs.len();
         let mut new = Vec::new();
+        let mut made_facts: Vec<Fact> = Vec::new();
         let level = 1 + self.instances[i]
             .inputs
             .iter()
@@ -559,9 +560,10 @@ impl<'a, V: Clone + 'static> Session<'a, V> {
                 .iter()
                 .map(|c| c.ground(&binding))
                 .collect();
-            for f in certified {
-                self.add_real_fact(f);
+            for f in &certified {
+                self.add_real_fact(f.clone());
             }
+            made_facts.extend(certified);
             new.push(ids);
         }
         let inst = &mut self.instances[i];
@@ -575,7 +577,7 @@ impl<'a, V: Clone + 'static> Session<'a, V> {
         e.1 += usize::from(!new.is_empty());
         self.stats.sampling_seconds += t0.elapsed().as_secs_f64();
         let made: Vec<Obj> = new.iter().flatten().copied().collect();
-        self.test_against_start(&made);
+        self.test_against_start(&made, &made_facts);
         new
     }
 

@@ -4,13 +4,14 @@
 //! forward kinematics, placements checked for support and overlap, and the goal evaluated
 //! on the final poses.
 //!
-//! The instant of contact is not a collision: an approach is checked up to 85% of the way to
-//! the grasp configuration with the target left out, and the object is attached from there.
+//! The instant of contact is not a collision: an approach is checked up to
+//! [`super::SHORT_OF_CONTACT`] of the way to the grasp configuration with the target left out,
+//! and the object is attached from there.
 
 use super::{GROUP, TableValue};
 use crate::geometry::WorldShape;
 use crate::recheck::Rechecker;
-use crate::scene::{Held, Pose, Scene, half_height};
+use crate::scene::{Held, Pose, Scene};
 use crate::solver::TampSolution;
 use migu_robots::{Chain, Robot};
 use nalgebra::Isometry3;
@@ -64,10 +65,6 @@ impl State<'_> {
             Some(why) => Err(why),
         }
     }
-}
-
-fn lerp(a: &[f64], b: &[f64], t: f64) -> Vec<f64> {
-    a.iter().zip(b).map(|(x, y)| x + t * (y - x)).collect()
 }
 
 fn same_q(a: &[f64], b: &[f64]) -> bool {
@@ -180,7 +177,7 @@ pub fn replay(
                 if !close(&tool_at(&grasp_q), &(p * g.inverse()), 2e-3) {
                     return Err(at("the gripper does not reach the grasp".into()));
                 }
-                let near = lerp(&q, &grasp_q, 0.85);
+                let near = super::short_of_contact(&q, &grasp_q);
                 if step.action == "pick" {
                     if st.held.is_some() || st.poses.get(&o).is_none_or(|x| !close(x, &p, 1e-6)) {
                         return Err(at(format!(
@@ -217,7 +214,7 @@ pub fn replay(
                             w2.shape.as_ref(),
                         )
                         .unwrap_or(0.0);
-                        if d < 0.0 || (d == 0.0 && !stacked(shape, &p, s2, pose)) {
+                        if d < 0.0 || (d == 0.0 && !super::rests_on(shape, &p, s2, pose)) {
                             return Err(at(format!("`{o}` is placed into `{other}`")));
                         }
                     }
@@ -225,7 +222,7 @@ pub fn replay(
                         || st
                             .poses
                             .iter()
-                            .any(|(other, pose)| stacked(shape, &p, &shapes[other], pose));
+                            .any(|(other, pose)| super::rests_on(shape, &p, &shapes[other], pose));
                     if !supported {
                         return Err(at(format!("`{o}` is placed on nothing")));
                     }
@@ -254,7 +251,7 @@ pub fn replay(
                     || st
                         .poses
                         .get(s)
-                        .is_some_and(|below| stacked(shape, pose, &shapes[s], below))
+                        .is_some_and(|below| super::rests_on(shape, pose, &shapes[s], below))
             }),
             [p, o, r] if p == "near" => {
                 let point = scene.points.iter().find(|(n, _)| n.to_lowercase() == *r);
@@ -281,18 +278,4 @@ fn shift_down(p: &Isometry3<f64>) -> Isometry3<f64> {
     let mut q = *p;
     q.translation.z -= super::streams::CLEARANCE;
     q
-}
-
-/// Whether an object at `p` rests on another at `below`.
-fn stacked(
-    shape: &migu_robots::model::Shape,
-    p: &Isometry3<f64>,
-    below_shape: &migu_robots::model::Shape,
-    below: &Isometry3<f64>,
-) -> bool {
-    let gap = p.translation.z - half_height(shape) - below.translation.z - half_height(below_shape);
-    let dxy = (p.translation.vector - below.translation.vector)
-        .xy()
-        .norm();
-    (-1e-4..=2e-3).contains(&gap) && dxy < 0.02
 }

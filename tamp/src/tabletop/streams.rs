@@ -388,11 +388,7 @@ pub fn registry(robot: &Robot, scene: &Scene) -> crate::Result<Registry<TableVal
             // replay checks it) must clear the static world too.
             let grasp_pose = Pose::from_isometry(&g);
             let carried = w.scene_with(&BTreeMap::new(), Some((o.as_str(), &grasp_pose)));
-            let near: Vec<f64> = q_pre
-                .iter()
-                .zip(&q_grasp)
-                .map(|(a, b)| a + 0.85 * (b - a))
-                .collect();
+            let near = super::short_of_contact(&q_pre, &q_grasp);
             let clear = Checker::new(&w.robot, &carried, GROUP)
                 .is_ok_and(|mut c| c.is_valid(&near) && c.segment_valid(&near, &q_pre, RESOLUTION));
             if !clear {
@@ -521,11 +517,7 @@ pub fn registry(robot: &Robot, scene: &Scene) -> crate::Result<Registry<TableVal
         if target.is_some() && path.len() == 2 {
             // An approach: the robot all the way, the carried object until just short of
             // contact (as the replay checks it).
-            let near: Vec<f64> = path[0]
-                .iter()
-                .zip(&path[1])
-                .map(|(a, b)| a + 0.85 * (b - a))
-                .collect();
+            let near = super::short_of_contact(&path[0], &path[1]);
             check(None, path) && check(held, &[path[0].clone(), near])
         } else {
             check(held, path)
