@@ -15,7 +15,7 @@
     ; fluents
     (AtPose ?o ?p) (AtGrasp ?o ?g) (HandEmpty) (AtConf ?q) (CanMove)
     ; derived
-    (On ?o ?s) (Holding ?o) (Near ?o ?r) (UnsafePose ?o ?p) (UnsafeTraj ?t))
+    (On ?o ?s) (Holding ?o) (Near ?o ?r) (Covered ?o) (Resting ?o ?p) (UnsafePose ?o ?p) (UnsafeTraj ?t))
 
   (:action move_free
     :parameters (?q1 ?q2 ?t)
@@ -32,18 +32,26 @@
   (:action pick
     :parameters (?o ?p ?g ?q ?t)
     :precondition (and (Kin ?o ?p ?g ?q ?t) (AtPose ?o ?p) (HandEmpty) (AtConf ?q)
-                       (not (UnsafeTraj ?t)))
+                       (not (Covered ?o)) (not (UnsafeTraj ?t)))
     :effect (and (AtGrasp ?o ?g) (CanMove) (not (AtPose ?o ?p)) (not (HandEmpty))))
 
   (:action place
     :parameters (?o ?p ?g ?q ?t)
-    :precondition (and (Kin ?o ?p ?g ?q ?t) (AtGrasp ?o ?g) (AtConf ?q)
+    :precondition (and (Kin ?o ?p ?g ?q ?t) (AtGrasp ?o ?g) (AtConf ?q) (Resting ?o ?p)
                        (not (UnsafePose ?o ?p)) (not (UnsafeTraj ?t)))
     :effect (and (AtPose ?o ?p) (HandEmpty) (CanMove) (not (AtGrasp ?o ?g))))
 
   (:derived (On ?o ?s)
     (or (exists (?p) (and (Supported ?o ?p ?s) (AtPose ?o ?p)))
         (exists (?p ?p2) (and (SupportedBy ?o ?p ?s ?p2) (AtPose ?o ?p) (AtPose ?s ?p2)))))
+  ; Something rests on ?o: lifting ?o would carry or topple it.
+  (:derived (Covered ?o)
+    (exists (?o2 ?p2 ?p) (and (SupportedBy ?o2 ?p2 ?o ?p) (AtPose ?o2 ?p2) (AtPose ?o ?p))))
+  ; ?p has its support: a surface, or the object it stacks on standing where it was sampled.
+  (:derived (Resting ?o ?p)
+    (or (exists (?s) (Supported ?o ?p ?s))
+        (exists (?r) (NearPose ?o ?p ?r))
+        (exists (?o2 ?p2) (and (SupportedBy ?o ?p ?o2 ?p2) (AtPose ?o2 ?p2)))))
   (:derived (Holding ?o)
     (exists (?g) (and (Grasp ?o ?g) (AtGrasp ?o ?g))))
   (:derived (Near ?o ?r)

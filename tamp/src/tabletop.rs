@@ -2,6 +2,7 @@
 //! and `stream.pddl`, objects and goal from the scene), with Rust streams for grasps,
 //! placements, inverse kinematics and motions, and an independent replay of plans.
 
+mod placement;
 mod replay;
 mod streams;
 

@@ -30,8 +30,8 @@ fn solved(name: &str, seed: u64) -> migu_tamp::tabletop::ScenePlan {
     }
 }
 
-// `07_blocksworld` and `08_packed` are not solved yet (see the issue notes); they run in
-// `migu suite`, not here.
+// `08_packed` is solved in some seeds only (see the issue notes); it runs in `migu suite`,
+// not here.
 #[test]
 fn the_solved_scenes_give_replayed_plans() {
     for (name, min_steps) in [
@@ -41,6 +41,7 @@ fn the_solved_scenes_give_replayed_plans() {
         ("04_stack", 12),
         ("05_sort", 16),
         ("06_clutter", 8),
+        ("07_blocksworld", 16),
     ] {
         let p = solved(name, 0);
         assert!(
@@ -73,6 +74,19 @@ fn blocked_retrieval_moves_the_blocker_before_taking_the_bottle() {
         .collect();
     assert_eq!(picks.first(), Some(&"blocker"), "{picks:?}");
     assert_eq!(picks.last(), Some(&"bottle"), "{picks:?}");
+}
+
+#[test]
+fn blocksworld_clears_a_block_before_picking_it() {
+    // `d` starts on `b`, and `b` must go onto `a`: `d` has to come off first.
+    let p = solved("07_blocksworld", 0);
+    let first = |o: &str| {
+        p.steps
+            .iter()
+            .position(|s| s.action == "pick" && s.args[0] == o)
+            .unwrap_or_else(|| panic!("{o} is never picked"))
+    };
+    assert!(first("d") < first("b"));
 }
 
 #[test]

@@ -39,6 +39,7 @@ struct Skeleton {
     locals: usize,
     attempts: u32,
     key: String,
+    binding: Binding,
 }
 
 enum Attempt<V> {
@@ -58,7 +59,11 @@ pub fn run<V: Clone + 'static>(s: &mut Session<'_, V>) -> Result<TampSolution<V>
         s.stats.iterations += 1;
         let mut progressed = false;
         let opt = s.optimistic(depth);
-        match s.search(Some(&opt.facts)) {
+        // With instances disabled, the search only probes for another way; failing to find
+        // one leads to a reset, not to a verdict, so it need not be exhaustive.
+        let probing = s.instances.iter().any(|i| i.disabled);
+        let budget = probing.then_some(PROBE_EXPANSIONS);
+        match s.search(Some(&opt.facts), budget) {
             Some(plan) => match s.replay(&plan, Some(&opt.facts)) {
                 Some(needs) if needs.is_empty() => {
                     if let Ok(sol) = s.finish(&plan) {
@@ -105,7 +110,16 @@ pub fn run<V: Clone + 'static>(s: &mut Session<'_, V>) -> Result<TampSolution<V>
                 let plan: Vec<String> = sk
                     .plan
                     .iter()
-                    .map(|(a, args)| format!("{}{:?}", s.task.domain.actions[*a].name, args))
+                    .map(|(a, args)| {
+                        let args: Vec<String> = args
+                            .iter()
+                            .map(|t| match t {
+                                Term::Real(o) => s.objects.name(*o).to_string(),
+                                Term::Local(l) => format!("#{l}"),
+                            })
+                            .collect();
+                        format!("({} {})", s.task.domain.actions[*a].name, args.join(" "))
+                    })
                     .collect();
                 format!(
                     "attempt #{} (tried {}): {}",
@@ -114,7 +128,7 @@ pub fn run<V: Clone + 'static>(s: &mut Session<'_, V>) -> Result<TampSolution<V>
                     plan.join(" ")
                 )
             });
-            match attempt(s, &sk) {
+            match attempt(s, &mut sk) {
                 Attempt::Solved(sol) => return Ok(sol),
                 Attempt::Failed { dead } => {
                     if !dead {
@@ -133,8 +147,8 @@ pub fn run<V: Clone + 'static>(s: &mut Session<'_, V>) -> Result<TampSolution<V>
 }
 
 /// The skeleton of an optimistic plan: its actions over placeholders and the stream
-/// instances and tests that certify what it uses, ordered so inputs come first and cheap
-/// tests on known values come early.
+/// instances and tests that certify what it uses, in plan order, depth first (see
+/// [`dependency_order`]).
 fn skeleton<V: Clone + 'static>(
     s: &Session<'_, V>,
     plan: &IdPlan,
@@ -152,28 +166,52 @@ fn skeleton<V: Clone + 'static>(
         }
     };
     // (sort key, insertion order, item)
-    let mut items: Vec<(u32, usize, Item)> = Vec::new();
+    let mut items: Vec<Item> = Vec::new();
     let mut added: FxHashSet<usize> = FxHashSet::default();
     let mut tests: FxHashSet<(u32, Vec<Obj>)> = FxHashSet::default();
-    let level = |args: &[Obj]| args.iter().map(|&o| s.objects.level(o)).max().unwrap_or(0);
+
+    // Which instance makes each placeholder. Shared placeholders have several makers; a
+    // needed fact with a single maker pins its outputs, so the skeleton binds the pose that
+    // rests on the pose the plan uses, not another one.
+    let mut maker: FxHashMap<Obj, usize> = FxHashMap::default();
+    for placed in needs {
+        if let Need::Fact(f) = &placed.need
+            && let Some([k]) = opt.producers.get(f).map(Vec::as_slice)
+        {
+            for &o in &opt.instances[*k].outputs {
+                maker.entry(o).or_insert(*k);
+            }
+        }
+    }
 
     fn add<V: Clone + 'static>(
         s: &Session<'_, V>,
         opt: &Optimistic,
         k: usize,
         state: &FactBase,
+        maker: &mut FxHashMap<Obj, usize>,
         added: &mut FxHashSet<usize>,
         order: &mut Vec<(usize, FactBase)>,
     ) {
         if !added.insert(k) {
             return;
         }
+        for &o in &opt.instances[k].outputs {
+            maker.entry(o).or_insert(k);
+        }
         for &i in &opt.instances[k].inputs {
-            if let Origin::Optimistic { instance, .. } = s.objects.origin(i) {
-                add(s, opt, *instance, state, added, order);
+            if let Some(j) = made_by(s, maker, i) {
+                add(s, opt, j, state, maker, added, order);
             }
         }
         order.push((k, state.clone()));
+    }
+
+    fn made_by<V>(s: &Session<'_, V>, maker: &FxHashMap<Obj, usize>, o: Obj) -> Option<usize> {
+        match s.objects.origin(o) {
+            Origin::Optimistic { instance, .. } => Some(*maker.get(&o).unwrap_or(instance)),
+            Origin::Real(_) => None,
+        }
     }
 
     let mut order: Vec<(usize, FactBase)> = Vec::new();
@@ -181,14 +219,25 @@ fn skeleton<V: Clone + 'static>(
     for placed in needs {
         match &placed.need {
             Need::Fact(f) => {
-                if let Some(&k) = opt.producer.get(f) {
-                    add(s, opt, k, &placed.state, &mut added, &mut order);
+                if let Some(ks) = opt.producers.get(f) {
+                    // The maker already chosen for the fact's placeholders, else the first.
+                    let k = ks
+                        .iter()
+                        .copied()
+                        .find(|&k| {
+                            opt.instances[k]
+                                .outputs
+                                .iter()
+                                .all(|o| maker.get(o).is_none_or(|&m| m == k))
+                        })
+                        .unwrap_or(ks[0]);
+                    add(s, opt, k, &placed.state, &mut maker, &mut added, &mut order);
                 }
             }
             Need::Test(f) => {
                 for &a in &f.1 {
-                    if let Origin::Optimistic { instance, .. } = s.objects.origin(a) {
-                        add(s, opt, *instance, &placed.state, &mut added, &mut order);
+                    if let Some(j) = made_by(s, &maker, a) {
+                        add(s, opt, j, &placed.state, &mut maker, &mut added, &mut order);
                     }
                 }
                 if tests.insert(f.clone()) {
@@ -217,53 +266,90 @@ fn skeleton<V: Clone + 'static>(
                 .collect(),
             fluents,
         };
-        let n = items.len();
-        items.push((2 * level(&inst.inputs) + 2, n, item));
+        items.push(item);
     }
     for (pred, args) in test_items {
-        let n = items.len();
-        let key = 2 * level(&args) + 1;
-        items.push((
-            key,
-            n,
-            Item::Test {
-                pred,
-                args: args.iter().map(|&o| term(o)).collect(),
-            },
-        ));
+        items.push(Item::Test {
+            pred,
+            args: args.iter().map(|&o| term(o)).collect(),
+        });
     }
-    items.sort_by_key(|(k, n, _)| (*k, *n));
     let plan: Vec<(usize, Vec<Term>)> = plan
         .iter()
         .map(|(a, args)| (*a, args.iter().map(|&o| term(o)).collect()))
         .collect();
     let key = format!("{plan:?}");
+    let items = dependency_order(items, locals.len());
+    super::trace(|| {
+        let names: Vec<String> = items
+            .iter()
+            .map(|i| match i {
+                Item::Generate { stream, inputs, .. } => {
+                    format!("{}{inputs:?}", s.streams[*stream].name)
+                }
+                Item::Test { pred, args } => format!("{}{args:?}", s.preds.name(*pred)),
+            })
+            .collect();
+        format!("   stream plan: {}", names.join(" "))
+    });
     Skeleton {
         id,
         plan,
-        items: items.into_iter().map(|(_, _, i)| i).collect(),
+        items,
         locals: locals.len(),
         attempts: 0,
         key,
+        binding: Binding::default(),
     }
 }
 
-/// Evaluates a skeleton's stream plan once, binding each placeholder to a fresh output.
-/// When a test fails on a value sampled in this attempt, the generator that made it is asked
-/// again (up to [`RESAMPLES`] times) before the attempt gives up: cheap local backtracking that
-/// keeps good values already bound (a tight placement next to a placed block).
-fn attempt<V: Clone + 'static>(s: &mut Session<'_, V>, sk: &Skeleton) -> Attempt<V> {
-    let mut bound: Vec<Option<Obj>> = vec![None; sk.locals];
+/// Where the evaluation of a skeleton stands between attempts: the values bound so far,
+/// the item that bound each, how often each item was re-asked in the current context, and
+/// the next item. Kept with the skeleton so the next attempt resumes instead of resampling
+/// values that passed their tests.
+#[derive(Debug, Clone, Default)]
+struct Binding {
+    bound: Vec<Option<Obj>>,
+    producer: Vec<usize>,
+    retries: Vec<usize>,
+    next: usize,
+}
+
+impl Binding {
+    fn fresh(sk: &Skeleton) -> Self {
+        Binding {
+            bound: vec![None; sk.locals],
+            producer: vec![usize::MAX; sk.locals],
+            retries: vec![0; sk.items.len()],
+            next: 0,
+        }
+    }
+}
+
+/// Evaluates a skeleton's stream plan for a bounded number of item evaluations, binding each
+/// placeholder to a fresh output and resuming where the last attempt stopped. When a test or
+/// generator fails, the evaluation goes back to the latest item that bound one of the values
+/// to blame and may be re-asked (up to [`RESAMPLES`] times in its context); when none may, the
+/// blame widens to the values those items read (a trajectory that hits a neighbour blames
+/// its IK, then the grasp). With nothing left to re-ask, the binding starts over.
+fn attempt<V: Clone + 'static>(s: &mut Session<'_, V>, sk: &mut Skeleton) -> Attempt<V> {
+    let mut b = std::mem::take(&mut sk.binding);
+    if b.bound.len() != sk.locals || b.retries.len() != sk.items.len() {
+        b = Binding::fresh(sk);
+    }
     let map = |t: &Term, bound: &[Option<Obj>]| match *t {
         Term::Real(o) => Some(o),
         Term::Local(l) => bound[l],
     };
     let fixed = |ts: &[Term]| ts.iter().all(|t| matches!(t, Term::Real(_)));
-    // Which item bound each local, and how often each item was re-asked in this attempt.
-    let mut producer: Vec<usize> = vec![usize::MAX; sk.locals];
-    let mut retries = vec![0usize; sk.items.len()];
-    let mut k = 0;
-    while k < sk.items.len() {
+    let mut budget = 2 * sk.items.len() + 8;
+    while b.next < sk.items.len() {
+        if budget == 0 {
+            sk.binding = b;
+            return Attempt::Failed { dead: false };
+        }
+        budget -= 1;
+        let k = b.next;
         let failed_locals: Vec<usize> = match &sk.items[k] {
             Item::Generate {
                 stream,
@@ -273,19 +359,20 @@ fn attempt<V: Clone + 'static>(s: &mut Session<'_, V>, sk: &Skeleton) -> Attempt
             } => {
                 let real_inputs = inputs
                     .iter()
-                    .map(|t| map(t, &bound))
+                    .map(|t| map(t, &b.bound))
                     .collect::<Option<Vec<_>>>();
                 let real_fluents = fluents
                     .iter()
                     .map(|(p, a)| {
                         a.iter()
-                            .map(|t| map(t, &bound))
+                            .map(|t| map(t, &b.bound))
                             .collect::<Option<Vec<_>>>()
                             .map(|a| (*p, a))
                     })
                     .collect::<Option<Vec<_>>>();
                 let (Some(real_inputs), Some(mut real_fluents)) = (real_inputs, real_fluents)
                 else {
+                    super::trace(|| format!("   item {k}: a placeholder it reads is unbound"));
                     return Attempt::Failed { dead: false };
                 };
                 real_fluents.sort();
@@ -295,7 +382,7 @@ fn attempt<V: Clone + 'static>(s: &mut Session<'_, V>, sk: &Skeleton) -> Attempt
                 let inst = &s.instances[i];
                 let tuple = fresh.or_else(|| {
                     (inst.exhausted && !inst.produced.is_empty()).then(|| {
-                        inst.produced[(sk.attempts as usize + retries[k]) % inst.produced.len()]
+                        inst.produced[(sk.attempts as usize + b.retries[k]) % inst.produced.len()]
                             .clone()
                     })
                 });
@@ -303,8 +390,8 @@ fn attempt<V: Clone + 'static>(s: &mut Session<'_, V>, sk: &Skeleton) -> Attempt
                     Some(tuple) => {
                         for (&l, o) in outputs.iter().zip(tuple) {
                             if l != usize::MAX {
-                                bound[l] = Some(o);
-                                producer[l] = k;
+                                b.bound[l] = Some(o);
+                                b.producer[l] = k;
                             }
                         }
                         Vec::new()
@@ -319,9 +406,10 @@ fn attempt<V: Clone + 'static>(s: &mut Session<'_, V>, sk: &Skeleton) -> Attempt
             Item::Test { pred, args } => {
                 let Some(real) = args
                     .iter()
-                    .map(|t| map(t, &bound))
+                    .map(|t| map(t, &b.bound))
                     .collect::<Option<Vec<_>>>()
                 else {
+                    super::trace(|| format!("   item {k}: a placeholder it reads is unbound"));
                     return Attempt::Failed { dead: false };
                 };
                 if s.test(&(*pred, real)) {
@@ -335,44 +423,55 @@ fn attempt<V: Clone + 'static>(s: &mut Session<'_, V>, sk: &Skeleton) -> Attempt
             }
         };
         if failed_locals.is_empty() {
-            k += 1;
+            b.next += 1;
             continue;
         }
         super::trace(|| {
-            let what = match &sk.items[k] {
-                Item::Generate { stream, .. } => s.streams[*stream].name.clone(),
-                Item::Test { pred, .. } => s.preds.name(*pred).to_string(),
+            let (what, args) = match &sk.items[k] {
+                Item::Generate { stream, inputs, .. } => (s.streams[*stream].name.clone(), inputs),
+                Item::Test { pred, args } => (s.preds.name(*pred).to_string(), args),
             };
-            format!("   item {k} ({what}) failed")
+            let args: Vec<String> = args
+                .iter()
+                .map(|t| match map(t, &b.bound) {
+                    Some(o) => s.objects.name(o).to_string(),
+                    None => "?".into(),
+                })
+                .collect();
+            format!("   item {k} ({what} {}) failed", args.join(" "))
         });
-        // Backtrack to the latest item that bound one of the failing values and may be re-asked.
-        let back = failed_locals
-            .iter()
-            .map(|&l| producer[l])
-            .filter(|&j| j != usize::MAX && retries[j] < RESAMPLES)
-            .max();
-        let Some(j) = back else {
-            return Attempt::Failed { dead: false };
-        };
-        retries[j] += 1;
-        for l in 0..sk.locals {
-            if producer[l] != usize::MAX && producer[l] >= j {
-                bound[l] = None;
-                producer[l] = usize::MAX;
+        match backtrack_target(sk, &b, failed_locals) {
+            Some(j) => {
+                b.retries[j] += 1;
+                for r in &mut b.retries[j + 1..] {
+                    *r = 0;
+                }
+                for l in 0..sk.locals {
+                    if b.producer[l] != usize::MAX && b.producer[l] >= j {
+                        b.bound[l] = None;
+                        b.producer[l] = usize::MAX;
+                    }
+                }
+                b.next = j;
+            }
+            None => {
+                // Nothing left to re-ask in this binding: the next attempt starts over.
+                sk.binding = Binding::fresh(sk);
+                return Attempt::Failed { dead: false };
             }
         }
-        k = j;
     }
     let plan: Option<IdPlan> = sk
         .plan
         .iter()
         .map(|(a, args)| {
             args.iter()
-                .map(|t| map(t, &bound))
+                .map(|t| map(t, &b.bound))
                 .collect::<Option<Vec<_>>>()
-                .map(|b| (*a, b))
+                .map(|bound| (*a, bound))
         })
         .collect();
+    sk.binding = Binding::fresh(sk);
     match plan.map(|p| s.finish(&p)) {
         Some(Ok(sol)) => Attempt::Solved(sol),
         Some(Err(why)) => {
@@ -383,8 +482,99 @@ fn attempt<V: Clone + 'static>(s: &mut Session<'_, V>, sk: &Skeleton) -> Attempt
     }
 }
 
-/// Times a generator is re-asked within one attempt when a value it made fails a test.
-const RESAMPLES: usize = 2;
+/// The item to re-ask after a failure blamed on `blame`: the latest item that bound a blamed
+/// value and has re-asks left; failing that, the blame widens to the values those items read.
+fn backtrack_target(sk: &Skeleton, b: &Binding, mut blame: Vec<usize>) -> Option<usize> {
+    let mut seen: FxHashSet<usize> = blame.iter().copied().collect();
+    loop {
+        let makers: Vec<usize> = blame
+            .iter()
+            .map(|&l| b.producer[l])
+            .filter(|&j| j != usize::MAX)
+            .collect();
+        if let Some(j) = makers
+            .iter()
+            .copied()
+            .filter(|&j| b.retries[j] < RESAMPLES)
+            .max()
+        {
+            return Some(j);
+        }
+        let wider: Vec<usize> = makers
+            .iter()
+            .flat_map(|&j| match &sk.items[j] {
+                Item::Generate { inputs, .. } => local_terms(inputs),
+                Item::Test { .. } => Vec::new(),
+            })
+            .filter(|l| seen.insert(*l))
+            .collect();
+        if wider.is_empty() {
+            return None;
+        }
+        blame = wider;
+    }
+}
+
+/// Orders `items` depth first: a test as soon as the values it reads are bound, else the
+/// earliest listed generator whose inputs are bound. A value is then checked by everything
+/// that can check it before the next one is sampled, so a failure sends the evaluation back
+/// a short way (a placement IK cannot reach is dropped before the next block is placed on
+/// it, not after every block has been).
+fn dependency_order(items: Vec<Item>, locals: usize) -> Vec<Item> {
+    let reads = |item: &Item| -> Vec<usize> {
+        match item {
+            Item::Generate {
+                inputs, fluents, ..
+            } => local_terms(inputs)
+                .into_iter()
+                .chain(fluents.iter().flat_map(|(_, a)| local_terms(a)))
+                .collect(),
+            Item::Test { args, .. } => local_terms(args),
+        }
+    };
+    // A placeholder no item binds is left to fail the attempt where it is read.
+    let mut bound_by_some = vec![false; locals];
+    for item in &items {
+        if let Item::Generate { outputs, .. } = item {
+            for &l in outputs.iter().filter(|&&l| l != usize::MAX) {
+                bound_by_some[l] = true;
+            }
+        }
+    }
+    let mut bound = vec![false; locals];
+    let mut pending: Vec<Option<Item>> = items.into_iter().map(Some).collect();
+    let mut out = Vec::with_capacity(pending.len());
+    while out.len() < pending.len() {
+        let ready = |p: &Option<Item>, tests: bool| {
+            p.as_ref().is_some_and(|i| {
+                matches!(i, Item::Test { .. }) == tests
+                    && reads(i).iter().all(|&l| bound[l] || !bound_by_some[l])
+            })
+        };
+        let next = pending
+            .iter()
+            .position(|p| ready(p, true))
+            .or_else(|| pending.iter().position(|p| ready(p, false)));
+        // A cycle cannot be ordered: keep the rest as given; the attempt fails where a
+        // placeholder is read unbound.
+        let k = next.unwrap_or_else(|| pending.iter().position(Option::is_some).unwrap_or(0));
+        let item = pending[k].take().expect("pending item");
+        if let Item::Generate { outputs, .. } = &item {
+            for &l in outputs.iter().filter(|&&l| l != usize::MAX) {
+                bound[l] = true;
+            }
+        }
+        out.push(item);
+    }
+    out
+}
+
+/// Expansions allowed to a search made while instances are disabled.
+const PROBE_EXPANSIONS: u64 = 2_000;
+
+/// Times an item is re-asked, in one context of the values before it, when a value it made
+/// is blamed for a failure.
+const RESAMPLES: usize = 3;
 
 fn local_terms(ts: &[Term]) -> Vec<usize> {
     ts.iter()

@@ -16,7 +16,7 @@ pub fn run<V: Clone + 'static>(s: &mut Session<'_, V>) -> Result<TampSolution<V>
             return Err(s.failure("no plan within the time limit"));
         }
         s.stats.iterations += 1;
-        if let Some(plan) = s.search(None) {
+        if let Some(plan) = s.search(None, None) {
             let Some(needs) = s.replay(&plan, Some(&empty)) else {
                 return Err(s.failure("internal: a symbolic plan does not replay"));
             };

@@ -64,7 +64,9 @@ pub struct OptInstance {
 pub struct Optimistic {
     pub facts: FactBase,
     pub instances: Vec<OptInstance>,
-    pub producer: FxHashMap<Fact, usize>,
+    /// The instances certifying each optimistic fact, in instantiation order (more than one
+    /// only where a placeholder is shared).
+    pub producers: FxHashMap<Fact, Vec<usize>>,
 }
 
 /// A plan over object ids: (action index, arguments).
@@ -622,14 +624,44 @@ impl<'a, V: Clone + 'static> Session<'a, V> {
     }
 
     /// Optimistic instances of every stream whose domain holds, up to `depth`.
+    ///
+    /// A placeholder stands for one instance's output, except for a *recursive* stream (one
+    /// whose certified facts feed its own domain, as stacking a pose on a pose): its instances
+    /// on optimistic inputs share one placeholder per pattern of real inputs, as PDDLStream's
+    /// shared optimistic objects do. Otherwise every chain is a new object and the count grows
+    /// as the number of objects to the power of the depth (a four-block tower never fits the
+    /// budget). The skeleton picks, for a shared placeholder, the instance the plan's facts
+    /// name. A *leaf* stream (whose outputs no other generator reads, as a motion) adds no
+    /// depth: it cannot start a chain.
     pub fn optimistic(&mut self, depth: u32) -> Optimistic {
         self.objects.clear_optimistic();
         let mut opt = Optimistic {
             facts: FactBase::default(),
             instances: Vec::new(),
-            producer: FxHashMap::default(),
+            producers: FxHashMap::default(),
         };
         let mut seen: FxHashSet<(usize, Vec<Obj>)> = FxHashSet::default();
+        let mut shared: FxHashMap<(usize, Vec<Option<Obj>>), Vec<Obj>> = FxHashMap::default();
+        let recursive: Vec<bool> = self
+            .streams
+            .iter()
+            .map(|st| {
+                st.certified
+                    .iter()
+                    .any(|c| st.domain.iter().any(|d| d.pred == c.pred))
+            })
+            .collect();
+        let leaf: Vec<bool> = self
+            .streams
+            .iter()
+            .map(|st| {
+                !st.certified.iter().any(|c| {
+                    self.streams
+                        .iter()
+                        .any(|other| other.domain.iter().any(|d| d.pred == c.pred))
+                })
+            })
+            .collect();
         loop {
             let mut changed = false;
             for s in 0..self.streams.len() {
@@ -647,11 +679,12 @@ impl<'a, V: Clone + 'static> Session<'a, V> {
                     {
                         continue;
                     }
-                    let level = 1 + inputs
-                        .iter()
-                        .map(|&o| self.objects.level(o))
-                        .max()
-                        .unwrap_or(0);
+                    let level = u32::from(!leaf[s])
+                        + inputs
+                            .iter()
+                            .map(|&o| self.objects.level(o))
+                            .max()
+                            .unwrap_or(0);
                     if level > depth {
                         continue;
                     }
@@ -665,17 +698,36 @@ impl<'a, V: Clone + 'static> Session<'a, V> {
                         continue;
                     }
                     let k = opt.instances.len();
-                    let outputs: Vec<Obj> = (0..self.streams[s].outputs.len())
-                        .map(|j| self.objects.add_optimistic(k, j, level))
-                        .collect();
+                    let key = (recursive[s] && !all_real).then(|| {
+                        let pattern = inputs
+                            .iter()
+                            .map(|&o| (!self.objects.is_optimistic(o)).then_some(o))
+                            .collect();
+                        (s, pattern)
+                    });
+                    let reused = key.as_ref().and_then(|k| shared.get(k)).cloned();
+                    let outputs = match reused {
+                        Some(outputs) => outputs,
+                        None => {
+                            let outputs: Vec<Obj> = (0..self.streams[s].outputs.len())
+                                .map(|j| self.objects.add_optimistic(k, j, level))
+                                .collect();
+                            if let Some(key) = key {
+                                shared.insert(key, outputs.clone());
+                            }
+                            outputs
+                        }
+                    };
+
                     let mut binding = inputs.clone();
                     binding.extend(&outputs);
                     for c in &self.streams[s].certified {
                         let f = c.ground(&binding);
                         let known = self.real.contains(f.0, &f.1)
                             || self.tests.get(&f).copied().unwrap_or(false);
-                        if !known && opt.facts.insert(f.clone()) {
-                            opt.producer.insert(f, k);
+                        if !known {
+                            opt.facts.insert(f.clone());
+                            opt.producers.entry(f).or_default().push(k);
                         }
                     }
                     opt.instances.push(OptInstance {
@@ -690,11 +742,29 @@ impl<'a, V: Clone + 'static> Session<'a, V> {
                 break;
             }
         }
+        super::trace(|| {
+            let mut counts = vec![0usize; self.streams.len()];
+            for i in &opt.instances {
+                counts[i.stream] += 1;
+            }
+            let parts: Vec<String> = self
+                .streams
+                .iter()
+                .zip(&counts)
+                .map(|(s, c)| format!("{}={c}", s.name))
+                .collect();
+            format!("optimistic depth {depth}: {}", parts.join(" "))
+        });
         opt
     }
 
-    /// Searches the planning task over real facts and, if given, optimistic ones.
-    pub fn search(&mut self, opt: Option<&FactBase>) -> Option<IdPlan> {
+    /// Searches the planning task over real facts and, if given, optimistic ones, within
+    /// `max_expansions` if given.
+    pub fn search(
+        &mut self,
+        opt: Option<&FactBase>,
+        max_expansions: Option<u64>,
+    ) -> Option<IdPlan> {
         let t0 = Instant::now();
         self.stats.searches += 1;
         let problem = self.planning_problem(opt);
@@ -702,7 +772,7 @@ impl<'a, V: Clone + 'static> Session<'a, V> {
         let cfg = SearchConfig {
             algorithm: Algorithm::Lama,
             time_limit: Some(remaining),
-            max_expansions: None,
+            max_expansions,
         };
         let result = migu_pddl::solve(&self.planning_domain, &problem, &cfg);
         if let Ok(r) = &result {

@@ -276,6 +276,6 @@ pub fn replay(
 /// The pose lowered by the placement clearance (to test it against its support).
 fn shift_down(p: &Isometry3<f64>) -> Isometry3<f64> {
     let mut q = *p;
-    q.translation.z -= super::streams::CLEARANCE;
+    q.translation.z -= super::placement::CLEARANCE;
     q
 }

@@ -2,6 +2,7 @@
 //! other objects and near goal points; inverse kinematics with a straight approach; free
 //! and holding motions (RRT-Connect among the objects where they stand); collision tests.
 
+use super::placement::{CLEARANCE, Placements, footprint, yawed};
 use super::{GROUP, TableValue};
 use crate::collision::Checker;
 use crate::geometry::WorldShape;
@@ -26,8 +27,6 @@ const APPROACH: f64 = 0.08;
 const RISE: f64 = 0.03;
 /// RRT-Connect samples per motion-stream call.
 const MOTION_SAMPLES: usize = 8000;
-/// Clearance of sampled placements above their support (m).
-pub const CLEARANCE: f64 = 0.001;
 /// Path checks in the streams (largest joint step, rad): the replay's resolution, so a path
 /// the streams accept is not refused later for a graze between samples.
 const RESOLUTION: f64 = super::replay::REPLAY_RESOLUTION;
@@ -54,6 +53,31 @@ impl World {
         let local = self.base.inverse() * target;
         let sol = solver.solve(&local, near, &opts).ok()?;
         sol.into_iter().next().map(|s| s.q)
+    }
+
+    /// A pre-grasp and a grasp configuration for `tool`, joined by a straight approach that
+    /// clears the static world, the object `o` carried along it too (up to just short of
+    /// contact, as the replay checks it).
+    fn approach(
+        &self,
+        o: &str,
+        tool: &Isometry3<f64>,
+        grasp: &Pose,
+        seed: u64,
+    ) -> Option<(Vec<f64>, Vec<f64>)> {
+        let q_pre = self.ik(&pre_grasp(tool), seed, None)?;
+        let q_grasp = self.ik(tool, seed ^ 1, Some(&q_pre))?;
+        {
+            let mut bare = self.bare.lock().expect("checker lock");
+            if !bare.is_valid(&q_pre) || !bare.segment_valid(&q_pre, &q_grasp, RESOLUTION) {
+                return None;
+            }
+        }
+        let carried = self.scene_with(&BTreeMap::new(), Some((o, grasp)));
+        let near = super::short_of_contact(&q_pre, &q_grasp);
+        let mut checker = Checker::new(&self.robot, &carried, GROUP).ok()?;
+        (checker.is_valid(&near) && checker.segment_valid(&near, &q_pre, RESOLUTION))
+            .then_some((q_pre, q_grasp))
     }
 
     /// The scene with movables at the given poses and, optionally, an object held.
@@ -170,28 +194,14 @@ pub fn grasps(shape: &Shape) -> Vec<(Isometry3<f64>, &'static str)> {
 }
 
 /// Radius of a shape's footprint on its support.
-fn footprint(shape: &Shape) -> f64 {
-    match shape {
-        Shape::Box { half_extents: h } => h.x.hypot(h.y),
-        Shape::Cylinder { radius, .. }
-        | Shape::Capsule { radius, .. }
-        | Shape::Sphere { radius } => *radius,
-        Shape::Mesh { vertices, .. } => vertices.iter().map(|v| v.x.hypot(v.y)).fold(0.0, f64::max),
-    }
-}
-
-fn yawed(at: Vector3<f64>, yaw: f64) -> Pose {
-    Pose::from_isometry(&Isometry3::from_parts(
-        Translation3::from(at),
-        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw),
-    ))
-}
-
 /// The pre-grasp tool pose for a grasp tool pose: backed off along the approach, raised.
 pub fn pre_grasp(tool: &Isometry3<f64>) -> Isometry3<f64> {
     let back = tool.rotation * Vector3::new(-APPROACH, 0.0, 0.0) + Vector3::new(0.0, 0.0, RISE);
     Translation3::from(back) * tool
 }
+
+/// IK restarts per call of the inverse-kinematics stream.
+const IK_RESTARTS: u64 = 4;
 
 /// The streams of the tabletop domain for a scene, with the robot's start for the arm.
 pub fn registry(robot: &Robot, scene: &Scene) -> crate::Result<Registry<TableValue>> {
@@ -252,31 +262,16 @@ pub fn registry(robot: &Robot, scene: &Scene) -> crate::Result<Registry<TableVal
             .find(|x| x.name.to_lowercase() == s)
             .and_then(|x| w.scene.surface(&x.name))
             .map(|(x, ob)| (x.clone(), ob.clone()));
-        let mut rng = ChaCha8Rng::seed_from_u64(call.seed);
-        Box::new(FnGenerator(move || {
-            let (Some(shape), Some((surf, ob))) = (&shape, &surface) else {
-                return Batch::done();
-            };
-            let r = footprint(shape);
-            let (lo, hi) = (
-                [surf.min[0] + r, surf.min[1] + r],
-                [surf.max[0] - r, surf.max[1] - r],
-            );
-            if lo[0] > hi[0] || lo[1] > hi[1] {
-                return Batch::done(); // the region cannot hold the object
-            }
-            let local = Vector3::new(
-                rng.random_range(lo[0]..=hi[0]),
-                rng.random_range(lo[1]..=hi[1]),
-                half_height(&ob.shape) + half_height(shape) + CLEARANCE,
-            );
-            let top = ob.pose.isometry();
-            let at = top * nalgebra::Point3::from(local);
-            let yaw = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI)
-                + top.rotation.euler_angles().2;
-            Batch::one(vec![TableValue::Pose {
-                pose: yawed(at.coords, yaw),
-            }])
+        let base = nalgebra::Point3::from(w.base.translation.vector);
+        let mut placements = match (&shape, &surface) {
+            (Some(shape), Some((surf, ob))) => Placements::new(shape, surf, ob, &base, call.seed),
+            _ => None,
+        };
+        Box::new(FnGenerator(move || match &mut placements {
+            Some(p) => Batch::one(vec![TableValue::Pose {
+                pose: p.next_pose(),
+            }]),
+            None => Batch::done(), // the region cannot hold the object
         }))
     });
 
@@ -370,30 +365,18 @@ pub fn registry(robot: &Robot, scene: &Scene) -> crate::Result<Registry<TableVal
                 return Batch::done();
             }
             let tool = p * g.inverse();
-            let pre = pre_grasp(&tool);
-            let s = seed.wrapping_add(calls.wrapping_mul(0x9e37_79b9));
-            let Some(q_pre) = w.ik(&pre, s, None) else {
-                return Batch::empty();
-            };
-            let Some(q_grasp) = w.ik(&tool, s ^ 1, Some(&q_pre)) else {
-                return Batch::empty();
-            };
-            {
-                let mut bare = w.bare.lock().expect("checker lock");
-                if !bare.is_valid(&q_pre) || !bare.segment_valid(&q_pre, &q_grasp, RESOLUTION) {
-                    return Batch::empty();
-                }
-            }
-            // The object carried between the pre-grasp and just short of contact (as the
-            // replay checks it) must clear the static world too.
             let grasp_pose = Pose::from_isometry(&g);
-            let carried = w.scene_with(&BTreeMap::new(), Some((o.as_str(), &grasp_pose)));
-            let near = super::short_of_contact(&q_pre, &q_grasp);
-            let clear = Checker::new(&w.robot, &carried, GROUP)
-                .is_ok_and(|mut c| c.is_valid(&near) && c.segment_valid(&near, &q_pre, RESOLUTION));
-            if !clear {
+            // IK knows nothing of collisions: a call tries a few restarts until the approach
+            // clears the static world, so one unlucky solution does not fail the instance.
+            let found = (0..IK_RESTARTS).find_map(|r| {
+                let s = seed
+                    .wrapping_add(calls.wrapping_mul(0x9e37_79b9))
+                    .wrapping_add(r.wrapping_mul(0x85eb_ca6b));
+                w.approach(&o, &tool, &grasp_pose, s)
+            });
+            let Some((q_pre, q_grasp)) = found else {
                 return Batch::empty();
-            }
+            };
             Batch::one(vec![
                 TableValue::Conf { q: q_pre.clone() },
                 TableValue::Traj {

@@ -1,0 +1,225 @@
+//! Where an object may stand on a support region. A packed lattice comes first: spots
+//! aligned with the region, a finger's width apart along one axis, in a seeded order; then
+//! uniform samples at any yaw. Uniform samples alone almost never fit five blocks on a plate that holds six (each
+//! block rules out a square twice its width), whereas two independent draws from a lattice
+//! collide only when they pick the same spot, which re-asking the later one repairs.
+
+use crate::scene::{Obstacle, Pose, Surface, half_height};
+use migu_robots::model::Shape;
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use rand::seq::SliceRandom;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::f64::consts::PI;
+
+/// Gap between lattice spots along the axis a top grasp closes on: a gripper finger (14 mm)
+/// with room for the approach, which is straight in joint space, not in the plane.
+pub const FINGER_GAP: f64 = 0.05;
+
+/// Gap between lattice spots along the other axis: the palm (13 x 10 cm) reaches below the
+/// top of a neighbour as tall as the object and overhangs it by 15 mm on that axis.
+pub const SIDE_GAP: f64 = 0.025;
+
+/// Lifted by this much above the support, so a placed object is not in contact.
+pub const CLEARANCE: f64 = 0.001;
+
+/// A seeded sequence of placements of one shape on one region.
+pub struct Placements {
+    top: Isometry3<f64>,
+    z: f64,
+    cells: Vec<(f64, f64, f64)>,
+    next: usize,
+    lo: [f64; 2],
+    hi: [f64; 2],
+    rng: ChaCha8Rng,
+}
+
+impl Placements {
+    /// The placements of `shape` on `surface` (lying on `support`), or `None` when the region
+    /// cannot hold the shape at any yaw. The lattice starts at the region's corner nearest
+    /// `robot` (the base, in the world), where spots are easiest to reach.
+    pub fn new(
+        shape: &Shape,
+        surface: &Surface,
+        support: &Obstacle,
+        robot: &Point3<f64>,
+        seed: u64,
+    ) -> Option<Self> {
+        let r = footprint(shape);
+        let lo = [surface.min[0] + r, surface.min[1] + r];
+        let hi = [surface.max[0] - r, surface.max[1] - r];
+        let (hx, hy) = aligned_half_extents(shape);
+        let top = support.pose.isometry();
+        let near = top.inverse() * robot;
+        let centre = [
+            0.5 * (surface.min[0] + surface.max[0]),
+            0.5 * (surface.min[1] + surface.max[1]),
+        ];
+        // Spots along one axis, `gap` apart, from the end nearest the robot.
+        let spots = |axis: usize, h: f64, gap: f64| -> Vec<f64> {
+            let (min, max) = (surface.min[axis], surface.max[axis]);
+            let n = ((max - min + gap) / (2.0 * h + gap) + 1e-9).floor() as usize;
+            (0..n)
+                .map(|i| {
+                    let d = h + i as f64 * (2.0 * h + gap);
+                    if near[axis] <= centre[axis] {
+                        min + d
+                    } else {
+                        max - d
+                    }
+                })
+                .collect()
+        };
+        // The fingers need the wide gap along one axis only: take the one that fits more.
+        let lattice = |wide: usize| -> Vec<(f64, f64)> {
+            let gap = |axis| if axis == wide { FINGER_GAP } else { SIDE_GAP };
+            let ys = spots(1, hy, gap(1));
+            spots(0, hx, gap(0))
+                .into_iter()
+                .flat_map(|x| ys.iter().map(move |&y| (x, y)))
+                .collect()
+        };
+        let (along_x, along_y) = (lattice(0), lattice(1));
+        let spots = if along_y.len() > along_x.len() {
+            along_y
+        } else {
+            along_x
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut cells: Vec<(f64, f64, f64)> = spots
+            .into_iter()
+            // Half turns keep the footprint aligned with the lattice.
+            .map(|(x, y)| (x, y, if rng.random::<bool>() { 0.0 } else { PI }))
+            .collect();
+        cells.shuffle(&mut rng);
+        if cells.is_empty() && (lo[0] > hi[0] || lo[1] > hi[1]) {
+            return None;
+        }
+        Some(Placements {
+            top,
+            z: half_height(&support.shape) + half_height(shape) + CLEARANCE,
+            cells,
+            next: 0,
+            lo,
+            hi,
+            rng,
+        })
+    }
+
+    /// The next placement, in the world frame.
+    pub fn next_pose(&mut self) -> Pose {
+        let (x, y, yaw) = if let Some(&c) = self.cells.get(self.next) {
+            self.next += 1;
+            c
+        } else if self.lo[0] <= self.hi[0] && self.lo[1] <= self.hi[1] {
+            (
+                self.rng.random_range(self.lo[0]..=self.hi[0]),
+                self.rng.random_range(self.lo[1]..=self.hi[1]),
+                self.rng.random_range(-PI..PI),
+            )
+        } else {
+            // Only the lattice fits (the shape is too long to turn): start it again.
+            self.next = 1;
+            self.cells[0]
+        };
+        let at = self.top * Point3::new(x, y, self.z);
+        let yaw = yaw + self.top.rotation.euler_angles().2;
+        yawed(at.coords, yaw)
+    }
+}
+
+/// The radius of the shape's footprint about its vertical axis (any yaw fits within it).
+pub fn footprint(shape: &Shape) -> f64 {
+    match shape {
+        Shape::Box { half_extents: h } => h.x.hypot(h.y),
+        Shape::Cylinder { radius, .. }
+        | Shape::Capsule { radius, .. }
+        | Shape::Sphere { radius } => *radius,
+        Shape::Mesh { vertices, .. } => vertices.iter().map(|v| v.x.hypot(v.y)).fold(0.0, f64::max),
+    }
+}
+
+/// Half extents of the footprint at zero yaw, along x and y.
+fn aligned_half_extents(shape: &Shape) -> (f64, f64) {
+    match shape {
+        Shape::Box { half_extents: h } => (h.x, h.y),
+        Shape::Mesh { vertices, .. } => vertices.iter().fold((0.0, 0.0), |(x, y), v| {
+            (f64::max(x, v.x.abs()), f64::max(y, v.y.abs()))
+        }),
+        _ => {
+            let r = footprint(shape);
+            (r, r)
+        }
+    }
+}
+
+/// A pose at `at` turned by `yaw` about the vertical.
+pub fn yawed(at: Vector3<f64>, yaw: f64) -> Pose {
+    Pose::from_isometry(&Isometry3::from_parts(
+        Translation3::from(at),
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw),
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Vector3;
+
+    fn plate(half: f64) -> (Surface, Obstacle) {
+        let ob = Obstacle {
+            name: "plate_board".into(),
+            shape: Shape::Box {
+                half_extents: Vector3::new(half, half, 0.005),
+            },
+            pose: Pose::from_isometry(&Isometry3::translation(0.7, 0.2, 0.745)),
+        };
+        let s = Surface {
+            name: "plate".into(),
+            on: "plate_board".into(),
+            min: [-half, -half],
+            max: [half, half],
+        };
+        (s, ob)
+    }
+
+    #[test]
+    fn a_lattice_packs_six_blocks_on_a_plate_and_keeps_the_gaps() {
+        let block = Shape::Box {
+            half_extents: Vector3::new(0.035, 0.035, 0.05),
+        };
+        let (s, ob) = plate(0.135);
+        let mut p = Placements::new(&block, &s, &ob, &Point3::origin(), 3).unwrap();
+        let spots: Vec<Vector3<f64>> = (0..6)
+            .map(|_| p.next_pose().isometry().translation.vector)
+            .collect();
+        for (i, a) in spots.iter().enumerate() {
+            assert!(
+                (a.x - 0.7).abs() <= 0.1 + 1e-9 && (a.y - 0.2).abs() <= 0.1 + 1e-9,
+                "{a:?}"
+            );
+            for b in &spots[i + 1..] {
+                let (dx, dy) = ((a.x - b.x).abs(), (a.y - b.y).abs());
+                assert!(
+                    dx >= 0.07 + SIDE_GAP - 1e-9 || dy >= 0.07 + SIDE_GAP - 1e-9,
+                    "{a:?} {b:?}"
+                );
+            }
+        }
+        // The lattice starts at the corner nearest the robot, at the origin.
+        assert!(
+            spots
+                .iter()
+                .any(|a| (a.x - 0.6).abs() < 1e-9 && (a.y - 0.1).abs() < 1e-9)
+        );
+    }
+
+    #[test]
+    fn a_region_smaller_than_the_object_holds_nothing() {
+        let block = Shape::Box {
+            half_extents: Vector3::new(0.045, 0.045, 0.06),
+        };
+        let (s, ob) = plate(0.02);
+        assert!(Placements::new(&block, &s, &ob, &Point3::origin(), 0).is_none());
+    }
+}
