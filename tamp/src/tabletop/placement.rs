@@ -1,6 +1,6 @@
 //! Where an object may stand on a support region. A packed lattice comes first: spots
 //! aligned with the region, a finger's width apart along one axis, in a seeded order; then
-//! uniform samples at any yaw. Uniform samples alone almost never fit five blocks on a plate that holds six (each
+//! lattice spots alternate with uniform samples at any yaw. Uniform samples alone almost never fit five blocks on a plate that holds six (each
 //! block rules out a square twice its width), whereas two independent draws from a lattice
 //! collide only when they pick the same spot, which re-asking the later one repairs.
 
@@ -29,6 +29,7 @@ pub struct Placements {
     z: f64,
     cells: Vec<(f64, f64, f64)>,
     next: usize,
+    calls: usize,
     lo: [f64; 2],
     hi: [f64; 2],
     rng: ChaCha8Rng,
@@ -100,27 +101,34 @@ impl Placements {
             z: half_height(&support.shape) + half_height(shape) + CLEARANCE,
             cells,
             next: 0,
+            calls: 0,
             lo,
             hi,
             rng,
         })
     }
 
-    /// The next placement, in the world frame.
+    /// The next placement, in the world frame. After the first pass over the lattice, lattice
+    /// spots (in a new order each pass) alternate with uniform samples: a spot taken by a
+    /// neighbour in one plan may be free in the next.
     pub fn next_pose(&mut self) -> Pose {
-        let (x, y, yaw) = if let Some(&c) = self.cells.get(self.next) {
-            self.next += 1;
-            c
-        } else if self.lo[0] <= self.hi[0] && self.lo[1] <= self.hi[1] {
+        let fits = self.lo[0] <= self.hi[0] && self.lo[1] <= self.hi[1];
+        let first_pass = self.next < self.cells.len();
+        let uniform = self.cells.is_empty() || (!first_pass && fits && self.calls % 2 == 1);
+        self.calls += 1;
+        let (x, y, yaw) = if uniform {
             (
                 self.rng.random_range(self.lo[0]..=self.hi[0]),
                 self.rng.random_range(self.lo[1]..=self.hi[1]),
                 self.rng.random_range(-PI..PI),
             )
         } else {
-            // Only the lattice fits (the shape is too long to turn): start it again.
-            self.next = 1;
-            self.cells[0]
+            if self.next > 0 && self.next % self.cells.len() == 0 {
+                self.cells.shuffle(&mut self.rng);
+            }
+            let c = self.cells[self.next % self.cells.len()];
+            self.next += 1;
+            c
         };
         let at = self.top * Point3::new(x, y, self.z);
         let yaw = yaw + self.top.rotation.euler_angles().2;
