@@ -77,7 +77,7 @@ impl Default for SolverConfig {
             time_limit: Duration::from_secs(60),
             max_depth: 6,
             max_optimistic: 50_000,
-            attempts_per_search: 4,
+            attempts_per_search: 8,
         }
     }
 }

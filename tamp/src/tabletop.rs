@@ -56,6 +56,10 @@ pub enum TableValue {
         /// The timed trajectory (motions only; approaches are executed slowly).
         #[serde(skip_serializing_if = "Option::is_none")]
         timed: Option<Trajectory>,
+        /// The movables (and poses) a motion was planned and re-checked among: clear of them
+        /// by construction, so their collision tests need not run again.
+        #[serde(skip)]
+        among: BTreeMap<String, Pose>,
     },
     /// A goal point and its radius.
     Point {

@@ -52,12 +52,15 @@ pub fn run<V: Clone + 'static>(s: &mut Session<'_, V>) -> Result<TampSolution<V>
     let mut depth = 1;
     let mut queue: Vec<Skeleton> = Vec::new();
     let mut live: FxHashSet<String> = FxHashSet::default();
+    // Searches in a row that queued no new skeleton.
+    let mut futile: u32 = 0;
     loop {
         if s.out_of_time() {
             return Err(s.failure("no plan within the time limit"));
         }
         s.stats.iterations += 1;
         let mut progressed = false;
+        let mut queued = false;
         let opt = s.optimistic(depth);
         // With instances disabled, the search only probes for another way; failing to find
         // one leads to a reset, not to a verdict, so it need not be exhaustive.
@@ -73,6 +76,8 @@ pub fn run<V: Clone + 'static>(s: &mut Session<'_, V>) -> Result<TampSolution<V>
                 Some(needs) => {
                     let sk = skeleton(s, &plan, &needs, &opt, s.stats.skeletons);
                     if live.insert(sk.key.clone()) {
+                        futile = 0;
+                        queued = true;
                         s.stats.skeletons += 1;
                         queue.push(sk);
                         progressed = true;
@@ -96,9 +101,16 @@ pub fn run<V: Clone + 'static>(s: &mut Session<'_, V>) -> Result<TampSolution<V>
             }
         }
         s.objects.clear_optimistic();
-        // Sample: the skeleton tried least often (oldest first among equals), a fixed number
-        // of attempts per search so the split does not depend on the clock.
-        for _ in 0..s.config.attempts_per_search {
+        if !queued {
+            futile += 1;
+        }
+        // Sample: the skeleton tried least often (oldest first among equals), a number of
+        // attempts per search that doubles while searches bring nothing new (up to 16 times).
+        let attempts = s.config.attempts_per_search << futile.min(4);
+        for _ in 0..attempts {
+            if s.out_of_time() {
+                break;
+            }
             let Some(ix) = (0..queue.len()).min_by_key(|&i| (queue[i].attempts, queue[i].id))
             else {
                 break;
@@ -344,7 +356,7 @@ fn attempt<V: Clone + 'static>(s: &mut Session<'_, V>, sk: &mut Skeleton) -> Att
     let fixed = |ts: &[Term]| ts.iter().all(|t| matches!(t, Term::Real(_)));
     let mut budget = 2 * sk.items.len() + 8;
     while b.next < sk.items.len() {
-        if budget == 0 {
+        if budget == 0 || s.out_of_time() {
             sk.binding = b;
             return Attempt::Failed { dead: false };
         }

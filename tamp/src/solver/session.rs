@@ -634,6 +634,7 @@ impl<'a, V: Clone + 'static> Session<'a, V> {
     /// name. A *leaf* stream (whose outputs no other generator reads, as a motion) adds no
     /// depth: it cannot start a chain.
     pub fn optimistic(&mut self, depth: u32) -> Optimistic {
+        let t0 = Instant::now();
         self.objects.clear_optimistic();
         let mut opt = Optimistic {
             facts: FactBase::default(),
@@ -753,7 +754,11 @@ impl<'a, V: Clone + 'static> Session<'a, V> {
                 .zip(&counts)
                 .map(|(s, c)| format!("{}={c}", s.name))
                 .collect();
-            format!("optimistic depth {depth}: {}", parts.join(" "))
+            format!(
+                "optimistic depth {depth} in {:.1} ms: {}",
+                t0.elapsed().as_secs_f64() * 1e3,
+                parts.join(" ")
+            )
         });
         opt
     }

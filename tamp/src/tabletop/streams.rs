@@ -385,6 +385,7 @@ pub fn registry(robot: &Robot, scene: &Scene) -> crate::Result<Registry<TableVal
                     attached: Some((o.clone(), grasp_pose.clone())),
                     target: Some(o.clone()),
                     timed: None,
+                    among: BTreeMap::new(),
                 },
             ])
         }))
@@ -443,6 +444,7 @@ pub fn registry(robot: &Robot, scene: &Scene) -> crate::Result<Registry<TableVal
                         attached: held.as_ref().map(|(o, g)| (o.clone(), g.clone())),
                         target: None,
                         timed: Some(m.trajectory),
+                        among: poses.clone(),
                     }]),
                     Err(_) => Batch::empty(),
                 }
@@ -472,6 +474,7 @@ pub fn registry(robot: &Robot, scene: &Scene) -> crate::Result<Registry<TableVal
             path,
             attached,
             target,
+            among,
             ..
         }) = i[0].value()
         else {
@@ -488,6 +491,9 @@ pub fn registry(robot: &Robot, scene: &Scene) -> crate::Result<Registry<TableVal
         }) else {
             return false;
         };
+        if among.get(&o2) == Some(&p2) {
+            return true; // planned and re-checked among it already
+        }
         let mut poses = BTreeMap::new();
         poses.insert(o2, p2);
         let check = |held: Option<(&str, &Pose)>, path: &[Vec<f64>]| {
