@@ -225,3 +225,13 @@ fn problem_file_given_as_domain_is_refused() {
         "p.pddl:1:1: expected a domain file, found a problem definition"
     );
 }
+
+#[test]
+fn an_empty_list_as_a_number_is_refused_not_a_panic() {
+    // Found by the mutation suite: `()` where a numeric expression belongs.
+    let e = problem_error(
+        "(define (problem p) (:domain d) (:objects b - box)
+  (:init (at b home) (free)) (:goal (at b home)) (:metric minimize ()))",
+    );
+    assert!(e.starts_with("p.pddl:2:"), "{e}");
+}

@@ -178,7 +178,7 @@ impl Reader {
         }
         let items = self.list(s, "a numeric expression")?;
         let op = items.first().and_then(Sexpr::as_atom);
-        match (op, &items[1..]) {
+        match (op, items.get(1..).unwrap_or(&[])) {
             (Some("-"), [a]) => Ok(NumExpr::Neg(Box::new(self.num_expr(a)?))),
             (Some(o @ ("+" | "-" | "*" | "/")), [a, b]) => Ok(NumExpr::Binary(
                 o.chars().next().unwrap_or('+'),

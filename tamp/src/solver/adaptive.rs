@@ -94,6 +94,12 @@ pub fn run<V: Clone + 'static>(s: &mut Session<'_, V>) -> Result<TampSolution<V>
                     progressed = true;
                 } else if queue.is_empty() {
                     s.objects.clear_optimistic();
+                    if opt.truncated {
+                        return Err(s.failure(
+                            "no plan among the optimistic instances the budget holds \
+                             (max_optimistic reached; not a proof that none exists)",
+                        ));
+                    }
                     return Err(s.failure(
                         "no symbolic plan exists, even with optimistic values for every stream",
                     ));

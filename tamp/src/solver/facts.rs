@@ -241,20 +241,32 @@ impl Pattern {
 /// in a deterministic order. Variables no atom mentions are left as `None`.
 pub fn join(atoms: &[Pattern], bases: &[&FactBase], vars: usize) -> Vec<Vec<Option<Obj>>> {
     let mut out = Vec::new();
-    let mut binding = vec![None; vars];
-    extend(atoms, bases, &mut binding, &mut out);
+    join_while(atoms, bases, vars, &mut |b| {
+        out.push(b.to_vec());
+        true
+    });
     out
+}
+
+/// Visits the bindings [`join`] lists, in the same order, until `visit` returns false.
+pub fn join_while(
+    atoms: &[Pattern],
+    bases: &[&FactBase],
+    vars: usize,
+    visit: &mut impl FnMut(&[Option<Obj>]) -> bool,
+) {
+    let mut binding = vec![None; vars];
+    extend(atoms, bases, &mut binding, visit);
 }
 
 fn extend(
     atoms: &[Pattern],
     bases: &[&FactBase],
     binding: &mut Vec<Option<Obj>>,
-    out: &mut Vec<Vec<Option<Obj>>>,
-) {
+    visit: &mut impl FnMut(&[Option<Obj>]) -> bool,
+) -> bool {
     let Some((first, rest)) = atoms.split_first() else {
-        out.push(binding.clone());
-        return;
+        return visit(binding);
     };
     for base in bases {
         for args in base.of(first.pred) {
@@ -278,12 +290,14 @@ fn extend(
                     break;
                 }
             }
-            if ok {
-                extend(rest, bases, binding, out);
-            }
+            let go_on = !ok || extend(rest, bases, binding, visit);
             for v in newly {
                 binding[v] = None;
             }
+            if !go_on {
+                return false;
+            }
         }
     }
+    true
 }

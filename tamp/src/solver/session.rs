@@ -1,7 +1,7 @@
 //! What both algorithms share: the compiled task, the store of real values and facts, stream
 //! instances and their evaluation, optimistic instantiation, planning calls, plan checks.
 
-use super::facts::{Fact, FactBase, Obj, Objects, Pattern, Slot, join};
+use super::facts::{Fact, FactBase, Obj, Objects, Pattern, Slot, join, join_while};
 use super::logic::{Facts, Logic, Need, PredKind};
 use super::{
     SolverConfig, SolverError, SolverStatistics, TampFailure, TampProblem, TampSolution, TampStep,
@@ -67,6 +67,8 @@ pub struct Optimistic {
     /// The instances certifying each optimistic fact, in instantiation order (more than one
     /// only where a placeholder is shared).
     pub producers: FxHashMap<Fact, Vec<usize>>,
+    /// Whether `max_optimistic` cut the instantiation short.
+    pub truncated: bool,
 }
 
 /// A plan over object ids: (action index, arguments).
@@ -640,6 +642,7 @@ impl<'a, V: Clone + 'static> Session<'a, V> {
             facts: FactBase::default(),
             instances: Vec::new(),
             producers: FxHashMap::default(),
+            truncated: false,
         };
         let mut seen: FxHashSet<(usize, Vec<Obj>)> = FxHashSet::default();
         let mut shared: FxHashMap<(usize, Vec<Option<Obj>>), Vec<Obj>> = FxHashMap::default();
@@ -666,18 +669,32 @@ impl<'a, V: Clone + 'static> Session<'a, V> {
         loop {
             let mut changed = false;
             for s in 0..self.streams.len() {
-                let bindings = join(
+                // New bindings only, and no more than the budget has room for: with
+                // thousands of configurations, the pairs alone would take seconds to list.
+                let room = self
+                    .config
+                    .max_optimistic
+                    .saturating_sub(opt.instances.len());
+                if room == 0 {
+                    opt.truncated = true;
+                    break;
+                }
+                let mut fresh: Vec<Vec<Obj>> = Vec::new();
+                join_while(
                     &self.streams[s].domain,
                     &[&self.real, &opt.facts],
                     self.streams[s].inputs,
+                    &mut |b| {
+                        if let Some(inputs) = b.iter().copied().collect::<Option<Vec<Obj>>>()
+                            && !seen.contains(&(s, inputs.clone()))
+                        {
+                            fresh.push(inputs);
+                        }
+                        fresh.len() < room
+                    },
                 );
-                for b in bindings {
-                    let Some(inputs) = b.into_iter().collect::<Option<Vec<Obj>>>() else {
-                        continue;
-                    };
-                    if opt.instances.len() >= self.config.max_optimistic
-                        || !seen.insert((s, inputs.clone()))
-                    {
+                for inputs in fresh {
+                    if !seen.insert((s, inputs.clone())) {
                         continue;
                     }
                     let level = u32::from(!leaf[s])
