@@ -45,6 +45,44 @@ pub struct Valid {
 
 type Fact = (String, Vec<String>);
 
+/// A state's facts, with the facts of each predicate listed for the joins of quantifiers and
+/// derived rules (a scan of the whole state per binding is quadratic on large tasks).
+#[derive(Clone, Default)]
+struct State {
+    facts: FxHashSet<Fact>,
+    by_pred: FxHashMap<String, Vec<Vec<String>>>,
+}
+
+impl State {
+    fn insert(&mut self, f: Fact) {
+        if !self.facts.contains(&f) {
+            self.by_pred
+                .entry(f.0.clone())
+                .or_default()
+                .push(f.1.clone());
+            self.facts.insert(f);
+        }
+    }
+
+    fn remove(&mut self, f: &Fact) {
+        if self.facts.remove(f)
+            && let Some(list) = self.by_pred.get_mut(&f.0)
+            && let Some(i) = list.iter().position(|a| *a == f.1)
+        {
+            list.remove(i);
+        }
+    }
+
+    fn contains(&self, f: &Fact) -> bool {
+        self.facts.contains(f)
+    }
+
+    /// The argument lists of the facts of `pred`, in insertion order.
+    fn of(&self, pred: &str) -> &[Vec<String>] {
+        self.by_pred.get(pred).map_or(&[], Vec::as_slice)
+    }
+}
+
 struct Model<'a> {
     domain: &'a Domain,
     /// Objects of each type, subtypes included.
@@ -63,7 +101,7 @@ pub fn validate(
     check_domain(domain)?;
     check_problem(domain, problem)?;
     let model = Model::new(domain, problem);
-    let mut state: FxHashSet<Fact> = FxHashSet::default();
+    let mut state = State::default();
     for item in &problem.init {
         if let InitItem::Fact(a) = item {
             state.insert(ground_atom(a, &FxHashMap::default()));
@@ -117,7 +155,9 @@ pub fn validate(
         for d in dels {
             state.remove(&d);
         }
-        state.extend(adds);
+        for a in adds {
+            state.insert(a);
+        }
     }
     let full = model.with_derived(&state);
     if let Some(why) = model.explain(&problem.goal, &FxHashMap::default(), &full) {
@@ -228,7 +268,7 @@ impl<'a> Model<'a> {
     }
 
     /// The state with every derived fact added.
-    fn with_derived(&self, state: &FxHashSet<Fact>) -> FxHashSet<Fact> {
+    fn with_derived(&self, state: &State) -> State {
         let mut full = state.clone();
         for stratum in &self.strata {
             loop {
@@ -253,7 +293,9 @@ impl<'a> Model<'a> {
                 if new.is_empty() {
                     break;
                 }
-                full.extend(new);
+                for f in new {
+                    full.insert(f);
+                }
             }
         }
         full
@@ -287,7 +329,7 @@ impl<'a> Model<'a> {
         vars: &[Typed],
         body: &Condition,
         env: &mut FxHashMap<String, String>,
-        s: &FxHashSet<Fact>,
+        s: &State,
         f: &mut dyn FnMut(&FxHashMap<String, String>),
     ) {
         let mut req = Vec::new();
@@ -299,17 +341,18 @@ impl<'a> Model<'a> {
                 .filter(|t| matches!(t, Term::Var(v) if names.contains(&v.text.as_str())))
                 .count()
         };
+        // The atom binding the most variables, the one with the fewest facts among equals.
         let Some(atom) = req
             .into_iter()
             .filter(|a| covered(a) > 0)
-            .max_by_key(|a| covered(a))
+            .min_by_key(|a| (std::cmp::Reverse(covered(a)), s.of(&a.predicate.text).len()))
         else {
             self.bindings(vars, env, f);
             return;
         };
         let mut seen: FxHashSet<Vec<String>> = FxHashSet::default();
-        for (pred, args) in s {
-            if *pred != atom.predicate.text || args.len() != atom.args.len() {
+        for args in s.of(&atom.predicate.text) {
+            if args.len() != atom.args.len() {
                 continue;
             }
             let mut local: FxHashMap<&str, &str> = FxHashMap::default();
@@ -363,7 +406,7 @@ impl<'a> Model<'a> {
         }
     }
 
-    fn holds(&self, c: &Condition, env: &FxHashMap<String, String>, s: &FxHashSet<Fact>) -> bool {
+    fn holds(&self, c: &Condition, env: &FxHashMap<String, String>, s: &State) -> bool {
         match c {
             Condition::And(cs) => cs.iter().all(|c| self.holds(c, env, s)),
             Condition::Or(cs) => cs.iter().any(|c| self.holds(c, env, s)),
@@ -392,12 +435,7 @@ impl<'a> Model<'a> {
     }
 
     /// `None` when `c` holds; otherwise the part of it that fails, instantiated.
-    fn explain(
-        &self,
-        c: &Condition,
-        env: &FxHashMap<String, String>,
-        s: &FxHashSet<Fact>,
-    ) -> Option<String> {
+    fn explain(&self, c: &Condition, env: &FxHashMap<String, String>, s: &State) -> Option<String> {
         match c {
             Condition::And(cs) => cs.iter().find_map(|c| self.explain(c, env, s)),
             Condition::Or(cs) => {
@@ -501,7 +539,7 @@ impl<'a> Model<'a> {
         &self,
         a: &Action,
         env: &FxHashMap<String, String>,
-        s: &FxHashSet<Fact>,
+        s: &State,
     ) -> (Vec<Fact>, Vec<Fact>, f64) {
         let mut adds = Vec::new();
         let mut dels = Vec::new();
@@ -514,7 +552,7 @@ impl<'a> Model<'a> {
         &self,
         e: &Effect,
         env: &FxHashMap<String, String>,
-        s: &FxHashSet<Fact>,
+        s: &State,
         adds: &mut Vec<Fact>,
         dels: &mut Vec<Fact>,
         cost: &mut f64,

@@ -20,6 +20,7 @@ pub struct Rechecker {
     shapes: Vec<LinkShapes>,
     world: Vec<WorldShape>,
     held: Option<(usize, Isometry3<f64>, WorldShape)>,
+    self_check: bool,
 }
 
 impl Rechecker {
@@ -62,7 +63,15 @@ impl Rechecker {
             shapes,
             world,
             held,
+            self_check: true,
         })
+    }
+
+    /// The same re-checker against the world only: robot self pairs are skipped. For a path
+    /// already re-checked in full, tested again against one more object.
+    pub fn world_only(mut self) -> Rechecker {
+        self.self_check = false;
+        self
     }
 
     /// The first problem along the path (`None` when it is free), checking every
@@ -133,7 +142,7 @@ impl Rechecker {
                 }
             }
         }
-        for a in 0..self.shapes.len() {
+        for a in 0..self.shapes.len() * usize::from(self.self_check) {
             for b in a + 1..self.shapes.len() {
                 if !self.shapes[a].is_empty()
                     && !self.shapes[b].is_empty()

@@ -499,8 +499,9 @@ pub fn registry(robot: &Robot, scene: &Scene) -> crate::Result<Registry<TableVal
         let check = |held: Option<(&str, &Pose)>, path: &[Vec<f64>]| {
             let mut scene = w.scene_with(&poses, held);
             scene.obstacles.clear();
+            // Self collisions were re-checked when the path was made.
             Rechecker::new(&w.robot, &scene, GROUP)
-                .is_ok_and(|mut re| re.check_path(path, 0.02).is_none())
+                .is_ok_and(|re| re.world_only().check_path(path, 0.02).is_none())
         };
         let held = attached.as_ref().map(|(o, g)| (o.as_str(), g));
         if target.is_some() && path.len() == 2 {
