@@ -12,6 +12,7 @@ mod adaptive;
 mod facts;
 mod incremental;
 mod logic;
+mod optimistic;
 mod session;
 
 pub use facts::{Obj, Objects, Origin};

@@ -30,8 +30,6 @@ fn solved(name: &str, seed: u64) -> migu_tamp::tabletop::ScenePlan {
     }
 }
 
-// `08_packed` is solved in some seeds only (see the issue notes); it runs in `migu suite`,
-// not here.
 #[test]
 fn the_solved_scenes_give_replayed_plans() {
     for (name, min_steps) in [
@@ -42,6 +40,7 @@ fn the_solved_scenes_give_replayed_plans() {
         ("05_sort", 16),
         ("06_clutter", 8),
         ("07_blocksworld", 16),
+        ("08_packed", 20),
     ] {
         let p = solved(name, 0);
         assert!(

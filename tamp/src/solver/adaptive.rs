@@ -6,7 +6,8 @@
 
 use super::facts::{FactBase, Obj, Origin};
 use super::logic::Need;
-use super::session::{IdPlan, Optimistic, PlacedNeed, Session};
+use super::optimistic::Optimistic;
+use super::session::{IdPlan, PlacedNeed, Session};
 use super::{TampFailure, TampSolution};
 use rustc_hash::{FxHashMap, FxHashSet};
 

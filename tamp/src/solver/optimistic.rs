@@ -1,0 +1,162 @@
+//! Optimistic instantiation: every stream whose domain holds gets placeholder outputs, up to a
+//! depth, so the planner can plan with values not sampled yet.
+
+use super::facts::{Fact, FactBase, Obj, join_while};
+use super::session::Session;
+use rustc_hash::{FxHashMap, FxHashSet};
+use std::time::Instant;
+
+/// An optimistic instance of this iteration.
+pub struct OptInstance {
+    pub stream: usize,
+    pub inputs: Vec<Obj>,
+    pub outputs: Vec<Obj>,
+}
+
+/// The optimistic facts of one iteration.
+pub struct Optimistic {
+    pub facts: FactBase,
+    pub instances: Vec<OptInstance>,
+    /// The instances certifying each optimistic fact, in instantiation order (more than one
+    /// only where a placeholder is shared).
+    pub producers: FxHashMap<Fact, Vec<usize>>,
+    /// Whether `max_optimistic` cut the instantiation short.
+    pub truncated: bool,
+}
+
+impl<V: Clone + 'static> Session<'_, V> {
+    /// Optimistic instances of every stream whose domain holds, up to `depth`.
+    ///
+    /// A placeholder stands for one instance's output, except for a *recursive* stream (one
+    /// whose certified facts feed its own domain, as stacking a pose on a pose): its instances
+    /// on optimistic inputs share one placeholder per pattern of real inputs, as PDDLStream's
+    /// shared optimistic objects do. Otherwise every chain is a new object and the count grows
+    /// as the number of objects to the power of the depth (a four-block tower never fits the
+    /// budget). The skeleton picks, for a shared placeholder, the instance the plan's facts
+    /// name. A *leaf* stream (whose outputs no other generator reads, as a motion) adds no
+    /// depth: it cannot start a chain.
+    pub fn optimistic(&mut self, depth: u32) -> Optimistic {
+        let t0 = Instant::now();
+        self.objects.clear_optimistic();
+        let mut opt = Optimistic {
+            facts: FactBase::default(),
+            instances: Vec::new(),
+            producers: FxHashMap::default(),
+            truncated: false,
+        };
+        let mut seen: FxHashSet<(usize, Vec<Obj>)> = FxHashSet::default();
+        let mut shared: FxHashMap<(usize, Vec<Option<Obj>>), Vec<Obj>> = FxHashMap::default();
+        loop {
+            let mut changed = false;
+            for s in 0..self.streams.len() {
+                // New bindings only, and no more than the budget has room for: with
+                // thousands of configurations, the pairs alone would take seconds to list.
+                let room = self
+                    .config
+                    .max_optimistic
+                    .saturating_sub(opt.instances.len());
+                if room == 0 {
+                    opt.truncated = true;
+                    break;
+                }
+                let mut fresh: Vec<Vec<Obj>> = Vec::new();
+                join_while(
+                    &self.streams[s].domain,
+                    &[&self.real, &opt.facts],
+                    self.streams[s].inputs,
+                    &mut |b| {
+                        if let Some(inputs) = b.iter().copied().collect::<Option<Vec<Obj>>>()
+                            && !seen.contains(&(s, inputs.clone()))
+                        {
+                            fresh.push(inputs);
+                        }
+                        fresh.len() < room
+                    },
+                );
+                for inputs in fresh {
+                    if !seen.insert((s, inputs.clone())) {
+                        continue;
+                    }
+                    let level = u32::from(!self.streams[s].leaf)
+                        + inputs
+                            .iter()
+                            .map(|&o| self.objects.level(o))
+                            .max()
+                            .unwrap_or(0);
+                    if level > depth {
+                        continue;
+                    }
+                    let all_real = inputs.iter().all(|&o| !self.objects.is_optimistic(o));
+                    if all_real
+                        && self.streams[s].fluents.is_empty()
+                        && self.existing(s, &inputs).is_some_and(|i| {
+                            self.instances[i].exhausted || self.instances[i].disabled
+                        })
+                    {
+                        continue;
+                    }
+                    let k = opt.instances.len();
+                    let key = (self.streams[s].recursive && !all_real).then(|| {
+                        let pattern = inputs
+                            .iter()
+                            .map(|&o| (!self.objects.is_optimistic(o)).then_some(o))
+                            .collect();
+                        (s, pattern)
+                    });
+                    let reused = key.as_ref().and_then(|k| shared.get(k)).cloned();
+                    let outputs = match reused {
+                        Some(outputs) => outputs,
+                        None => {
+                            let outputs: Vec<Obj> = (0..self.streams[s].outputs.len())
+                                .map(|j| self.objects.add_optimistic(k, j, level))
+                                .collect();
+                            if let Some(key) = key {
+                                shared.insert(key, outputs.clone());
+                            }
+                            outputs
+                        }
+                    };
+
+                    let mut binding = inputs.clone();
+                    binding.extend(&outputs);
+                    for c in &self.streams[s].certified {
+                        let f = c.ground(&binding);
+                        let known = self.real.contains(f.0, &f.1)
+                            || self.tests.get(&f).copied().unwrap_or(false);
+                        if !known {
+                            opt.facts.insert(f.clone());
+                            opt.producers.entry(f).or_default().push(k);
+                        }
+                    }
+                    opt.instances.push(OptInstance {
+                        stream: s,
+                        inputs,
+                        outputs,
+                    });
+                    changed = true;
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+        super::trace(|| {
+            let mut counts = vec![0usize; self.streams.len()];
+            for i in &opt.instances {
+                counts[i.stream] += 1;
+            }
+            let parts: Vec<String> = self
+                .streams
+                .iter()
+                .zip(&counts)
+                .map(|(s, c)| format!("{}={c}", s.name))
+                .collect();
+            format!(
+                "optimistic depth {depth} in {:.1} ms: {}",
+                t0.elapsed().as_secs_f64() * 1e3,
+                parts.join(" ")
+            )
+        });
+        opt
+    }
+}

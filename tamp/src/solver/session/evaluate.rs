@@ -1,0 +1,279 @@
+//! Evaluating streams: instances bound to real values, calls of their generators (the
+//! outputs become real objects and facts), and tests evaluated on demand.
+
+use super::*;
+
+impl<V: Clone + 'static> Session<'_, V> {
+    /// Evaluates the oracle tests between a new value and the objects of the initial state
+    /// (a new trajectory against the objects where they start, a new pose against the others'
+    /// start poses): cheap, and it keeps the planner from proposing, one search at a time,
+    /// every sample that a start object rules out.
+    /// `certified` holds the facts just certified for the new values: the only real facts
+    /// that mention them yet.
+    pub(super) fn test_against_start(&mut self, new: &[Obj], certified: &[Fact]) {
+        let mut preds: Vec<u32> = self.oracles.keys().copied().collect();
+        preds.sort_unstable();
+        for &x in new {
+            let mut mine = FactBase::default();
+            for f in certified.iter().filter(|f| f.1.contains(&x)) {
+                mine.insert(f.clone());
+            }
+            for &pred in &preds {
+                let oracle = &self.oracles[&pred];
+                let n = oracle.perm.len();
+                let mut facts = Vec::new();
+                for k in 0..n {
+                    let fixed: Vec<Pattern> = oracle
+                        .domain
+                        .iter()
+                        .map(|p| Pattern {
+                            pred: p.pred,
+                            args: p
+                                .args
+                                .iter()
+                                .map(|s| match *s {
+                                    Slot::Var(v) if v == k => Slot::Const(x),
+                                    other => other,
+                                })
+                                .collect(),
+                        })
+                        .collect();
+                    if !fixed.iter().any(|p| p.args.contains(&Slot::Const(x))) {
+                        continue;
+                    }
+                    for b in join(&fixed, &[&self.start_facts, &mine], n) {
+                        let inputs: Vec<Obj> = (0..n)
+                            .map(|i| if i == k { Some(x) } else { b[i] })
+                            .collect::<Option<_>>()
+                            .unwrap_or_default();
+                        if inputs.len() != n {
+                            continue;
+                        }
+                        let args = oracle
+                            .atom
+                            .iter()
+                            .map(|s| match *s {
+                                Slot::Var(i) => inputs[i],
+                                Slot::Const(c) => c,
+                            })
+                            .collect();
+                        facts.push((pred, args));
+                    }
+                }
+                for f in facts {
+                    self.test(&f);
+                }
+            }
+        }
+    }
+
+    pub(super) fn instance_seed(&self, stream: usize, inputs: &[Obj], fluents: &[Fact]) -> u64 {
+        let mut text = self.streams[stream].name.clone();
+        for &i in inputs {
+            text.push(' ');
+            text.push_str(self.objects.name(i));
+        }
+        for (p, a) in fluents {
+            text.push_str(&format!(" {}", self.preds.name(*p)));
+            for &o in a {
+                text.push(' ');
+                text.push_str(self.objects.name(o));
+            }
+        }
+        // FNV-1a, then a splitmix step with the solver seed.
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        for b in text.bytes() {
+            h = (h ^ b as u64).wrapping_mul(0x0100_0000_01b3);
+        }
+        let mut z = h ^ self.config.seed.wrapping_mul(0x9e37_79b9_7f4a_7c15);
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+
+    /// The instance of `stream` on real `inputs` (and fluent facts), created if new.
+    pub fn instance(&mut self, stream: usize, inputs: Vec<Obj>, fluents: Vec<Fact>) -> usize {
+        let key = (stream, inputs, fluents);
+        if let Some(&i) = self.by_key.get(&key) {
+            return i;
+        }
+        let i = self.instances.len();
+        self.instances.push(Instance {
+            stream,
+            inputs: key.1.clone(),
+            fluents: key.2.clone(),
+            generator: None,
+            exhausted: false,
+            disabled: false,
+            failures: 0,
+            produced: Vec::new(),
+        });
+        self.by_key.insert(key, i);
+        i
+    }
+
+    /// The instance on real inputs without fluents, if it exists.
+    pub fn existing(&self, stream: usize, inputs: &[Obj]) -> Option<usize> {
+        self.by_key
+            .get(&(stream, inputs.to_vec(), Vec::new()))
+            .copied()
+    }
+
+    pub(super) fn to_object(&self, o: Obj) -> Object<V> {
+        self.objects
+            .real(o)
+            .cloned()
+            .unwrap_or_else(|| Object::Symbol(self.objects.name(o).to_string()))
+    }
+
+    /// Calls an instance once; returns the new output tuples (already real, facts added).
+    pub fn call(&mut self, i: usize) -> Vec<Vec<Obj>> {
+        if self.instances[i].exhausted {
+            return Vec::new();
+        }
+        let t0 = Instant::now();
+        let stream = self.instances[i].stream;
+        let info = &self.streams[stream];
+        let name = info.name.clone();
+        let inputs: Vec<Object<V>> = self.instances[i]
+            .inputs
+            .iter()
+            .map(|&o| self.to_object(o))
+            .collect();
+        if self.instances[i].generator.is_none() {
+            let fluents: Vec<FluentFact<V>> = self.instances[i]
+                .fluents
+                .iter()
+                .map(|(p, args)| FluentFact {
+                    predicate: self.preds.name(*p).to_string(),
+                    args: args
+                        .iter()
+                        .map(|&o| (self.objects.name(o).to_string(), self.to_object(o)))
+                        .collect(),
+                })
+                .collect();
+            let seed = self.instance_seed(
+                stream,
+                &self.instances[i].inputs,
+                &self.instances[i].fluents,
+            );
+            let generator: Box<dyn Generator<V>> = match self.registry.get(&name) {
+                Some(Implementation::Stream { make, .. }) => make(&Call {
+                    inputs: &inputs,
+                    fluents: &fluents,
+                    seed,
+                }),
+                Some(Implementation::Test { test, .. }) => {
+                    let pass = test(&inputs);
+                    Box::new(crate::stream::FnGenerator(move || {
+                        if pass {
+                            crate::stream::Batch::last(Vec::new())
+                        } else {
+                            crate::stream::Batch::done()
+                        }
+                    }))
+                }
+                _ => Box::new(crate::stream::FnGenerator(crate::stream::Batch::done)),
+            };
+            self.instances[i].generator = Some(generator);
+        }
+        let batch = self.instances[i]
+            .generator
+            .as_mut()
+            .map_or_else(crate::stream::Batch::done, |g| g.next_batch());
+        let outputs_len = self.streams[stream].outputs.len();
+        let mut new = Vec::new();
+        let mut made_facts: Vec<Fact> = Vec::new();
+        let level = 1 + self.instances[i]
+            .inputs
+            .iter()
+            .map(|&o| self.objects.level(o))
+            .max()
+            .unwrap_or(0);
+        for tuple in batch.outputs {
+            if tuple.len() != outputs_len {
+                continue;
+            }
+            let mut ids = Vec::with_capacity(outputs_len);
+            for (k, v) in tuple.into_iter().enumerate() {
+                let base = self.streams[stream].outputs[k]
+                    .trim_start_matches('?')
+                    .to_string();
+                let name = loop {
+                    self.counter += 1;
+                    let n = format!("{base}#{}", self.counter);
+                    if self.objects.id(&n).is_none() {
+                        break n;
+                    }
+                };
+                ids.push(self.objects.add_real(name, Object::Value(v), level));
+                self.stats.values += 1;
+            }
+            let mut binding = self.instances[i].inputs.clone();
+            binding.extend(&ids);
+            let certified: Vec<Fact> = self.streams[stream]
+                .certified
+                .iter()
+                .map(|c| c.ground(&binding))
+                .collect();
+            for f in &certified {
+                self.add_real_fact(f.clone());
+            }
+            made_facts.extend(certified);
+            new.push(ids);
+        }
+        let inst = &mut self.instances[i];
+        inst.exhausted = batch.exhausted;
+        if new.is_empty() && outputs_len > 0 || (outputs_len == 0 && new.is_empty()) {
+            inst.failures += 1;
+        }
+        inst.produced.extend(new.iter().cloned());
+        let e = self.stats.evaluations.entry(name).or_default();
+        e.0 += 1;
+        e.1 += usize::from(!new.is_empty());
+        self.stats.sampling_seconds += t0.elapsed().as_secs_f64();
+        let made: Vec<Obj> = new.iter().flatten().copied().collect();
+        self.test_against_start(&made, &made_facts);
+        new
+    }
+
+    pub(super) fn add_real_fact(&mut self, f: Fact) {
+        match self.kinds.get(f.0 as usize) {
+            Some(PredKind::Oracle) => {
+                self.tests.insert(f, true);
+            }
+            _ => {
+                self.real.insert(f);
+            }
+        }
+    }
+
+    /// Evaluates an oracle atom on real objects (cached).
+    pub fn test(&mut self, fact: &Fact) -> bool {
+        if let Some(&v) = self.tests.get(fact) {
+            return v;
+        }
+        let t0 = Instant::now();
+        let oracle = &self.oracles[&fact.0];
+        let inputs: Vec<Obj> = oracle.perm.iter().map(|&k| fact.1[k]).collect();
+        let domain_ok = oracle.domain.iter().all(|p| {
+            let (q, a) = p.ground(&inputs);
+            self.real.contains(q, &a) || self.tests.get(&(q, a)).copied().unwrap_or(false)
+        });
+        let name = oracle.name.clone();
+        let value = domain_ok
+            && match self.registry.get(&name) {
+                Some(Implementation::Test { test, .. }) => {
+                    let objs: Vec<Object<V>> = inputs.iter().map(|&o| self.to_object(o)).collect();
+                    test(&objs)
+                }
+                _ => false,
+            };
+        self.tests.insert(fact.clone(), value);
+        let e = self.stats.evaluations.entry(name).or_default();
+        e.0 += 1;
+        e.1 += usize::from(value);
+        self.stats.sampling_seconds += t0.elapsed().as_secs_f64();
+        value
+    }
+}
