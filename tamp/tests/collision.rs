@@ -300,3 +300,48 @@ fn planning_is_deterministic_and_rechecked() {
         }
     }
 }
+
+#[test]
+fn the_base_planner_drives_around_a_divider_with_the_arm_tucked() {
+    let robot = Robot::fetch().unwrap();
+    let scene = Scene::load(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../domains/scenes/room_base.json"
+    )))
+    .unwrap();
+    let start = Checker::new(&robot, &scene, "base").unwrap().start();
+    assert_eq!(
+        start,
+        vec![-1.5, -1.2, 0.0],
+        "the start is the scene's base pose"
+    );
+    // Behind the divider (x = 0, y up to 0.75): the straight line is blocked.
+    let goal = vec![0.7, -0.8, 0.0];
+    let mut c = Checker::new(&robot, &scene, "base").unwrap();
+    assert!(c.is_valid(&goal));
+    assert!(!c.segment_valid(&start, &goal, 0.01));
+    let opts = RrtOptions {
+        seed: 3,
+        ..RrtOptions::default()
+    };
+    let plan = || {
+        plan_motion(
+            &robot,
+            &scene,
+            "base",
+            &start,
+            std::slice::from_ref(&goal),
+            &opts,
+        )
+        .unwrap()
+    };
+    let a = plan();
+    assert_eq!(a.path, plan().path);
+    assert_eq!(a.path.last(), Some(&goal));
+    assert!(
+        a.path.iter().any(|q| q[1] > 0.75),
+        "goes round the divider's end"
+    );
+    let mut re = Rechecker::new(&robot, &scene, "base").unwrap();
+    assert!(re.check_path(&a.path, 0.01).is_none());
+}
