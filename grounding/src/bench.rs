@@ -70,9 +70,22 @@ pub struct Metrics {
     pub brier: f64,
 }
 
+/// The benchmark's results: metrics by variant, over all scenarios and by kind of scenario.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
+pub struct BenchResult {
+    /// Number of scenarios.
+    pub scenarios: usize,
+    /// Metrics by variant, over every scenario.
+    pub variants: BTreeMap<String, Metrics>,
+    /// Scenarios of each kind (`semantic`, `geometric`, `both`; `tabletop`, `room`).
+    pub counts: BTreeMap<String, usize>,
+    /// Metrics by kind of scenario, then by variant.
+    pub by_kind: BTreeMap<String, BTreeMap<String, Metrics>>,
+}
+
 /// Runs every variant on every scenario folder under `dir` (those with observation.json
-/// and truth.json). Returns the number of scenarios and the metrics by variant.
-pub fn evaluate(dir: &Path) -> Result<(usize, BTreeMap<String, Metrics>)> {
+/// and truth.json): metrics by variant, over all scenarios and by ambiguity and range.
+pub fn evaluate(dir: &Path) -> Result<BenchResult> {
     let mut folders: Vec<_> = std::fs::read_dir(dir)
         .map_err(|e| GroundingError::Io {
             path: dir.display().to_string(),
@@ -89,7 +102,10 @@ pub fn evaluate(dir: &Path) -> Result<(usize, BTreeMap<String, Metrics>)> {
             message: "no scenarios (folders with observation.json and truth.json)".into(),
         });
     }
-    let mut sums: BTreeMap<String, Metrics> = BTreeMap::new();
+    let mut result = BenchResult {
+        scenarios: folders.len(),
+        ..Default::default()
+    };
     for f in &folders {
         let obs = Observation::load(&f.join("observation.json"))?;
         let tpath = f.join("truth.json");
@@ -108,6 +124,10 @@ pub fn evaluate(dir: &Path) -> Result<(usize, BTreeMap<String, Metrics>)> {
             (c.x / c.z * cam.fx + cam.cx, c.y / c.z * cam.fy + cam.cy)
         };
         let diagonal = (cam.width as f64).hypot(cam.height as f64);
+        let kinds = [truth.ambiguity.clone(), truth.range.clone()];
+        for k in &kinds {
+            *result.counts.entry(k.clone()).or_default() += 1;
+        }
         for (name, settings) in variants() {
             let g = ground(&obs, &settings, None).map_err(|e| GroundingError::Io {
                 path: f.display().to_string(),
@@ -116,37 +136,95 @@ pub fn evaluate(dir: &Path) -> Result<(usize, BTreeMap<String, Metrics>)> {
             let b = &g.belief.hypotheses;
             let mut order: Vec<usize> = (0..b.len()).collect();
             order.sort_by(|&x, &y| b[y].total_cmp(&b[x]).then(x.cmp(&y)));
-            let m = sums.entry(name.to_string()).or_default();
-            m.accuracy += f64::from(u8::from(order[0] == truth.target));
-            m.top2 += f64::from(u8::from(order.iter().take(2).any(|&h| h == truth.target)));
-            m.nll += -b
-                .get(truth.target)
-                .copied()
-                .unwrap_or(0.0)
-                .max(MIN_PROBABILITY)
-                .ln();
-            m.brier += b
-                .iter()
-                .enumerate()
-                .map(|(h, p)| (p - f64::from(u8::from(h == truth.target))).powi(2))
-                .sum::<f64>();
+            let mut one = Metrics {
+                accuracy: f64::from(u8::from(order[0] == truth.target)),
+                top2: f64::from(u8::from(order.iter().take(2).any(|&h| h == truth.target))),
+                nll: -b
+                    .get(truth.target)
+                    .copied()
+                    .unwrap_or(0.0)
+                    .max(MIN_PROBABILITY)
+                    .ln(),
+                brier: b
+                    .iter()
+                    .enumerate()
+                    .map(|(h, p)| (p - f64::from(u8::from(h == truth.target))).powi(2))
+                    .sum::<f64>(),
+                deviation: 0.0,
+            };
             let predicted = g.belief.best_point[order[0]]
                 .map(|i| g.points[i].coords.into())
                 .unwrap_or(truth.point);
             let (pu, pv) = project(&predicted);
             let (tu, tv) = project(&truth.point);
-            m.deviation += (pu - tu).hypot(pv - tv) / diagonal;
+            one.deviation = (pu - tu).hypot(pv - tv) / diagonal;
+            result
+                .variants
+                .entry(name.to_string())
+                .or_default()
+                .add(&one);
+            for k in &kinds {
+                result
+                    .by_kind
+                    .entry(k.clone())
+                    .or_default()
+                    .entry(name.to_string())
+                    .or_default()
+                    .add(&one);
+            }
         }
     }
     let n = folders.len() as f64;
-    for m in sums.values_mut() {
-        m.accuracy /= n;
-        m.top2 /= n;
-        m.deviation /= n;
-        m.nll /= n;
-        m.brier /= n;
+    for m in result.variants.values_mut() {
+        m.scale(1.0 / n);
     }
-    Ok((folders.len(), sums))
+    for (kind, by_variant) in &mut result.by_kind {
+        let n = result.counts[kind] as f64;
+        for m in by_variant.values_mut() {
+            m.scale(1.0 / n);
+        }
+    }
+    Ok(result)
+}
+
+impl Metrics {
+    fn add(&mut self, o: &Metrics) {
+        self.accuracy += o.accuracy;
+        self.top2 += o.top2;
+        self.deviation += o.deviation;
+        self.nll += o.nll;
+        self.brier += o.brier;
+    }
+
+    fn scale(&mut self, k: f64) {
+        self.accuracy *= k;
+        self.top2 *= k;
+        self.deviation *= k;
+        self.nll *= k;
+        self.brier *= k;
+    }
+}
+
+/// Accuracy and Brier score of each variant by kind of scenario, one row per variant.
+pub fn kind_table(r: &BenchResult) -> String {
+    let kinds: Vec<&String> = r.by_kind.keys().collect();
+    let mut s = format!("{:<28}", "Acc. / Brier by kind");
+    for k in &kinds {
+        s += &format!("{:>16}", format!("{k} ({})", r.counts[*k]));
+    }
+    s += "\n";
+    for (n, _) in variants() {
+        let label = if n == "migu" { "MIGU (full)" } else { n };
+        s += &format!("{label:<28}");
+        for k in &kinds {
+            match r.by_kind[*k].get(n) {
+                Some(m) => s += &format!("{:>10.0}% {:>4.2}", m.accuracy * 100.0, m.brier),
+                None => s += &format!("{:>16}", "-"),
+            }
+        }
+        s += "\n";
+    }
+    s
 }
 
 /// The table in the layout of the paper's ablation table, MIGU last.

@@ -162,10 +162,22 @@ fn generated_benchmark_is_deterministic_and_evaluates() {
             );
         }
     }
-    let (n, results) = migu_grounding::bench::evaluate(&a).unwrap();
-    assert_eq!(n, 6);
+    let r = migu_grounding::bench::evaluate(&a).unwrap();
+    assert_eq!(r.scenarios, 6);
+    let results = &r.variants;
     assert_eq!(results.len(), 6, "MIGU and five variants");
-    for m in results.values() {
+    // Every scenario has one ambiguity and one range; the kinds' counts add up.
+    let count = |ks: &[&str]| {
+        ks.iter()
+            .map(|k| r.counts.get(*k).copied().unwrap_or(0))
+            .sum::<usize>()
+    };
+    assert_eq!(count(&["semantic", "geometric", "both"]), 6);
+    assert_eq!(count(&["tabletop", "room"]), 6);
+    for m in results
+        .values()
+        .chain(r.by_kind.values().flat_map(|v| v.values()))
+    {
         assert!(
             (0.0..=1.0).contains(&m.accuracy)
                 && m.top2 >= m.accuracy
@@ -173,6 +185,7 @@ fn generated_benchmark_is_deterministic_and_evaluates() {
                 && m.brier >= 0.0
         );
     }
-    assert!(migu_grounding::bench::table(&results).contains("MIGU (full)"));
+    assert!(migu_grounding::bench::table(results).contains("MIGU (full)"));
+    assert!(migu_grounding::bench::kind_table(&r).contains("semantic"));
     std::fs::remove_dir_all(base).unwrap();
 }

@@ -76,13 +76,15 @@ pub fn run(a: &GroundArgs) -> Result<ExitCode, CliError> {
             return Ok(ExitCode::SUCCESS);
         }
         Some(GroundCommand::Bench { dir, json }) => {
-            let (n, results) = migu_grounding::bench::evaluate(dir)?;
+            let r = migu_grounding::bench::evaluate(dir)?;
             emit(&format!(
-                "{n} scenarios\n{}",
-                migu_grounding::bench::table(&results)
+                "{} scenarios\n{}\n{}",
+                r.scenarios,
+                migu_grounding::bench::table(&r.variants),
+                migu_grounding::bench::kind_table(&r)
             ));
             if let Some(path) = json {
-                let v = serde_json::json!({ "scenarios": n, "variants": results });
+                let v = serde_json::to_value(&r).map_err(|e| CliError::Input(e.to_string()))?;
                 super::output::write_atomic(
                     path,
                     serde_json::to_string_pretty(&v)
