@@ -356,10 +356,6 @@ fn attempt<V: Clone + 'static>(s: &mut Session<'_, V>, sk: &mut Skeleton) -> Att
     if b.bound.len() != sk.locals || b.retries.len() != sk.items.len() {
         b = Binding::fresh(sk);
     }
-    let map = |t: &Term, bound: &[Option<Obj>]| match *t {
-        Term::Real(o) => Some(o),
-        Term::Local(l) => bound[l],
-    };
     let fixed = |ts: &[Term]| ts.iter().all(|t| matches!(t, Term::Real(_)));
     let mut budget = 2 * sk.items.len() + 8;
     while b.next < sk.items.len() {
@@ -376,18 +372,10 @@ fn attempt<V: Clone + 'static>(s: &mut Session<'_, V>, sk: &mut Skeleton) -> Att
                 outputs,
                 fluents,
             } => {
-                let real_inputs = inputs
-                    .iter()
-                    .map(|t| map(t, &b.bound))
-                    .collect::<Option<Vec<_>>>();
+                let real_inputs = bind(inputs, &b.bound);
                 let real_fluents = fluents
                     .iter()
-                    .map(|(p, a)| {
-                        a.iter()
-                            .map(|t| map(t, &b.bound))
-                            .collect::<Option<Vec<_>>>()
-                            .map(|a| (*p, a))
-                    })
+                    .map(|(p, a)| bind(a, &b.bound).map(|a| (*p, a)))
                     .collect::<Option<Vec<_>>>();
                 let (Some(real_inputs), Some(mut real_fluents)) = (real_inputs, real_fluents)
                 else {
@@ -423,11 +411,7 @@ fn attempt<V: Clone + 'static>(s: &mut Session<'_, V>, sk: &mut Skeleton) -> Att
                 }
             }
             Item::Test { pred, args } => {
-                let Some(real) = args
-                    .iter()
-                    .map(|t| map(t, &b.bound))
-                    .collect::<Option<Vec<_>>>()
-                else {
+                let Some(real) = bind(args, &b.bound) else {
                     super::trace(|| format!("   item {k}: a placeholder it reads is unbound"));
                     return Attempt::Failed { dead: false };
                 };
@@ -452,7 +436,7 @@ fn attempt<V: Clone + 'static>(s: &mut Session<'_, V>, sk: &mut Skeleton) -> Att
             };
             let args: Vec<String> = args
                 .iter()
-                .map(|t| match map(t, &b.bound) {
+                .map(|t| match bound_term(t, &b.bound) {
                     Some(o) => s.objects.name(o).to_string(),
                     None => "?".into(),
                 })
@@ -483,12 +467,7 @@ fn attempt<V: Clone + 'static>(s: &mut Session<'_, V>, sk: &mut Skeleton) -> Att
     let plan: Option<IdPlan> = sk
         .plan
         .iter()
-        .map(|(a, args)| {
-            args.iter()
-                .map(|t| map(t, &b.bound))
-                .collect::<Option<Vec<_>>>()
-                .map(|bound| (*a, bound))
-        })
+        .map(|(a, args)| bind(args, &b.bound).map(|bound| (*a, bound)))
         .collect();
     sk.binding = Binding::fresh(sk);
     match plan.map(|p| s.finish(&p)) {
@@ -594,6 +573,19 @@ const PROBE_EXPANSIONS: u64 = 2_000;
 /// Times an item is re-asked, in one context of the values before it, when a value it made
 /// is blamed for a failure.
 const RESAMPLES: usize = 3;
+
+/// The object of `t` under `bound`, or `None` for an unbound placeholder.
+fn bound_term(t: &Term, bound: &[Option<Obj>]) -> Option<Obj> {
+    match *t {
+        Term::Real(o) => Some(o),
+        Term::Local(l) => bound[l],
+    }
+}
+
+/// The objects of `ts` under `bound`, or `None` if one is an unbound placeholder.
+fn bind(ts: &[Term], bound: &[Option<Obj>]) -> Option<Vec<Obj>> {
+    ts.iter().map(|t| bound_term(t, bound)).collect()
+}
 
 fn local_terms(ts: &[Term]) -> Vec<usize> {
     ts.iter()

@@ -44,11 +44,13 @@ impl<V: Clone + 'static> Session<'_, V> {
             producers: FxHashMap::default(),
             truncated: false,
         };
-        let mut seen: FxHashSet<(usize, Vec<Obj>)> = FxHashSet::default();
+        // Input tuples already considered, per stream (looked up by slice, without copying).
+        let mut seen: Vec<FxHashSet<Vec<Obj>>> = vec![FxHashSet::default(); self.streams.len()];
+        let mut buf: Vec<Obj> = Vec::new();
         let mut shared: FxHashMap<(usize, Vec<Option<Obj>>), Vec<Obj>> = FxHashMap::default();
         loop {
             let mut changed = false;
-            for s in 0..self.streams.len() {
+            for (s, seen_s) in seen.iter_mut().enumerate() {
                 // New bindings only, and no more than the budget has room for: with
                 // thousands of configurations, the pairs alone would take seconds to list.
                 let room = self
@@ -65,16 +67,16 @@ impl<V: Clone + 'static> Session<'_, V> {
                     &[&self.real, &opt.facts],
                     self.streams[s].inputs,
                     &mut |b| {
-                        if let Some(inputs) = b.iter().copied().collect::<Option<Vec<Obj>>>()
-                            && !seen.contains(&(s, inputs.clone()))
-                        {
-                            fresh.push(inputs);
+                        buf.clear();
+                        buf.extend(b.iter().map_while(|o| *o));
+                        if buf.len() == b.len() && !seen_s.contains(buf.as_slice()) {
+                            fresh.push(buf.clone());
                         }
                         fresh.len() < room
                     },
                 );
                 for inputs in fresh {
-                    if !seen.insert((s, inputs.clone())) {
+                    if !seen_s.insert(inputs.clone()) {
                         continue;
                     }
                     let level = u32::from(!self.streams[s].leaf)
