@@ -4,6 +4,7 @@
 use crate::config::{AllowedCollisions, AllowedPair, AllowedReason};
 use crate::model::{RobotModel, Shape};
 use nalgebra::Isometry3;
+use parry3d::math::{Isometry, Real};
 use parry3d::shape::SharedShape;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -56,6 +57,19 @@ pub fn link_shapes(model: &RobotModel, link: usize) -> LinkShapes {
         .collect()
 }
 
+/// Whether two placed shapes touch. parry's GJK intersection test can answer yes for
+/// shapes a fraction of a millimetre apart (seen with Fetch's wrist mesh against a table);
+/// a yes is confirmed by the distance query, so the answer is the one the distance gives.
+pub fn shapes_touch(
+    pa: &Isometry<Real>,
+    a: &dyn parry3d::shape::Shape,
+    pb: &Isometry<Real>,
+    b: &dyn parry3d::shape::Shape,
+) -> bool {
+    parry3d::query::intersection_test(pa, a, pb, b).unwrap_or(true)
+        && parry3d::query::distance(pa, a, pb, b).map_or(true, |d| d <= 0.0)
+}
+
 /// Whether two placed links' geometries intersect.
 pub fn links_collide(
     a: &LinkShapes,
@@ -65,9 +79,8 @@ pub fn links_collide(
 ) -> bool {
     let (pa, pb) = (to_parry(pa), to_parry(pb));
     a.iter().any(|(oa, sa)| {
-        b.iter().any(|(ob, sb)| {
-            parry3d::query::intersection_test(&(pa * oa), &**sa, &(pb * ob), &**sb).unwrap_or(true)
-        })
+        b.iter()
+            .any(|(ob, sb)| shapes_touch(&(pa * oa), &**sa, &(pb * ob), &**sb))
     })
 }
 

@@ -196,7 +196,15 @@ pub fn bench_mbm(a: &MbmArgs) -> Result<ExitCode, CliError> {
             if let Ok((path, _, _)) = result {
                 let path = migu_tamp::motion::shortcut(&mut checker, path, &opts);
                 let mut re = Rechecker::new(&robot, &p.scene, group)?;
-                row.recheck_failed = re.check_path(&path, opts.recheck_resolution).is_some();
+                if let Some(why) = re.check_path(&path, opts.recheck_resolution) {
+                    bar.suspend(|| {
+                        eprintln!(
+                            "warning: {} {}: the path failed the re-check: {why}",
+                            p.set, p.index
+                        )
+                    });
+                    row.recheck_failed = true;
+                }
                 row.solved = row.time_ms <= a.time_limit * 1e3 && !row.recheck_failed;
                 row.length = path
                     .windows(2)

@@ -13,6 +13,9 @@ use migu_robots::spheres::{cover, sphere_model};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use parry3d::math::{Isometry, Real};
 
+mod kinematics;
+use kinematics::GroupKinematics;
+
 /// Links with more spheres than this go straight to exact tests (big static primitives).
 const MAX_SPHERES: usize = 24;
 
@@ -24,7 +27,7 @@ pub struct Body {
     /// Link index whose pose it follows.
     pub link: usize,
     /// Pose of the body in that link's frame.
-    pub offset: Isometry3<f64>,
+    pub offset: Isometry<Real>,
     spheres: Vec<(Point3<f32>, f32)>,
     bound: (Point3<f32>, f32),
     shapes: LinkShapes,
@@ -62,7 +65,7 @@ impl Body {
         Body {
             name,
             link,
-            offset,
+            offset: offset.cast::<Real>(),
             spheres,
             bound: (center, radius),
             shapes,
@@ -97,12 +100,11 @@ pub struct Checker {
     group: Group,
     template: Vec<f64>,
     root_pose: Isometry3<f64>,
-    model: migu_robots::RobotModel,
+    kinematics: GroupKinematics,
     bodies: Vec<Body>,
     world: Vec<WorldShape>,
     self_pairs: Vec<(usize, usize)>,
     static_contact: Option<Contact>,
-    poses: Vec<Isometry3<f64>>,
     body_poses: Vec<Isometry<Real>>,
     /// World centres of each body's bounding sphere, for the current configuration.
     bound_centres: Vec<Point3<f32>>,
@@ -240,16 +242,17 @@ impl Checker {
             }
         }
         let n = bodies.len();
+        let root_pose = scene.robot.base.isometry();
+        let kinematics = GroupKinematics::new(&model, &group, &template, root_pose, &moved);
         let mut c = Checker {
             group,
             template,
-            root_pose: scene.robot.base.isometry(),
-            model,
+            root_pose,
+            kinematics,
             bodies,
             world,
             self_pairs,
             static_contact: None,
-            poses: Vec::new(),
             body_poses: vec![Isometry::identity(); n],
             bound_centres: vec![Point3::origin(); n],
             world_spheres: vec![Vec::new(); n],
@@ -295,37 +298,12 @@ impl Checker {
 
     /// Computes every body's world pose for group positions `q`.
     fn place(&mut self, q: &[f64]) {
-        let mut full = std::mem::take(&mut self.template);
-        let mut root = self.root_pose;
-        let has_base = self.group.has_base();
-        let (mut x, mut y, mut yaw) = if has_base {
-            (
-                root.translation.x,
-                root.translation.y,
-                root.rotation.euler_angles().2,
-            )
-        } else {
-            (0.0, 0.0, 0.0)
-        };
-        for (v, &value) in self.group.variables.iter().zip(q) {
-            match v.variable {
-                Variable::Joint(j) => full[j] = value,
-                Variable::BaseX => x = value,
-                Variable::BaseY => y = value,
-                Variable::BaseYaw => yaw = value,
-            }
-        }
-        if has_base {
-            root = planar(x, y, yaw, root.translation.z);
-        }
-        self.model.apply_mimics(&mut full);
-        self.model.forward_kinematics(&full, &mut self.poses);
-        self.template = full;
+        self.kinematics.place(q);
         // Static bodies cannot move: after the first placement only moving ones are updated.
         let first = self.stamp == 1;
         for (k, b) in self.bodies.iter().enumerate() {
             if b.moving || first {
-                let pose = (root * self.poses[b.link] * b.offset).cast::<f32>();
+                let pose = self.kinematics.poses[b.link] * b.offset;
                 self.bound_centres[k] = pose * b.bound.0;
                 self.body_poses[k] = pose;
             }

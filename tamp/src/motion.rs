@@ -6,7 +6,7 @@ mod rrt;
 mod smooth;
 mod timing;
 
-pub use rrt::{PlanFailure, RrtOptions, rrt_connect};
+pub use rrt::{DynamicDomain, PlanFailure, RrtOptions, rrt_connect};
 pub use smooth::shortcut;
 pub use timing::{Trajectory, TrajectoryPoint, time_parameterize};
 

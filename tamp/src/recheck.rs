@@ -6,7 +6,7 @@
 use crate::errors::Result;
 use crate::geometry::WorldShape;
 use crate::scene::Scene;
-use migu_robots::acm::{LinkShapes, link_shapes, links_collide};
+use migu_robots::acm::{LinkShapes, link_shapes, links_collide, shapes_touch};
 use migu_robots::robot::{Robot, Variable};
 use nalgebra::Isometry3;
 use parry3d::bounding_volume::BoundingVolume;
@@ -160,14 +160,12 @@ impl Rechecker {
             let pose = poses[*link] * offset;
             let placed = (pose.cast::<f32>(), held.shape.clone());
             for w in &self.world {
-                if parry3d::query::intersection_test(
+                if shapes_touch(
                     &(placed.0 * held.shape_pose),
                     &*placed.1,
                     &w.shape_pose,
                     &*w.shape,
-                )
-                .unwrap_or(true)
-                {
+                ) {
                     return Some(format!("the held {} touches {}", held.name, w.name));
                 }
             }
@@ -180,7 +178,6 @@ fn touches(shapes: &LinkShapes, pose: &Isometry3<f64>, w: &WorldShape) -> bool {
     let p = pose.cast::<f32>();
     shapes.iter().any(|(o, s)| {
         let q = p * o;
-        s.compute_aabb(&q).intersects(&w.aabb)
-            && parry3d::query::intersection_test(&q, &**s, &w.shape_pose, &*w.shape).unwrap_or(true)
+        s.compute_aabb(&q).intersects(&w.aabb) && shapes_touch(&q, &**s, &w.shape_pose, &*w.shape)
     })
 }

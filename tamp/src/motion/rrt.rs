@@ -6,6 +6,9 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::time::{Duration, Instant};
 
+/// Consecutive samples dynamic domains may reject before one is extended anyway.
+const MAX_REJECTIONS: usize = 64;
+
 /// Settings of a query.
 #[derive(Debug, Clone, Copy)]
 pub struct RrtOptions {
@@ -15,8 +18,10 @@ pub struct RrtOptions {
     pub resolution: f64,
     /// Largest joint step of the independent re-check (finer).
     pub recheck_resolution: f64,
-    /// Samples before giving up.
+    /// Tree nodes before giving up.
     pub max_samples: usize,
+    /// Iterations (samples drawn, including those dynamic domains reject) before giving up.
+    pub max_iterations: usize,
     /// Wall-clock limit.
     pub time_limit: Option<Duration>,
     /// Seed of the sampler and the shortcutter.
@@ -25,6 +30,33 @@ pub struct RrtOptions {
     pub shortcut_attempts: usize,
     /// Acceleration limit as a multiple of each joint's velocity limit (per second).
     pub acceleration_scale: f64,
+    /// Dynamic-domain sampling (Yershova et al. 2005): a node that failed to extend only
+    /// accepts samples within a radius of it, so samples that would hit the same obstacle
+    /// are dropped before any collision check. `None` samples the whole space.
+    pub dynamic_domain: Option<DynamicDomain>,
+    /// Grow the smaller tree while the trees differ in size by more than their own size.
+    pub balance: bool,
+}
+
+/// Radius adaptation of dynamic-domain RRT.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DynamicDomain {
+    /// Radius given to a node the first time an extension from it fails.
+    pub radius: f64,
+    /// Relative growth after a success and shrink after a failure.
+    pub alpha: f64,
+    /// Smallest radius.
+    pub min_radius: f64,
+}
+
+impl Default for DynamicDomain {
+    fn default() -> Self {
+        DynamicDomain {
+            radius: 4.0,
+            alpha: 1e-4,
+            min_radius: 1.0,
+        }
+    }
 }
 
 impl Default for RrtOptions {
@@ -34,10 +66,13 @@ impl Default for RrtOptions {
             resolution: 0.01,
             recheck_resolution: 0.01,
             max_samples: 100_000,
+            max_iterations: 100_000_000,
             time_limit: Some(Duration::from_secs(5)),
             seed: 0,
             shortcut_attempts: 100,
             acceleration_scale: 2.0,
+            dynamic_domain: Some(DynamicDomain::default()),
+            balance: true,
         }
     }
 }
@@ -78,6 +113,8 @@ struct Tree {
     dof: usize,
     nodes: Vec<f64>,
     parents: Vec<u32>,
+    /// Dynamic-domain radius per node (infinite until an extension from it fails).
+    radii: Vec<f64>,
 }
 
 impl Tree {
@@ -86,12 +123,14 @@ impl Tree {
             dof,
             nodes: Vec::new(),
             parents: Vec::new(),
+            radii: Vec::new(),
         }
     }
 
     fn add(&mut self, q: &[f64], parent: u32) -> u32 {
         self.nodes.extend_from_slice(q);
         self.parents.push(parent);
+        self.radii.push(f64::INFINITY);
         (self.parents.len() - 1) as u32
     }
 
@@ -99,7 +138,12 @@ impl Tree {
         &self.nodes[i as usize * self.dof..(i as usize + 1) * self.dof]
     }
 
-    fn nearest(&self, q: &[f64]) -> u32 {
+    fn len(&self) -> usize {
+        self.parents.len()
+    }
+
+    /// The nearest node and its distance.
+    fn nearest(&self, q: &[f64]) -> (u32, f64) {
         let mut best = (f64::INFINITY, 0u32);
         for (i, node) in self.nodes.chunks_exact(self.dof).enumerate() {
             let d: f64 = node.iter().zip(q).map(|(a, b)| (a - b) * (a - b)).sum();
@@ -107,7 +151,7 @@ impl Tree {
                 best = (d, i as u32);
             }
         }
-        best.1
+        (best.1, best.0.sqrt())
     }
 
     fn path_to_root(&self, mut i: u32) -> Vec<Vec<f64>> {
@@ -187,29 +231,58 @@ pub fn rrt_connect(
     for g in &valid_goals {
         b.add(g, u32::MAX);
     }
-    let mut a_is_start = true;
+    // The first iteration swaps, so the start tree grows first.
+    std::mem::swap(&mut a, &mut b);
+    let mut a_is_start = false;
     let (mut sample, mut q_new, mut q_step) = (
         vec![0.0; dof],
         Vec::with_capacity(dof),
         Vec::with_capacity(dof),
     );
-    for n in 0..o.max_samples {
-        if n % 64 == 0 && o.time_limit.is_some_and(|t| t0.elapsed() > t) {
+    let mut rejected = 0;
+    for n in 0..o.max_iterations {
+        if n % 64 == 0 && o.time_limit.is_some_and(|t| t0.elapsed() > t)
+            || a.len() + b.len() >= o.max_samples
+        {
             return Err(PlanFailure::Exhausted { samples: n });
+        }
+        // Alternate trees, unless balancing keeps growing the much smaller one.
+        let (sa, sb) = (a.len() as f64, b.len() as f64);
+        if !o.balance || (sa - sb).abs() / sa < 1.0 {
+            std::mem::swap(&mut a, &mut b);
+            a_is_start = !a_is_start;
         }
         for (s, (lo, hi)) in sample.iter_mut().zip(&limits) {
             *s = rng.random_range(*lo..=*hi);
         }
-        let near = a.nearest(&sample);
+        let (near, distance) = a.nearest(&sample);
+        let radius = a.radii[near as usize];
+        // In 8 dimensions a tree whose nodes all have small domains can reject nearly every
+        // sample; after a run of rejections one sample is extended as plain RRT would.
+        if o.dynamic_domain.is_some() && distance > radius && rejected < MAX_REJECTIONS {
+            rejected += 1;
+            continue;
+        }
+        rejected = 0;
         steer(a.get(near), &sample, o.range, &mut q_new);
         if !checker.segment_valid(a.get(near), &q_new, o.resolution) {
-            std::mem::swap(&mut a, &mut b);
-            a_is_start = !a_is_start;
+            if let Some(dd) = &o.dynamic_domain {
+                a.radii[near as usize] = if radius.is_finite() {
+                    (radius * (1.0 - dd.alpha)).max(dd.min_radius)
+                } else {
+                    dd.radius
+                };
+            }
             continue;
+        }
+        if let Some(dd) = &o.dynamic_domain
+            && radius.is_finite()
+        {
+            a.radii[near as usize] = radius * (1.0 + dd.alpha);
         }
         let new_a = a.add(&q_new, near);
         // Connect: step the other tree toward the new node until it arrives or is blocked.
-        let mut cur = b.nearest(&q_new);
+        let (mut cur, _) = b.nearest(&q_new);
         loop {
             let reached = steer(b.get(cur), &q_new, o.range, &mut q_step);
             if !checker.segment_valid(b.get(cur), &q_step, o.resolution) {
@@ -224,13 +297,11 @@ pub fn rrt_connect(
                 if !a_is_start {
                     from_a.reverse();
                 }
-                return Ok((from_a, a.parents.len() + b.parents.len(), false));
+                return Ok((from_a, a.len() + b.len(), false));
             }
         }
-        std::mem::swap(&mut a, &mut b);
-        a_is_start = !a_is_start;
     }
     Err(PlanFailure::Exhausted {
-        samples: o.max_samples,
+        samples: o.max_iterations,
     })
 }
