@@ -40,15 +40,33 @@ fn bench(c: &mut Criterion) {
             })
         },
     );
-    let start = checker.start();
-    c.bench_function("fetch segment check, 0.5 rad at 0.01 resolution", |b| {
+    // Free segments 0.5 long in joint space (about 50 configurations each at 0.01).
+    let free: Vec<(Vec<f64>, Vec<f64>)> = valid
+        .windows(2)
+        .filter_map(|w| {
+            let d = w[0]
+                .iter()
+                .zip(w[1])
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum::<f64>()
+                .sqrt();
+            let b: Vec<f64> = w[0]
+                .iter()
+                .zip(w[1])
+                .map(|(x, y)| x + (y - x) * (0.5 / d).min(1.0))
+                .collect();
+            checker
+                .segment_valid(w[0], &b, 0.01)
+                .then(|| (w[0].clone(), b))
+        })
+        .collect();
+    c.bench_function("fetch segment check, free 0.5 segments at 0.01", |b| {
         b.iter(|| {
-            i = (i + 1) % valid.len();
-            let mut to = start.clone();
-            to[1] += 0.5 * if i % 2 == 0 { 1.0 } else { -1.0 };
-            black_box(checker.segment_valid(&start, &to, 0.01))
+            i = (i + 1) % free.len();
+            black_box(checker.segment_valid(&free[i].0, &free[i].1, 0.01))
         })
     });
+    let start = checker.start();
     let goal = vec![0.3, 0.2, 0.3, 0.0, 1.2, 0.0, 1.2, 0.0];
     let mut seed = 0;
     c.bench_function("fetch rrt-connect query, tuck to table", |b| {

@@ -13,7 +13,9 @@ use migu_robots::spheres::{cover, sphere_model};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use parry3d::math::{Isometry, Real};
 
+mod batch;
 mod kinematics;
+pub(crate) mod lanes;
 use kinematics::GroupKinematics;
 
 /// Links with more spheres than this go straight to exact tests (big static primitives).
@@ -28,6 +30,10 @@ pub struct Body {
     pub link: usize,
     /// Pose of the body in that link's frame.
     pub offset: Isometry<Real>,
+    /// Whether `offset` is the identity (links), so placing it costs nothing.
+    at_link: bool,
+    /// `offset` in the lane layout.
+    offset_frame: lanes::Frame,
     spheres: Vec<(Point3<f32>, f32)>,
     bound: (Point3<f32>, f32),
     shapes: LinkShapes,
@@ -65,7 +71,9 @@ impl Body {
         Body {
             name,
             link,
+            at_link: offset == Isometry3::identity(),
             offset: offset.cast::<Real>(),
+            offset_frame: lanes::Frame::new(&offset.cast::<Real>()),
             spheres,
             bound: (center, radius),
             shapes,
@@ -102,6 +110,12 @@ pub struct Checker {
     root_pose: Isometry3<f64>,
     kinematics: GroupKinematics,
     bodies: Vec<Body>,
+    /// Bodies the group moves, and the checked self pairs with at least one of them.
+    moving_bodies: Vec<usize>,
+    moving_pairs: Vec<(usize, usize)>,
+    lanes: batch::LaneState,
+    /// Interpolated configurations of the segment being checked.
+    segment: Vec<f64>,
     world: Vec<WorldShape>,
     self_pairs: Vec<(usize, usize)>,
     static_contact: Option<Contact>,
@@ -243,12 +257,31 @@ impl Checker {
         }
         let n = bodies.len();
         let root_pose = scene.robot.base.isometry();
-        let kinematics = GroupKinematics::new(&model, &group, &template, root_pose, &moved);
+        let mut wanted = vec![false; model.links.len()];
+        for b in &bodies {
+            wanted[b.link] = true;
+        }
+        let kinematics =
+            GroupKinematics::new(&model, &group, &template, root_pose, &moved, &wanted);
+        // Distal bodies first: they are the likeliest to touch something.
+        let moving_bodies = (0..bodies.len())
+            .rev()
+            .filter(|&k| bodies[k].moving)
+            .collect();
+        let moving_pairs = self_pairs
+            .iter()
+            .copied()
+            .filter(|&(a, b)| bodies[a].moving || bodies[b].moving)
+            .collect();
         let mut c = Checker {
             group,
             template,
             root_pose,
             kinematics,
+            moving_bodies,
+            moving_pairs,
+            lanes: batch::LaneState::default(),
+            segment: Vec::new(),
             bodies,
             world,
             self_pairs,
@@ -264,6 +297,7 @@ impl Checker {
         let q0 = c.group_positions(&c.template.clone());
         c.place(&q0);
         c.static_contact = c.find_contact(true);
+        c.init_lanes();
         Ok(c)
     }
 
@@ -303,7 +337,8 @@ impl Checker {
         let first = self.stamp == 1;
         for (k, b) in self.bodies.iter().enumerate() {
             if b.moving || first {
-                let pose = self.kinematics.poses[b.link] * b.offset;
+                let link = &self.kinematics.poses[b.link];
+                let pose = if b.at_link { *link } else { link * b.offset };
                 self.bound_centres[k] = pose * b.bound.0;
                 self.body_poses[k] = pose;
             }
@@ -404,10 +439,32 @@ impl Checker {
 
     /// The first contact among bodies that move (or, with `statics`, among those that do not).
     fn find_contact(&mut self, statics: bool) -> Option<Contact> {
-        for bi in 0..self.bodies.len() {
-            if self.bodies[bi].moving == statics {
-                continue;
-            }
+        let (bodies, pairs) = if statics {
+            let bodies: Vec<usize> = (0..self.bodies.len())
+                .filter(|&k| !self.bodies[k].moving)
+                .collect();
+            let pairs = self
+                .self_pairs
+                .iter()
+                .copied()
+                .filter(|&(a, b)| !self.bodies[a].moving && !self.bodies[b].moving)
+                .collect();
+            (bodies, pairs)
+        } else {
+            (
+                std::mem::take(&mut self.moving_bodies),
+                std::mem::take(&mut self.moving_pairs),
+            )
+        };
+        let found = self.first_contact(&bodies, &pairs);
+        if !statics {
+            (self.moving_bodies, self.moving_pairs) = (bodies, pairs);
+        }
+        found
+    }
+
+    fn first_contact(&mut self, bodies: &[usize], pairs: &[(usize, usize)]) -> Option<Contact> {
+        for &bi in bodies {
             for wi in 0..self.world.len() {
                 if self.body_hits_world(bi, wi) {
                     return Some(Contact {
@@ -417,12 +474,7 @@ impl Checker {
                 }
             }
         }
-        for k in 0..self.self_pairs.len() {
-            let (a, b) = self.self_pairs[k];
-            let any_moving = self.bodies[a].moving || self.bodies[b].moving;
-            if any_moving == statics {
-                continue;
-            }
+        for &(a, b) in pairs {
             if self.bodies_hit(a, b) {
                 return Some(Contact {
                     body: self.bodies[a].name.clone(),
@@ -461,7 +513,8 @@ impl Checker {
 
     /// Whether the straight segment from `a` to `b` is valid, checked at `resolution` (the
     /// largest joint step between checks), in a spread-out order so collisions show early.
-    /// `a` is assumed valid; `b` is checked.
+    /// `a` is assumed valid; `b` is checked. Configurations go through the sphere pass
+    /// [`LANES`](lanes::LANES) at a time; those it cannot prove free, through [`Checker::contact`].
     pub fn segment_valid(&mut self, a: &[f64], b: &[f64], resolution: f64) -> bool {
         let span = a
             .iter()
@@ -469,20 +522,43 @@ impl Checker {
             .map(|(x, y)| (x - y).abs())
             .fold(0.0, f64::max);
         let n = (span / resolution).ceil().max(1.0) as usize;
-        let mut q = vec![0.0; a.len()];
+        // The end alone first (extensions often end in collision), then the interior in
+        // spread-out order.
         if !self.is_valid(b) {
             return false;
         }
+        let dof = a.len();
+        let mut points = std::mem::take(&mut self.segment);
+        points.clear();
         for i in spread_order(n) {
             let t = i as f64 / n as f64;
-            for k in 0..a.len() {
-                q[k] = a[k] + (b[k] - a[k]) * t;
-            }
-            if !self.is_valid(&q) {
-                return false;
+            points.extend(a.iter().zip(b).map(|(x, y)| x + (y - x) * t));
+        }
+        let count = points.len() / dof;
+        let mut valid = true;
+        if count == 0 {
+            self.segment = points;
+            return true;
+        }
+        'chunks: for start in (0..count).step_by(lanes::LANES) {
+            let lane = |l: usize| {
+                let k = (start + l).min(count - 1);
+                &points[k * dof..(k + 1) * dof]
+            };
+            let qs: [&[f64]; lanes::LANES] = std::array::from_fn(lane);
+            let used = (count - start).min(lanes::LANES);
+            let maybe = self.lanes_to_check(&qs) & ((1 << used) - 1);
+            // Lanes proved free count here; the others count in `contact`.
+            self.stats.configurations += (used - maybe.count_ones() as usize) as u64;
+            for (l, q) in qs.iter().enumerate().take(used) {
+                if maybe & (1 << l) != 0 && self.contact(q).is_some() {
+                    valid = false;
+                    break 'chunks;
+                }
             }
         }
-        true
+        self.segment = points;
+        valid
     }
 
     /// The smallest distance from the robot (and the held object) to the world (exact).

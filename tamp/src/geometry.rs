@@ -1,12 +1,14 @@
 //! World geometry: scene shapes as parry shapes, and fast sphere-overlap tests against
 //! the analytic primitives (the conservative pass before an exact parry query).
 
+use crate::collision::lanes::LanePoint;
 use migu_robots::Shape;
 use migu_robots::acm::LinkShapes;
 use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d::bounding_volume::{Aabb, BoundingVolume};
 use parry3d::math::{Isometry, Real};
 use parry3d::shape::SharedShape;
+use wide::{CmpLe, f32x8};
 
 /// The analytic form of a primitive, in its own frame (cylinders and capsules along z).
 #[derive(Debug, Clone, Copy)]
@@ -137,6 +139,83 @@ impl WorldShape {
                 )
                 .unwrap_or(true)
             }
+        }
+    }
+}
+
+/// A world shape with its data broadcast to every lane, for testing one ball per lane.
+#[derive(Debug, Clone)]
+pub(crate) struct LaneShape {
+    mins: [f32x8; 3],
+    maxs: [f32x8; 3],
+    /// Rows of the inverse rotation, and the inverse translation.
+    rows: [[f32x8; 3]; 3],
+    offset: [f32x8; 3],
+    primitive: Primitive,
+}
+
+impl LaneShape {
+    /// The lane form of `w`.
+    pub fn new(w: &WorldShape) -> LaneShape {
+        let m = &w.inverse_rotation;
+        let v = |a: [f32; 3]| a.map(f32x8::splat);
+        LaneShape {
+            mins: v(w.aabb.mins.into()),
+            maxs: v(w.aabb.maxs.into()),
+            rows: [0, 1, 2].map(|r| v([m[(r, 0)], m[(r, 1)], m[(r, 2)]])),
+            offset: v(w.inverse_translation.into()),
+            primitive: w.primitive,
+        }
+    }
+
+    /// Lanes where a ball of radius `r` at `c` reaches the shape's bounding box.
+    #[inline]
+    pub fn near(&self, c: &LanePoint, r: f32x8) -> f32x8 {
+        let zero = f32x8::ZERO;
+        let outside = |k: usize| (self.mins[k] - c[k]).max(zero) + (c[k] - self.maxs[k]).max(zero);
+        let (dx, dy, dz) = (outside(0), outside(1), outside(2));
+        (dx * dx + dy * dy + dz * dz).cmp_le(r * r)
+    }
+
+    /// Lanes where a ball of radius `r` at `c` may overlap the shape: exact for primitives,
+    /// every lane for meshes.
+    #[inline]
+    pub fn touches(&self, c: &LanePoint, r: f32x8) -> f32x8 {
+        let zero = f32x8::ZERO;
+        let row = |k: usize| {
+            let m = &self.rows[k];
+            m[0] * c[0] + m[1] * c[1] + m[2] * c[2] + self.offset[k]
+        };
+        let (x, y, z) = (row(0), row(1), row(2));
+        let r2 = r * r;
+        match self.primitive {
+            Primitive::Cuboid(h) => {
+                let e = |v: f32x8, h: f32| (v.abs() - f32x8::splat(h)).max(zero);
+                let (ex, ey, ez) = (e(x, h.x), e(y, h.y), e(z, h.z));
+                (ex * ex + ey * ey + ez * ez).cmp_le(r2)
+            }
+            Primitive::Ball(ro) => {
+                let rr = r + f32x8::splat(ro);
+                (x * x + y * y + z * z).cmp_le(rr * rr)
+            }
+            Primitive::Cylinder {
+                radius,
+                half_length,
+            } => {
+                let radial = ((x * x + y * y).sqrt() - f32x8::splat(radius)).max(zero);
+                let axial = (z.abs() - f32x8::splat(half_length)).max(zero);
+                (radial * radial + axial * axial).cmp_le(r2)
+            }
+            Primitive::Capsule {
+                radius,
+                half_length,
+            } => {
+                let h = f32x8::splat(half_length);
+                let dz = z - z.max(-h).min(h);
+                let rr = r + f32x8::splat(radius);
+                (x * x + y * y + dz * dz).cmp_le(rr * rr)
+            }
+            Primitive::Mesh => f32x8::splat(f32::from_bits(u32::MAX)),
         }
     }
 }

@@ -345,3 +345,94 @@ fn the_base_planner_drives_around_a_divider_with_the_arm_tucked() {
     let mut re = Rechecker::new(&robot, &scene, "base").unwrap();
     assert!(re.check_path(&a.path, 0.01).is_none());
 }
+
+/// The segment check (eight configurations at a time through the sphere pass, then the
+/// exact pass) answers as checking every interpolated configuration alone does.
+fn segments_agree_with_single_checks(scene: &Scene, group: &str, length: f64, seed: u64) {
+    let robot = Robot::fetch().unwrap();
+    let mut c = Checker::new(&robot, scene, group).unwrap();
+    let g = c.group().clone();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let valid: Vec<Vec<f64>> = (0..3000)
+        .map(|_| g.sample(&mut rng))
+        .filter(|q| c.is_valid(q))
+        .take(400)
+        .collect();
+    assert!(valid.len() > 100, "too few valid samples: {}", valid.len());
+    let (mut free, mut blocked) = (0, 0);
+    for w in valid.windows(2) {
+        // `length` along the way to the next sample: long enough to cross obstacles sometimes.
+        let d = w[0]
+            .iter()
+            .zip(&w[1])
+            .map(|(a, b)| (a - b) * (a - b))
+            .sum::<f64>()
+            .sqrt();
+        let t = (length / d).min(1.0);
+        let b: Vec<f64> = w[0]
+            .iter()
+            .zip(&w[1])
+            .map(|(x, y)| x + (y - x) * t)
+            .collect();
+        let span = w[0]
+            .iter()
+            .zip(&b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max);
+        let n = (span / 0.01).ceil().max(1.0) as usize;
+        let one_by_one = (1..=n).all(|i| {
+            let s = i as f64 / n as f64;
+            let q: Vec<f64> = w[0].iter().zip(&b).map(|(x, y)| x + (y - x) * s).collect();
+            c.is_valid(&q)
+        });
+        assert_eq!(
+            c.segment_valid(&w[0], &b, 0.01),
+            one_by_one,
+            "{:?} to {b:?}",
+            w[0]
+        );
+        if one_by_one {
+            free += 1;
+        } else {
+            blocked += 1;
+        }
+    }
+    assert!(free > 10 && blocked > 10, "{free} free, {blocked} blocked");
+}
+
+#[test]
+fn batched_segment_checks_agree_on_the_table_scene_with_a_held_object() {
+    let mut scene = Scene::load(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../domains/scenes/table_box.json"
+    )))
+    .unwrap();
+    scene.objects.push(Movable {
+        name: "rod".into(),
+        shape: Shape::Box {
+            half_extents: [0.12, 0.015, 0.015].into(),
+        },
+        pose: Pose::default(),
+        attributes: Default::default(),
+    });
+    segments_agree_with_single_checks(&scene, "arm_with_torso", 0.6, 3);
+    scene.held = Some(Held {
+        object: "rod".into(),
+        grasp: Pose {
+            xyz: [0.05, 0.0, 0.0],
+            rpy: Some([0.0, 0.3, 0.0]),
+            ..Pose::default()
+        },
+    });
+    segments_agree_with_single_checks(&scene, "arm_with_torso", 0.6, 4);
+}
+
+#[test]
+fn batched_segment_checks_agree_for_the_whole_body_in_the_room() {
+    let scene = Scene::load(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../domains/scenes/room_base.json"
+    )))
+    .unwrap();
+    segments_agree_with_single_checks(&scene, "whole_body", 3.0, 5);
+}

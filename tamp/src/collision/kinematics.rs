@@ -2,10 +2,12 @@
 //! moves, in f32 (parry's precision), straight into world poses. Links the group cannot
 //! move keep the world poses computed once, in f64, from the scene's configuration.
 
+use super::lanes::{Frame, LANES, LaneFrame};
 use migu_robots::model::{JointKind, RobotModel};
 use migu_robots::robot::{Group, Variable};
 use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
 use parry3d::math::{Isometry, Real};
+use wide::f32x8;
 
 /// Where a joint's position comes from.
 #[derive(Debug, Clone, Copy)]
@@ -25,7 +27,11 @@ enum Source {
 #[derive(Debug, Clone, Copy)]
 enum Motion {
     Fixed,
-    Rotation(Unit<Vector3<Real>>),
+    /// About an axis; `coordinate` names it when it is ±x, ±y or ±z (index, negative).
+    Rotation {
+        axis: Unit<Vector3<Real>>,
+        coordinate: Option<(usize, bool)>,
+    },
     Translation(Vector3<Real>),
 }
 
@@ -35,8 +41,26 @@ struct Step {
     parent: usize,
     child: usize,
     origin: Isometry<Real>,
+    /// The origin in the lane layout.
+    origin_frame: Frame,
     motion: Motion,
     source: Source,
+}
+
+impl Source {
+    /// The joint position for group positions `q`.
+    #[inline]
+    fn value(&self, q: &[f64]) -> Real {
+        match *self {
+            Source::Constant(v) => v,
+            Source::Variable(k) => q[k] as Real,
+            Source::Mimic {
+                variable,
+                multiplier,
+                offset,
+            } => multiplier * q[variable] as Real + offset,
+        }
+    }
 }
 
 /// World poses of a robot's links as functions of one group's positions.
@@ -49,18 +73,27 @@ pub(crate) struct GroupKinematics {
     root_link: usize,
     /// World poses of every link; entries the group cannot move never change.
     pub poses: Vec<Isometry<Real>>,
+    /// The same per lane, for [`GroupKinematics::place_lanes`].
+    pub lane_poses: Vec<LaneFrame>,
 }
 
 impl GroupKinematics {
     /// Kinematics of `group` for a robot at `root_pose` with the other joints at `template`
-    /// (one value per joint, mimics applied). `moved[l]` says whether the group moves link `l`.
+    /// (one value per joint, mimics applied). `moved[l]` says whether the group moves link `l`;
+    /// only links in `wanted` and their ancestors are computed (sensor frames are skipped).
     pub fn new(
         model: &RobotModel,
         group: &Group,
         template: &[f64],
         root_pose: Isometry3<f64>,
         moved: &[bool],
+        wanted: &[bool],
     ) -> GroupKinematics {
+        // Joints come parent first, so one reverse pass marks every ancestor of a wanted link.
+        let mut needed = wanted.to_vec();
+        for j in model.joints.iter().rev() {
+            needed[j.parent] |= needed[j.child];
+        }
         let variable_of = |joint: usize| {
             group
                 .variables
@@ -71,7 +104,7 @@ impl GroupKinematics {
             .joints
             .iter()
             .enumerate()
-            .filter(|(_, j)| moved[j.child])
+            .filter(|(_, j)| moved[j.child] && needed[j.child])
             .map(|(i, j)| {
                 let source = match (variable_of(i), j.mimic) {
                     (Some(k), _) => Source::Variable(k),
@@ -88,13 +121,21 @@ impl GroupKinematics {
                 let axis = j.axis.cast::<Real>();
                 let motion = match j.kind {
                     JointKind::Fixed => Motion::Fixed,
-                    JointKind::Revolute | JointKind::Continuous => Motion::Rotation(axis),
+                    JointKind::Revolute | JointKind::Continuous => Motion::Rotation {
+                        axis,
+                        coordinate: (0..3).find_map(|k| {
+                            let others_zero = (0..3).all(|i| i == k || axis[i] == 0.0);
+                            (others_zero && axis[k].abs() == 1.0).then_some((k, axis[k] < 0.0))
+                        }),
+                    },
                     JointKind::Prismatic => Motion::Translation(axis.into_inner()),
                 };
+                let origin = j.origin.cast::<Real>();
                 Step {
                     parent: j.parent,
                     child: j.child,
-                    origin: j.origin.cast::<Real>(),
+                    origin,
+                    origin_frame: Frame::new(&origin),
                     motion,
                     source,
                 }
@@ -110,9 +151,13 @@ impl GroupKinematics {
         });
         let mut relative = Vec::new();
         model.forward_kinematics(template, &mut relative);
-        let poses = relative
+        let poses: Vec<Isometry<Real>> = relative
             .iter()
             .map(|p| (root_pose * p).cast::<Real>())
+            .collect();
+        let lane_poses = poses
+            .iter()
+            .map(|p| LaneFrame::splat(&Frame::new(p)))
             .collect();
         let root_link = model
             .links
@@ -125,6 +170,7 @@ impl GroupKinematics {
             root_pose,
             root_link,
             poses,
+            lane_poses,
         }
     }
 
@@ -142,21 +188,99 @@ impl GroupKinematics {
             self.poses[self.root_link] = pose.cast::<Real>();
         }
         for s in &self.steps {
-            let value = match s.source {
-                Source::Constant(v) => v,
-                Source::Variable(k) => q[k] as Real,
-                Source::Mimic {
-                    variable,
-                    multiplier,
-                    offset,
-                } => multiplier * q[variable] as Real + offset,
-            };
+            let value = s.source.value(q);
             let local = match s.motion {
                 Motion::Fixed => s.origin,
-                Motion::Rotation(axis) => s.origin * UnitQuaternion::from_axis_angle(&axis, value),
+                Motion::Rotation { axis, .. } => {
+                    s.origin * UnitQuaternion::from_axis_angle(&axis, value)
+                }
                 Motion::Translation(axis) => s.origin * Translation3::from(axis * value),
             };
             self.poses[s.child] = self.poses[s.parent] * local;
+        }
+    }
+
+    /// Updates `lane_poses` of the moving links for one configuration per lane.
+    pub fn place_lanes(&mut self, qs: &[&[f64]; LANES]) {
+        #[inline(always)]
+        fn lanes(qs: &[&[f64]; LANES], f: impl Fn(&[f64]) -> Real) -> f32x8 {
+            let mut v = [0.0; LANES];
+            for (x, q) in v.iter_mut().zip(qs) {
+                *x = f(q);
+            }
+            f32x8::new(v)
+        }
+        if let Some([x, y, yaw]) = self.base {
+            let r = self.root_pose;
+            let (x0, y0, yaw0) = (
+                r.translation.x,
+                r.translation.y,
+                r.rotation.euler_angles().2,
+            );
+            let pick = |k: Option<usize>, default: f64| {
+                lanes(qs, |q: &[f64]| k.map_or(default, |k| q[k]) as Real)
+            };
+            let (s, c) = pick(yaw, yaw0).sin_cos();
+            self.lane_poses[self.root_link] =
+                LaneFrame::planar(pick(x, x0), pick(y, y0), r.translation.z as Real, c, s);
+        }
+        for s in &self.steps {
+            let parent = self.lane_poses[s.parent].then(&s.origin_frame);
+            self.lane_poses[s.child] = match s.motion {
+                Motion::Fixed => parent,
+                Motion::Rotation { axis, coordinate } => {
+                    let (sin, cos) = lanes(qs, |q: &[f64]| s.source.value(q)).sin_cos();
+                    match coordinate {
+                        Some((k, flip)) => parent.then_axis_rotation(k, flip, cos, sin),
+                        None => parent.then_rotation(&axis.into_inner().into(), cos, sin),
+                    }
+                }
+                Motion::Translation(axis) => {
+                    parent.then_translation(&axis.into(), lanes(qs, |q: &[f64]| s.source.value(q)))
+                }
+            };
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use migu_robots::Robot;
+    use rand::SeedableRng;
+
+    /// The lane kinematics place every link where the scalar kinematics do, for groups
+    /// with and without the mobile base, from a base pose that is not the origin.
+    #[test]
+    fn lanes_match_the_scalar_kinematics() {
+        let robot = Robot::fetch().unwrap();
+        let model = &robot.model;
+        let mut template = robot.reference.clone();
+        model.apply_mimics(&mut template);
+        let root = super::super::planar(0.4, -1.2, 2.5, 0.0);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        for name in ["arm_with_torso", "whole_body", "base"] {
+            let group = robot.group(name).unwrap().clone();
+            let moved = vec![true; model.links.len()];
+            let wanted = vec![true; model.links.len()];
+            let mut k = GroupKinematics::new(model, &group, &template, root, &moved, &wanted);
+            let qs: Vec<Vec<f64>> = (0..LANES).map(|_| group.sample(&mut rng)).collect();
+            let refs: [&[f64]; LANES] = std::array::from_fn(|l| qs[l].as_slice());
+            k.place_lanes(&refs);
+            let lanes = k.lane_poses.clone();
+            for (l, q) in qs.iter().enumerate() {
+                k.place(q);
+                for (link, pose) in k.poses.iter().enumerate() {
+                    let lane = lanes[link].lane(l);
+                    let dt = (lane.translation.vector - pose.translation.vector).norm();
+                    let dr = lane.rotation.angle_to(&pose.rotation);
+                    assert!(
+                        dt < 1e-5 && dr < 1e-4,
+                        "{name}, lane {l}, {}: {dt} m, {dr} rad",
+                        model.links[link].name
+                    );
+                }
+            }
         }
     }
 }

@@ -1,0 +1,190 @@
+//! The conservative sphere pass for eight configurations at once. It proves lanes free;
+//! the lanes it cannot prove free go through the scalar check, which decides them with the
+//! exact queries. So the batch changes how fast an answer comes, never the answer.
+
+use super::lanes::{LANES, LaneFrame, LanePoint, distance_squared};
+use super::{Checker, MAX_SPHERES};
+use crate::geometry::LaneShape;
+use wide::{CmpLe, f32x8};
+
+/// Added to every radius in the lane pass, so that f32 rounding in its kinematics (a
+/// different evaluation order from the scalar pass) cannot prove free what is not.
+const PAD: f32 = 1e-5;
+
+/// Per-lane state of the bodies, reused between batches.
+#[derive(Default)]
+pub(super) struct LaneState {
+    frames: Vec<LaneFrame>,
+    bounds: Vec<LanePoint>,
+    spheres: Vec<Vec<LanePoint>>,
+    /// Batch whose sphere centres `spheres[k]` holds (`u64::MAX`: constant, a static body).
+    sphere_batch: Vec<u64>,
+    batch: u64,
+    world: Vec<LaneShape>,
+    /// Per body, its primitives (bodies with many spheres).
+    prims: Vec<Vec<LaneShape>>,
+}
+
+impl Checker {
+    /// Lane state for the bodies as placed now (static bodies stay as they are).
+    pub(super) fn init_lanes(&mut self) {
+        let n = self.bodies.len();
+        let mut s = LaneState {
+            frames: Vec::with_capacity(n),
+            bounds: Vec::with_capacity(n),
+            spheres: vec![Vec::new(); n],
+            sphere_batch: vec![0; n],
+            batch: 1,
+            world: self.world.iter().map(LaneShape::new).collect(),
+            prims: self
+                .bodies
+                .iter()
+                .map(|b| b.prims.iter().map(LaneShape::new).collect())
+                .collect(),
+        };
+        for (k, b) in self.bodies.iter().enumerate() {
+            let frame = LaneFrame::splat(&super::lanes::Frame::new(&self.body_poses[k]));
+            s.bounds.push(frame.point_const(&b.bound.0.coords.into()));
+            if !b.moving {
+                s.spheres[k] = b
+                    .spheres
+                    .iter()
+                    .map(|(c, _)| frame.point_const(&c.coords.into()))
+                    .collect();
+                s.sphere_batch[k] = u64::MAX;
+            }
+            s.frames.push(frame);
+        }
+        self.lanes = s;
+    }
+
+    fn lane_spheres_of(&mut self, k: usize) {
+        let s = &mut self.lanes;
+        if s.sphere_batch[k] != s.batch && s.sphere_batch[k] != u64::MAX {
+            let frame = s.frames[k];
+            let out = &mut s.spheres[k];
+            out.clear();
+            out.extend(
+                self.bodies[k]
+                    .spheres
+                    .iter()
+                    .map(|(c, _)| frame.point_const(&c.coords.into())),
+            );
+            s.sphere_batch[k] = s.batch;
+        }
+    }
+
+    /// The lanes (bits of the result) the sphere pass cannot prove free, for one
+    /// configuration per lane (within limits; the static bodies known free).
+    pub(super) fn lanes_to_check(&mut self, qs: &[&[f64]; LANES]) -> u32 {
+        self.kinematics.place_lanes(qs);
+        self.lanes.batch += 1;
+        for i in 0..self.moving_bodies.len() {
+            let k = self.moving_bodies[i];
+            let b = &self.bodies[k];
+            let link = &self.kinematics.lane_poses[b.link];
+            let frame = if b.at_link {
+                *link
+            } else {
+                link.then(&b.offset_frame)
+            };
+            self.lanes.bounds[k] = frame.point_const(&b.bound.0.coords.into());
+            self.lanes.frames[k] = frame;
+        }
+        let full = (1u32 << LANES) - 1;
+        let mut open = f32x8::splat(f32::from_bits(u32::MAX));
+        let mut tests = 0u64;
+        for i in 0..self.moving_bodies.len() {
+            let k = self.moving_bodies[i];
+            let radius = f32x8::splat(self.bodies[k].bound.1 + PAD);
+            for wi in 0..self.world.len() {
+                tests += 1;
+                let w = &self.lanes.world[wi];
+                let bound = &self.lanes.bounds[k];
+                let mut near = w.near(bound, radius) & open;
+                if !near.any() {
+                    continue;
+                }
+                near &= w.touches(bound, radius);
+                if !near.any() {
+                    continue;
+                }
+                let hit = if self.bodies[k].spheres.len() > MAX_SPHERES {
+                    near
+                } else {
+                    self.lane_spheres_of(k);
+                    let w = &self.lanes.world[wi];
+                    let mut hit = f32x8::ZERO;
+                    for (c, (_, r)) in self.lanes.spheres[k].iter().zip(&self.bodies[k].spheres) {
+                        hit |= w.touches(c, f32x8::splat(r + PAD));
+                    }
+                    tests += self.bodies[k].spheres.len() as u64;
+                    hit & near
+                };
+                open &= !hit;
+                if open.move_mask() == 0 {
+                    self.stats.sphere_tests += tests * LANES as u64;
+                    return full;
+                }
+            }
+        }
+        for i in 0..self.moving_pairs.len() {
+            let (a, b) = self.moving_pairs[i];
+            tests += 1;
+            let reach = self.bodies[a].bound.1 + self.bodies[b].bound.1 + 2.0 * PAD;
+            let near = distance_squared(&self.lanes.bounds[a], &self.lanes.bounds[b])
+                .cmp_le(f32x8::splat(reach * reach))
+                & open;
+            if !near.any() {
+                continue;
+            }
+            let hit = self.pair_hits_lanes(a, b, &mut tests) & near;
+            open &= !hit;
+            if open.move_mask() == 0 {
+                self.stats.sphere_tests += tests * LANES as u64;
+                return full;
+            }
+        }
+        self.stats.sphere_tests += tests * LANES as u64;
+        !(open.move_mask() as u32) & full
+    }
+
+    /// Lanes where two bodies' spheres may touch (all lanes where neither test applies).
+    fn pair_hits_lanes(&mut self, a: usize, b: usize, tests: &mut u64) -> f32x8 {
+        let small = |k: usize| self.bodies[k].spheres.len() <= MAX_SPHERES;
+        let mut hit = f32x8::ZERO;
+        match (small(a), small(b)) {
+            (true, true) => {
+                self.lane_spheres_of(a);
+                self.lane_spheres_of(b);
+                let (sa, sb) = (&self.lanes.spheres[a], &self.lanes.spheres[b]);
+                for (ca, (_, ra)) in sa.iter().zip(&self.bodies[a].spheres) {
+                    for (cb, (_, rb)) in sb.iter().zip(&self.bodies[b].spheres) {
+                        let reach = ra + rb + 2.0 * PAD;
+                        hit |= distance_squared(ca, cb).cmp_le(f32x8::splat(reach * reach));
+                    }
+                }
+                *tests += (sa.len() * sb.len()) as u64;
+                hit
+            }
+            (small_a, small_b) if small_a != small_b => {
+                let (s, big) = if small_a { (a, b) } else { (b, a) };
+                if self.lanes.prims[big].is_empty() {
+                    return f32x8::splat(f32::from_bits(u32::MAX));
+                }
+                self.lane_spheres_of(s);
+                let frame = self.lanes.frames[big];
+                for (c, (_, r)) in self.lanes.spheres[s].iter().zip(&self.bodies[s].spheres) {
+                    let local = frame.inverse_point(c);
+                    let r = f32x8::splat(r + PAD);
+                    for p in &self.lanes.prims[big] {
+                        hit |= p.near(&local, r) & p.touches(&local, r);
+                    }
+                }
+                *tests += (self.bodies[s].spheres.len() * self.bodies[big].prims.len()) as u64;
+                hit
+            }
+            _ => f32x8::splat(f32::from_bits(u32::MAX)),
+        }
+    }
+}

@@ -1,0 +1,198 @@
+//! Rigid transforms of eight configurations at once (one per SIMD lane), for checking
+//! the configurations of a segment together.
+
+use parry3d::math::{Isometry, Real};
+use wide::f32x8;
+
+/// Configurations checked together.
+pub(crate) const LANES: usize = 8;
+
+/// A point per lane.
+pub(crate) type LanePoint = [f32x8; 3];
+
+/// A rigid transform per lane, as rotation-matrix columns and a translation.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct LaneFrame {
+    /// `r[c][row]`: column `c` of the rotation.
+    r: [[f32x8; 3]; 3],
+    t: [f32x8; 3],
+}
+
+/// A constant rigid transform in the same layout.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Frame {
+    r: [[Real; 3]; 3],
+    t: [Real; 3],
+    /// Whether `r` is the identity (most URDF joint origins), so composing is a translation.
+    pure_translation: bool,
+}
+
+impl Frame {
+    /// The transform of an isometry.
+    pub fn new(iso: &Isometry<Real>) -> Frame {
+        let m = iso.rotation.to_rotation_matrix().into_inner();
+        let col = |c: usize| [m[(0, c)], m[(1, c)], m[(2, c)]];
+        let r = [col(0), col(1), col(2)];
+        Frame {
+            pure_translation: r == [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            r,
+            t: iso.translation.vector.into(),
+        }
+    }
+}
+
+impl LaneFrame {
+    /// The same transform in every lane.
+    pub fn splat(f: &Frame) -> LaneFrame {
+        let v = |c: &[Real; 3]| [f32x8::splat(c[0]), f32x8::splat(c[1]), f32x8::splat(c[2])];
+        LaneFrame {
+            r: [v(&f.r[0]), v(&f.r[1]), v(&f.r[2])],
+            t: v(&f.t),
+        }
+    }
+
+    /// The rotation applied to a vector given per lane.
+    #[inline(always)]
+    fn rotate(&self, v: &[f32x8; 3]) -> [f32x8; 3] {
+        let a = &self.r;
+        [
+            a[0][0] * v[0] + a[1][0] * v[1] + a[2][0] * v[2],
+            a[0][1] * v[0] + a[1][1] * v[1] + a[2][1] * v[2],
+            a[0][2] * v[0] + a[1][2] * v[1] + a[2][2] * v[2],
+        ]
+    }
+
+    /// The rotation applied to a constant vector.
+    #[inline(always)]
+    fn rotate_const(&self, v: &[Real; 3]) -> [f32x8; 3] {
+        let a = &self.r;
+        let (x, y, z) = (f32x8::splat(v[0]), f32x8::splat(v[1]), f32x8::splat(v[2]));
+        [
+            a[0][0] * x + a[1][0] * y + a[2][0] * z,
+            a[0][1] * x + a[1][1] * y + a[2][1] * z,
+            a[0][2] * x + a[1][2] * y + a[2][2] * z,
+        ]
+    }
+
+    /// `self * f` for a constant `f`.
+    #[inline]
+    pub fn then(&self, f: &Frame) -> LaneFrame {
+        let t = self.rotate_const(&f.t);
+        if f.pure_translation {
+            return LaneFrame {
+                r: self.r,
+                t: [self.t[0] + t[0], self.t[1] + t[1], self.t[2] + t[2]],
+            };
+        }
+        LaneFrame {
+            r: [
+                self.rotate_const(&f.r[0]),
+                self.rotate_const(&f.r[1]),
+                self.rotate_const(&f.r[2]),
+            ],
+            t: [self.t[0] + t[0], self.t[1] + t[1], self.t[2] + t[2]],
+        }
+    }
+
+    /// `self` followed by a rotation about the unit `axis` by angles with cosines `c` and
+    /// sines `s` (Rodrigues' formula, per lane).
+    #[inline]
+    pub fn then_rotation(&self, axis: &[Real; 3], c: f32x8, s: f32x8) -> LaneFrame {
+        let one_minus = f32x8::ONE - c;
+        let (kx, ky, kz) = (
+            f32x8::splat(axis[0]),
+            f32x8::splat(axis[1]),
+            f32x8::splat(axis[2]),
+        );
+        // Column j of R is c e_j + s (k x e_j) + (1 - c) k_j k.
+        let (ux, uy, uz) = (one_minus * kx, one_minus * ky, one_minus * kz);
+        let col0 = [c + ux * kx, s * kz + ux * ky, -s * ky + ux * kz];
+        let col1 = [-s * kz + uy * kx, c + uy * ky, s * kx + uy * kz];
+        let col2 = [s * ky + uz * kx, -s * kx + uz * ky, c + uz * kz];
+        LaneFrame {
+            r: [self.rotate(&col0), self.rotate(&col1), self.rotate(&col2)],
+            t: self.t,
+        }
+    }
+
+    /// `self` followed by a rotation about coordinate axis `k` (negative when `flip`): only
+    /// two columns change.
+    #[inline]
+    pub fn then_axis_rotation(&self, k: usize, flip: bool, c: f32x8, s: f32x8) -> LaneFrame {
+        let s = if flip { -s } else { s };
+        let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+        let (u, v) = (&self.r[i], &self.r[j]);
+        let mut r = self.r;
+        r[i] = [
+            u[0] * c + v[0] * s,
+            u[1] * c + v[1] * s,
+            u[2] * c + v[2] * s,
+        ];
+        r[j] = [
+            v[0] * c - u[0] * s,
+            v[1] * c - u[1] * s,
+            v[2] * c - u[2] * s,
+        ];
+        LaneFrame { r, t: self.t }
+    }
+
+    /// `self` followed by a translation `axis * d` (per lane).
+    #[inline]
+    pub fn then_translation(&self, axis: &[Real; 3], d: f32x8) -> LaneFrame {
+        let v = self.rotate_const(axis);
+        LaneFrame {
+            r: self.r,
+            t: [
+                self.t[0] + v[0] * d,
+                self.t[1] + v[1] * d,
+                self.t[2] + v[2] * d,
+            ],
+        }
+    }
+
+    /// A planar pose per lane: heading `yaw` (cosines, sines) at (x, y, z).
+    pub fn planar(x: f32x8, y: f32x8, z: Real, c: f32x8, s: f32x8) -> LaneFrame {
+        let (zero, one) = (f32x8::ZERO, f32x8::ONE);
+        LaneFrame {
+            r: [[c, s, zero], [-s, c, zero], [zero, zero, one]],
+            t: [x, y, f32x8::splat(z)],
+        }
+    }
+
+    /// A constant point mapped by the transform.
+    #[inline]
+    pub fn point_const(&self, p: &[Real; 3]) -> LanePoint {
+        let v = self.rotate_const(p);
+        [self.t[0] + v[0], self.t[1] + v[1], self.t[2] + v[2]]
+    }
+
+    /// A world point expressed in this frame (the inverse transform).
+    #[inline]
+    pub fn inverse_point(&self, p: &LanePoint) -> LanePoint {
+        let d = [p[0] - self.t[0], p[1] - self.t[1], p[2] - self.t[2]];
+        let dot = |c: &[f32x8; 3]| c[0] * d[0] + c[1] * d[1] + c[2] * d[2];
+        [dot(&self.r[0]), dot(&self.r[1]), dot(&self.r[2])]
+    }
+}
+
+/// Squared distance between two points, per lane.
+#[inline]
+pub(crate) fn distance_squared(a: &LanePoint, b: &LanePoint) -> f32x8 {
+    let d = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+    d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
+}
+
+#[cfg(test)]
+impl LaneFrame {
+    /// Lane `l` as an isometry.
+    pub fn lane(&self, l: usize) -> Isometry<Real> {
+        let m = nalgebra::Matrix3::from_fn(|row, c| self.r[c][row].to_array()[l]);
+        let rotation = nalgebra::UnitQuaternion::from_matrix(&m);
+        let t = nalgebra::Translation3::new(
+            self.t[0].to_array()[l],
+            self.t[1].to_array()[l],
+            self.t[2].to_array()[l],
+        );
+        Isometry::from_parts(t, rotation)
+    }
+}
