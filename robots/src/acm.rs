@@ -57,16 +57,19 @@ pub fn link_shapes(model: &RobotModel, link: usize) -> LinkShapes {
         .collect()
 }
 
-/// Whether two placed shapes touch. parry's GJK intersection test can answer yes for
-/// shapes a fraction of a millimetre apart (seen with Fetch's wrist mesh against a table);
-/// a yes is confirmed by the distance query, so the answer is the one the distance gives.
+/// Whether two placed shapes touch. Bounding boxes first; then parry's GJK intersection
+/// test, which can answer yes for shapes a fraction of a millimetre apart (seen with
+/// Fetch's wrist capsule against a table box), so a yes is confirmed by the distance query
+/// and the answer is the one the distance gives.
 pub fn shapes_touch(
     pa: &Isometry<Real>,
     a: &dyn parry3d::shape::Shape,
     pb: &Isometry<Real>,
     b: &dyn parry3d::shape::Shape,
 ) -> bool {
-    parry3d::query::intersection_test(pa, a, pb, b).unwrap_or(true)
+    use parry3d::bounding_volume::BoundingVolume;
+    a.compute_aabb(pa).intersects(&b.compute_aabb(pb))
+        && parry3d::query::intersection_test(pa, a, pb, b).unwrap_or(true)
         && parry3d::query::distance(pa, a, pb, b).map_or(true, |d| d <= 0.0)
 }
 

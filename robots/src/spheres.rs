@@ -29,6 +29,65 @@ pub fn sphere_model(model: &RobotModel) -> Vec<Vec<Sphere>> {
         .collect()
 }
 
+/// Most spheres [`inscribed`] puts in one shape.
+const MAX_INSCRIBED: usize = 32;
+
+/// Spheres inside one placed shape, in the link frame: a sphere of these that touches an
+/// obstacle proves the shape does, without an exact query. Empty for meshes.
+pub fn inscribed(c: &Collision) -> Vec<Sphere> {
+    // Centres on a grid over the box [-e, e] shrunk by r, at most r apart on each axis.
+    let grid = |e: [f64; 3], r: f64| -> Vec<Point3<f64>> {
+        let axis = |h: f64| -> Vec<f64> {
+            let span = (h - r).max(0.0);
+            let n = (2.0 * span / r).ceil().max(0.0) as usize;
+            (0..=n)
+                .map(|i| {
+                    if n == 0 {
+                        0.0
+                    } else {
+                        -span + 2.0 * span * i as f64 / n as f64
+                    }
+                })
+                .collect()
+        };
+        let (xs, ys, zs) = (axis(e[0]), axis(e[1]), axis(e[2]));
+        let mut out = Vec::new();
+        for x in &xs {
+            for y in &ys {
+                for z in &zs {
+                    out.push(Point3::new(*x, *y, *z));
+                }
+            }
+        }
+        out
+    };
+    let (centres, radius) = match &c.shape {
+        Shape::Sphere { radius } => (vec![Point3::origin()], *radius),
+        Shape::Capsule { radius, length } => {
+            (grid([0.0, 0.0, length / 2.0 + radius], *radius), *radius)
+        }
+        Shape::Cylinder { radius, length } => {
+            let r = radius.min(length / 2.0);
+            (grid([r, r, length / 2.0], r), r)
+        }
+        Shape::Box { half_extents: h } => {
+            let r = h.x.min(h.y).min(h.z);
+            (grid([h.x, h.y, h.z], r), r)
+        }
+        Shape::Mesh { .. } => (Vec::new(), 0.0),
+    };
+    if centres.len() > MAX_INSCRIBED || radius <= 0.0 {
+        return Vec::new();
+    }
+    centres
+        .into_iter()
+        .map(|p| Sphere {
+            center: c.origin * p,
+            radius,
+        })
+        .collect()
+}
+
 /// Spheres covering one placed shape, in the link frame.
 pub fn cover(c: &Collision) -> Vec<Sphere> {
     let place = |p: Point3<f64>, r: f64| Sphere {

@@ -3,7 +3,7 @@
 use migu_robots::config::{AllowedCollisions, AllowedReason};
 use migu_robots::irm::InverseReachability;
 use migu_robots::model::Shape;
-use migu_robots::spheres::{signed_distance, sphere_model};
+use migu_robots::spheres::{inscribed, signed_distance, sphere_model};
 use migu_robots::{Chain, IkOptions, IkSolver, Robot, shipped_irm};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
@@ -59,6 +59,37 @@ fn sphere_model_covers_every_primitive_surface() {
     assert!(checked > 5000);
     let total: usize = spheres.iter().map(Vec::len).sum();
     assert!(total < 1000, "{total} spheres is too many for fast checks");
+}
+
+#[test]
+fn inscribed_spheres_stay_inside_their_primitive() {
+    let robot = Robot::fetch().unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(2);
+    let mut spheres = 0;
+    for link in &robot.model.links {
+        for c in &link.collisions {
+            let local = c.origin.inverse();
+            for s in inscribed(c) {
+                spheres += 1;
+                // Points on the sphere's surface are inside the shape or on its surface.
+                for _ in 0..200 {
+                    let d = nalgebra::Vector3::new(
+                        rng.random_range(-1.0..1.0),
+                        rng.random_range(-1.0..1.0),
+                        rng.random_range(-1.0..1.0f64),
+                    );
+                    if d.norm() < 1e-3 {
+                        continue;
+                    }
+                    let p = local * (s.center + d.normalize() * s.radius);
+                    let sd = signed_distance(&c.shape, &p);
+                    assert!(sd <= 1e-9, "{}: {p:?} is {sd} m outside", link.name);
+                }
+            }
+        }
+    }
+    // Every arm link is a capsule, sphere or box: each gets some.
+    assert!(spheres > 20, "{spheres}");
 }
 
 #[test]

@@ -223,6 +223,7 @@ pub fn bench_mbm(a: &MbmArgs) -> Result<ExitCode, CliError> {
         stats.configurations += checker.stats.configurations;
         stats.sphere_tests += checker.stats.sphere_tests;
         stats.exact_tests += checker.stats.exact_tests;
+        stats.inner_contacts += checker.stats.inner_contacts;
         rows.push(row);
         bar.inc(1);
     }
@@ -271,8 +272,8 @@ pub fn bench_mbm(a: &MbmArgs) -> Result<ExitCode, CliError> {
         }
     }
     table += &format!(
-        "work: {} configurations checked, {} sphere tests, {} exact queries\n",
-        stats.configurations, stats.sphere_tests, stats.exact_tests
+        "work: {} configurations checked, {} sphere tests, {} exact queries, {} contacts proved by inscribed spheres\n",
+        stats.configurations, stats.sphere_tests, stats.exact_tests, stats.inner_contacts
     );
     emit(&table);
     if let Some(out) = &a.json {

@@ -9,7 +9,7 @@ use crate::scene::Scene;
 use migu_robots::acm::{LinkShapes, link_shapes};
 use migu_robots::model::{Collision, Shape};
 use migu_robots::robot::{Group, Robot, Variable};
-use migu_robots::spheres::{cover, sphere_model};
+use migu_robots::spheres::{Sphere, cover, inscribed, sphere_model};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use parry3d::math::{Isometry, Real};
 
@@ -35,6 +35,8 @@ pub struct Body {
     /// `offset` in the lane layout.
     offset_frame: lanes::Frame,
     spheres: Vec<(Point3<f32>, f32)>,
+    /// Spheres inside the body's solid: one that touches something proves a contact.
+    inner: Vec<(Point3<f32>, f32)>,
     bound: (Point3<f32>, f32),
     shapes: LinkShapes,
     /// For bodies with many spheres: their primitives in the body frame, tested
@@ -50,12 +52,17 @@ impl Body {
         link: usize,
         offset: Isometry3<f64>,
         spheres: Vec<(Point3<f64>, f64)>,
+        inner: Vec<Sphere>,
         shapes: LinkShapes,
         moving: bool,
     ) -> Body {
         let spheres: Vec<(Point3<f32>, f32)> = spheres
             .into_iter()
             .map(|(c, r)| (c.cast::<f32>(), r as f32))
+            .collect();
+        let inner = inner
+            .into_iter()
+            .map(|s| (s.center.cast::<f32>(), s.radius as f32))
             .collect();
         let n = spheres.len().max(1) as f32;
         let center = Point3::from(
@@ -75,6 +82,7 @@ impl Body {
             offset: offset.cast::<Real>(),
             offset_frame: lanes::Frame::new(&offset.cast::<Real>()),
             spheres,
+            inner,
             bound: (center, radius),
             shapes,
             prims: Vec::new(),
@@ -92,6 +100,8 @@ pub struct CheckStats {
     pub sphere_tests: u64,
     /// Exact parry queries.
     pub exact_tests: u64,
+    /// Contacts proved by inscribed spheres, with no exact query.
+    pub inner_contacts: u64,
 }
 
 /// What a configuration collides with.
@@ -176,6 +186,7 @@ impl Checker {
                 l,
                 Isometry3::identity(),
                 sp,
+                link.collisions.iter().flat_map(inscribed).collect(),
                 link_shapes(&model, l),
                 moved[l],
             );
@@ -221,6 +232,7 @@ impl Checker {
                 tool_link,
                 offset,
                 sp,
+                inscribed(&collision),
                 shapes,
                 moved[tool_link],
             ));
@@ -374,6 +386,15 @@ impl Checker {
                 return false;
             }
         }
+        let (b, w) = (&self.bodies[bi], &self.world[wi]);
+        let pose = &self.body_poses[bi];
+        if b.inner
+            .iter()
+            .any(|(c, r)| w.ball_overlaps(&(pose * c), *r))
+        {
+            self.stats.inner_contacts += 1;
+            return true;
+        }
         self.stats.exact_tests += 1;
         link_hits(
             &self.bodies[bi].shapes,
@@ -427,6 +448,10 @@ impl Checker {
                 return false;
             }
         }
+        if self.inner_bodies_hit(a, b) {
+            self.stats.inner_contacts += 1;
+            return true;
+        }
         self.stats.exact_tests += 1;
         let (ba, bb) = (&self.bodies[a], &self.bodies[b]);
         links_hit(
@@ -435,6 +460,34 @@ impl Checker {
             &bb.shapes,
             &self.body_poses[b],
         )
+    }
+
+    /// Whether inscribed spheres of two bodies (or of one, against the other's primitives)
+    /// touch, which proves the bodies do.
+    fn inner_bodies_hit(&self, a: usize, b: usize) -> bool {
+        let (ba, bb) = (&self.bodies[a], &self.bodies[b]);
+        let (pa, pb) = (&self.body_poses[a], &self.body_poses[b]);
+        let world = |body: &Body, pose: &Isometry<Real>| -> Vec<(Point3<f32>, f32)> {
+            body.inner.iter().map(|(c, r)| (pose * c, *r)).collect()
+        };
+        let against_prims = |s: &Body, ps: &Isometry<Real>, big: &Body, pbig: &Isometry<Real>| {
+            let to_big = pbig.inverse() * ps;
+            s.inner
+                .iter()
+                .any(|(c, r)| big.prims.iter().any(|p| p.ball_overlaps(&(to_big * c), *r)))
+        };
+        match (ba.prims.is_empty(), bb.prims.is_empty()) {
+            (true, true) => {
+                let (wa, wb) = (world(ba, pa), world(bb, pb));
+                wa.iter().any(|(c1, r1)| {
+                    wb.iter()
+                        .any(|(c2, r2)| (c1 - c2).norm_squared() <= (r1 + r2) * (r1 + r2))
+                })
+            }
+            (true, false) => against_prims(ba, pa, bb, pb),
+            (false, true) => against_prims(bb, pb, ba, pa),
+            (false, false) => false,
+        }
     }
 
     /// The first contact among bodies that move (or, with `statics`, among those that do not).

@@ -436,3 +436,32 @@ fn batched_segment_checks_agree_for_the_whole_body_in_the_room() {
     .unwrap();
     segments_agree_with_single_checks(&scene, "whole_body", 3.0, 5);
 }
+
+/// The checker (sphere pass, contacts proved by inscribed spheres, exact queries) and the
+/// exact-only re-checker agree configuration by configuration.
+#[test]
+fn checker_and_exact_rechecker_agree_on_random_configurations() {
+    let robot = Robot::fetch().unwrap();
+    let scene = Scene::load(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../domains/scenes/table_box.json"
+    )))
+    .unwrap();
+    let mut c = Checker::new(&robot, &scene, "arm_with_torso").unwrap();
+    let mut re = Rechecker::new(&robot, &scene, "arm_with_torso").unwrap();
+    let g = c.group().clone();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    let (mut free, mut blocked) = (0, 0);
+    for _ in 0..3000 {
+        let q = g.sample(&mut rng);
+        let valid = c.is_valid(&q);
+        assert_eq!(valid, re.check(&q).is_none(), "{q:?}: {:?}", re.check(&q));
+        if valid {
+            free += 1;
+        } else {
+            blocked += 1;
+        }
+    }
+    assert!(c.stats.inner_contacts > 100, "{:?}", c.stats);
+    assert!(free > 300 && blocked > 300, "{free} free, {blocked} blocked");
+}
