@@ -25,6 +25,15 @@ fn empty_scene() -> Scene {
     }
 }
 
+/// A scene shipped in `domains/scenes`.
+fn shipped_scene(name: &str) -> Scene {
+    let path = format!(
+        "{}/../domains/scenes/{name}.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    Scene::load(std::path::Path::new(&path)).unwrap()
+}
+
 fn boxed(name: &str, half: [f64; 3], at: Point3<f64>) -> Obstacle {
     Obstacle {
         name: name.into(),
@@ -253,11 +262,7 @@ fn segment_check_finds_a_thin_obstacle() {
 #[test]
 fn planning_is_deterministic_and_rechecked() {
     let robot = Robot::fetch().unwrap();
-    let scene = Scene::load(std::path::Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../domains/scenes/table_box.json"
-    )))
-    .unwrap();
+    let scene = shipped_scene("table_box");
     let start = Checker::new(&robot, &scene, "arm_with_torso")
         .unwrap()
         .start();
@@ -304,11 +309,7 @@ fn planning_is_deterministic_and_rechecked() {
 #[test]
 fn the_base_planner_drives_around_a_divider_with_the_arm_tucked() {
     let robot = Robot::fetch().unwrap();
-    let scene = Scene::load(std::path::Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../domains/scenes/room_base.json"
-    )))
-    .unwrap();
+    let scene = shipped_scene("room_base");
     let start = Checker::new(&robot, &scene, "base").unwrap().start();
     assert_eq!(
         start,
@@ -402,11 +403,7 @@ fn segments_agree_with_single_checks(scene: &Scene, group: &str, length: f64, se
 
 #[test]
 fn batched_segment_checks_agree_on_the_table_scene_with_a_held_object() {
-    let mut scene = Scene::load(std::path::Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../domains/scenes/table_box.json"
-    )))
-    .unwrap();
+    let mut scene = shipped_scene("table_box");
     scene.objects.push(Movable {
         name: "rod".into(),
         shape: Shape::Box {
@@ -429,11 +426,7 @@ fn batched_segment_checks_agree_on_the_table_scene_with_a_held_object() {
 
 #[test]
 fn batched_segment_checks_agree_for_the_whole_body_in_the_room() {
-    let scene = Scene::load(std::path::Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../domains/scenes/room_base.json"
-    )))
-    .unwrap();
+    let scene = shipped_scene("room_base");
     segments_agree_with_single_checks(&scene, "whole_body", 3.0, 5);
 }
 
@@ -442,11 +435,7 @@ fn batched_segment_checks_agree_for_the_whole_body_in_the_room() {
 #[test]
 fn checker_and_exact_rechecker_agree_on_random_configurations() {
     let robot = Robot::fetch().unwrap();
-    let scene = Scene::load(std::path::Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../domains/scenes/table_box.json"
-    )))
-    .unwrap();
+    let scene = shipped_scene("table_box");
     let mut c = Checker::new(&robot, &scene, "arm_with_torso").unwrap();
     let mut re = Rechecker::new(&robot, &scene, "arm_with_torso").unwrap();
     let g = c.group().clone();
@@ -463,5 +452,8 @@ fn checker_and_exact_rechecker_agree_on_random_configurations() {
         }
     }
     assert!(c.stats.inner_contacts > 100, "{:?}", c.stats);
-    assert!(free > 300 && blocked > 300, "{free} free, {blocked} blocked");
+    assert!(
+        free > 300 && blocked > 300,
+        "{free} free, {blocked} blocked"
+    );
 }
