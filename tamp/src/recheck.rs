@@ -20,6 +20,11 @@ pub struct Rechecker {
     shapes: Vec<LinkShapes>,
     world: Vec<WorldShape>,
     held: Option<(usize, Isometry3<f64>, WorldShape)>,
+    /// Link pairs with geometry that may not touch.
+    pairs: Vec<(usize, usize)>,
+    /// Per link, a sphere around all its shapes (link frame): pairs and obstacles beyond
+    /// it skip the exact queries.
+    bounds: Vec<(nalgebra::Point3<f64>, f64)>,
     self_check: bool,
 }
 
@@ -31,7 +36,7 @@ impl Rechecker {
         for (name, v) in &scene.robot.configuration {
             template[robot.model.joint(name)?] = *v;
         }
-        let shapes = (0..robot.model.links.len())
+        let shapes: Vec<LinkShapes> = (0..robot.model.links.len())
             .map(|l| link_shapes(&robot.model, l))
             .collect();
         let held_name = scene.held.as_ref().map(|h| h.object.clone());
@@ -55,7 +60,25 @@ impl Rechecker {
                 WorldShape::new(&o.name, &o.shape, &Isometry3::identity()),
             ))
         });
+        let with_geometry = |l: usize| !robot.model.links[l].collisions.is_empty();
+        let n = robot.model.links.len();
+        let pairs = (0..n)
+            .flat_map(|a| (a + 1..n).map(move |b| (a, b)))
+            .filter(|&(a, b)| with_geometry(a) && with_geometry(b) && !robot.is_allowed(a, b))
+            .collect();
+        let bounds = shapes
+            .iter()
+            .map(|link: &LinkShapes| {
+                let boxes = link.iter().map(|(o, s)| s.compute_aabb(o));
+                match boxes.reduce(|a, b| a.merged(&b)) {
+                    Some(b) => (b.center().cast::<f64>(), f64::from(b.half_extents().norm())),
+                    None => (nalgebra::Point3::origin(), 0.0),
+                }
+            })
+            .collect();
         Ok(Rechecker {
+            pairs,
+            bounds,
             robot: robot.clone(),
             group: g,
             base: scene.robot.base.isometry(),
@@ -135,25 +158,38 @@ impl Rechecker {
         let mut poses = Vec::new();
         model.forward_kinematics(&full, &mut poses);
         let poses: Vec<Isometry3<f64>> = poses.iter().map(|p| root * p).collect();
+        let centres: Vec<nalgebra::Point3<f64>> = poses
+            .iter()
+            .zip(&self.bounds)
+            .map(|(p, (c, _))| p * c)
+            .collect();
         for (l, shapes) in self.shapes.iter().enumerate() {
+            let (c, r) = (centres[l].cast::<f32>(), self.bounds[l].1 as f32);
             for w in &self.world {
+                let gap = (w.aabb.mins - c).sup(&nalgebra::Vector3::zeros())
+                    + (c - w.aabb.maxs).sup(&nalgebra::Vector3::zeros());
+                if gap.norm() > r {
+                    continue;
+                }
                 if touches(shapes, &poses[l], w) {
                     return Some(format!("{} touches {}", model.links[l].name, w.name));
                 }
             }
         }
-        for a in 0..self.shapes.len() * usize::from(self.self_check) {
-            for b in a + 1..self.shapes.len() {
-                if !self.shapes[a].is_empty()
-                    && !self.shapes[b].is_empty()
-                    && !self.robot.is_allowed(a, b)
-                    && links_collide(&self.shapes[a], &poses[a], &self.shapes[b], &poses[b])
-                {
-                    return Some(format!(
-                        "{} touches {}",
-                        model.links[a].name, model.links[b].name
-                    ));
-                }
+        let pairs = if self.self_check {
+            &self.pairs[..]
+        } else {
+            &[]
+        };
+        for &(a, b) in pairs {
+            if (centres[a] - centres[b]).norm() > self.bounds[a].1 + self.bounds[b].1 {
+                continue;
+            }
+            if links_collide(&self.shapes[a], &poses[a], &self.shapes[b], &poses[b]) {
+                return Some(format!(
+                    "{} touches {}",
+                    model.links[a].name, model.links[b].name
+                ));
             }
         }
         if let Some((link, offset, held)) = &self.held {
