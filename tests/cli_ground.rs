@@ -66,3 +66,22 @@ fn bad_observation_exits_2() {
         String::from_utf8_lossy(&o.stderr)
     );
 }
+
+#[test]
+fn noise_parameters_are_options_and_bad_ones_are_refused() {
+    let obs = "domains/observations/near_here/observation.json";
+    let o = migu(&["ground", obs, "--sigma-u", "0.08", "--alpha-d", "0.05"]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let o = migu(&["ground", obs, "--sigma-u=0"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("expected a positive number"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}

@@ -74,7 +74,7 @@ fn bench(c: &mut Criterion) {
                 let belief = fuse(
                     &points,
                     &cands,
-                    &pointing,
+                    Some(&pointing),
                     &GestureModel::Geometric,
                     &GestureNoise::default(),
                     Semantics::Confidence,

@@ -4,6 +4,7 @@
 use crate::baselines::GestureModel;
 use crate::errors::{GroundingError, Result};
 use crate::generate::Truth;
+use crate::likelihood::GestureNoise;
 use crate::observation::Observation;
 use crate::pipeline::{Settings, ground};
 use std::collections::BTreeMap;
@@ -12,9 +13,12 @@ use std::path::Path;
 /// Beliefs below this count as this much in the NLL, so one confident miss stays finite.
 const MIN_PROBABILITY: f64 = 1e-6;
 
-/// The variants of the ablation table, by name.
-pub fn variants() -> Vec<(&'static str, Settings)> {
-    let s = Settings::default();
+/// The variants of the ablation table, by name, with the geometric model at `noise`.
+pub fn variants(noise: &GestureNoise) -> Vec<(&'static str, Settings)> {
+    let s = Settings {
+        noise: *noise,
+        ..Settings::default()
+    };
     vec![
         (
             "w/o semantics",
@@ -85,7 +89,7 @@ pub struct BenchResult {
 
 /// Runs every variant on every scenario folder under `dir` (those with observation.json
 /// and truth.json): metrics by variant, over all scenarios and by ambiguity and range.
-pub fn evaluate(dir: &Path) -> Result<BenchResult> {
+pub fn evaluate(dir: &Path, noise: &GestureNoise) -> Result<BenchResult> {
     let mut folders: Vec<_> = std::fs::read_dir(dir)
         .map_err(|e| GroundingError::Io {
             path: dir.display().to_string(),
@@ -128,7 +132,7 @@ pub fn evaluate(dir: &Path) -> Result<BenchResult> {
         for k in &kinds {
             *result.counts.entry(k.clone()).or_default() += 1;
         }
-        for (name, settings) in variants() {
+        for (name, settings) in variants(noise) {
             let g = ground(&obs, &settings, None).map_err(|e| GroundingError::Io {
                 path: f.display().to_string(),
                 message: e.to_string(),
@@ -136,9 +140,10 @@ pub fn evaluate(dir: &Path) -> Result<BenchResult> {
             let b = &g.belief.hypotheses;
             let mut order: Vec<usize> = (0..b.len()).collect();
             order.sort_by(|&x, &y| b[y].total_cmp(&b[x]).then(x.cmp(&y)));
+            let (accuracy, top2) = ranked_hits(b, truth.target);
             let mut one = Metrics {
-                accuracy: f64::from(u8::from(order[0] == truth.target)),
-                top2: f64::from(u8::from(order.iter().take(2).any(|&h| h == truth.target))),
+                accuracy,
+                top2,
                 nll: -b
                     .get(truth.target)
                     .copied()
@@ -187,6 +192,20 @@ pub fn evaluate(dir: &Path) -> Result<BenchResult> {
     Ok(result)
 }
 
+/// Top-1 and top-2 hits of the target under belief `b`, counting ties at a cut as a
+/// share: a target tied with two others for first scores 1/3, not whatever the order of
+/// the candidate list makes of it.
+fn ranked_hits(b: &[f64], target: usize) -> (f64, f64) {
+    let Some(&p) = b.get(target) else {
+        return (0.0, 0.0);
+    };
+    let above = b.iter().filter(|&&q| q > p).count();
+    let tied = b.iter().filter(|&&q| q == p).count(); // includes the target
+    // The target's rank is uniform over above+1 ..= above+tied.
+    let within = |k: usize| (k.saturating_sub(above)).min(tied) as f64 / tied as f64;
+    (within(1), within(2))
+}
+
 impl Metrics {
     fn add(&mut self, o: &Metrics) {
         self.accuracy += o.accuracy;
@@ -213,7 +232,7 @@ pub fn kind_table(r: &BenchResult) -> String {
         s += &format!("{:>16}", format!("{k} ({})", r.counts[*k]));
     }
     s += "\n";
-    for (n, _) in variants() {
+    for (n, _) in variants(&GestureNoise::default()) {
         let label = if n == "migu" { "MIGU (full)" } else { n };
         s += &format!("{label:<28}");
         for k in &kinds {
@@ -233,7 +252,10 @@ pub fn table(results: &BTreeMap<String, Metrics>) -> String {
         "{:<28}{:>8}{:>8}{:>11}{:>8}{:>8}\n",
         "Variant", "Acc.", "Top-2", "Deviation", "NLL", "Brier"
     );
-    let names: Vec<&str> = variants().iter().map(|(n, _)| *n).collect();
+    let names: Vec<&str> = variants(&GestureNoise::default())
+        .iter()
+        .map(|(n, _)| *n)
+        .collect();
     for n in names {
         if let Some(m) = results.get(n) {
             let label = if n == "migu" { "MIGU (full)" } else { n };
@@ -249,4 +271,24 @@ pub fn table(results: &BTreeMap<String, Metrics>) -> String {
         }
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ranked_hits;
+
+    #[test]
+    fn ties_share_the_hit() {
+        assert_eq!(ranked_hits(&[0.2, 0.5, 0.3], 1), (1.0, 1.0));
+        assert_eq!(ranked_hits(&[0.2, 0.5, 0.3], 0), (0.0, 0.0));
+        assert_eq!(ranked_hits(&[0.2, 0.5, 0.3], 2), (0.0, 1.0));
+        // Three tied for first: a third at top-1, two thirds at top-2, whatever the order.
+        let third = 1.0 / 3.0;
+        for t in 0..3 {
+            let (a, b) = ranked_hits(&[third, third, third], t);
+            assert!((a - third).abs() < 1e-12 && (b - 2.0 * third).abs() < 1e-12);
+        }
+        // Tied for second behind a leader.
+        assert_eq!(ranked_hits(&[0.5, 0.25, 0.25], 2), (0.0, 0.5));
+    }
 }

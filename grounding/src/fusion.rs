@@ -48,16 +48,17 @@ fn log_sum_exp(xs: impl Iterator<Item = f64> + Clone) -> f64 {
     m + xs.map(|x| (x - m).exp()).sum::<f64>().ln()
 }
 
-/// log p(g_obs | x) under a gesture model.
+/// log p(g_obs | x) under a gesture model; without a pointing, every point scores zero.
 pub fn gesture_log_score(
     model: &GestureModel,
-    pointing: &Pointing,
+    pointing: Option<&Pointing>,
     noise: &GestureNoise,
     x: &Point3<f64>,
 ) -> f64 {
-    match model {
-        GestureModel::Geometric => pointing.log_likelihood(x, noise),
-        other => ray_log_score(other, pointing, x),
+    match (model, pointing) {
+        (_, None) | (GestureModel::Uniform, _) => 0.0,
+        (GestureModel::Geometric, Some(p)) => p.log_likelihood(x, noise),
+        (other, Some(p)) => ray_log_score(other, p, x),
     }
 }
 
@@ -66,7 +67,7 @@ pub fn gesture_log_score(
 pub fn fuse(
     points: &[Point3<f64>],
     candidates: &[Candidate],
-    pointing: &Pointing,
+    pointing: Option<&Pointing>,
     model: &GestureModel,
     noise: &GestureNoise,
     semantics: Semantics,

@@ -9,6 +9,7 @@
 use crate::errors::{GroundingError, Result};
 use crate::images::{Depth, write_depth_png};
 use nalgebra::{Point3, Vector3};
+use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
@@ -269,7 +270,7 @@ pub fn generate(dir: &Path, count: usize, seed: u64) -> Result<()> {
             depth,
             ids,
             landmarks: lm,
-            keep,
+            mut keep,
             items,
             target_cat,
             ambiguity,
@@ -282,10 +283,13 @@ pub fn generate(dir: &Path, count: usize, seed: u64) -> Result<()> {
             }
         };
         write_depth_png(&sdir.join("depth.png"), &depth)?;
+        // Candidates in random order: the target's place in the list must tell nothing.
+        keep.shuffle(&mut rng);
         // The VLM: the named category scores higher, but sometimes it is confidently wrong.
         let wrong = rng.random_bool(0.15) && keep.len() > 1;
         let wrong_pick = if wrong {
-            keep[1 + rng.random_range(0..keep.len() - 1)]
+            let others: Vec<usize> = keep.iter().copied().filter(|&k| k != 0).collect();
+            others[rng.random_range(0..others.len())]
         } else {
             usize::MAX
         };

@@ -41,10 +41,13 @@ pub struct Grounding {
     pub decision: Decision,
     /// The goal, when executing (after an answer, if one was given).
     pub goal: Option<GroundedGoal>,
-    /// The pointing used: fingertip, direction.
-    pub fingertip: [f64; 3],
+    /// The pointing used: fingertip (absent when no gesture could be read).
+    pub fingertip: Option<[f64; 3]>,
     /// The observed direction.
-    pub direction: [f64; 3],
+    pub direction: Option<[f64; 3]>,
+    /// Why no gesture was used, when none could be read: the belief is then the
+    /// instruction's alone.
+    pub gesture_unread: Option<String>,
     /// The world point of each scene point index used.
     #[serde(skip)]
     pub points: Vec<Point3<f64>>,
@@ -71,6 +74,93 @@ fn load_depth(o: &Observation) -> Result<Depth> {
         DepthSource::PngMm(p) => read_depth_png(&o.resolve(p), w, h),
         DepthSource::RawF32M(p) => read_depth_raw(&o.resolve(p), w, h),
     }
+}
+
+/// Farthest a landmark's depth may lie from the median depth of the four index landmarks:
+/// an index finger is under 12 cm long, so a depth beyond this belongs to what the 5x5
+/// window sees past the finger's edge (the median there can be the background).
+const FINGER_DEPTH_SPAN_M: f64 = 0.12;
+
+/// The back-projected index landmarks, base to tip, without those whose depth cannot be on
+/// the finger. A tip seen past the finger's edge is put where its pixel's viewing ray
+/// passes closest to the line through the others. `None` when fewer than two remain.
+fn finger_points(
+    o: &Observation,
+    index: &[[f64; 2]; 4],
+    depths: &[f64],
+) -> Option<Vec<Point3<f64>>> {
+    let mut sorted = depths.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let median = 0.5 * (sorted[1] + sorted[2]);
+    let on_finger = |z: f64| (z - median).abs() <= FINGER_DEPTH_SPAN_M;
+    let mut pts: Vec<Point3<f64>> = index
+        .iter()
+        .zip(depths)
+        .filter(|(_, z)| on_finger(**z))
+        .map(|([u, v], z)| o.camera.back_project(*u, *v, *z))
+        .collect();
+    if pts.len() < 2 {
+        return None;
+    }
+    if !on_finger(depths[3]) {
+        let (centre, axis) = fit_line(&pts)?;
+        let [u, v] = index[3];
+        let origin = o.camera.back_project(u, v, 0.0);
+        let ray = (o.camera.back_project(u, v, 1.0) - origin).normalize();
+        // Closest points of the lines centre + s axis and origin + t ray.
+        let w = centre - origin;
+        let (b, d, e) = (axis.dot(&ray), axis.dot(&w), ray.dot(&w));
+        let denom = 1.0 - b * b;
+        if denom < 1e-9 {
+            return None; // the finger lies along the tip's viewing ray
+        }
+        let s = (b * e - d) / denom;
+        pts.push(centre + axis * s);
+    }
+    Some(pts)
+}
+
+/// The direction covariance at least what landmark pixel noise alone gives: with four
+/// points the residuals say little, and often far less than the detector's noise
+/// (`sigma_px`) explains. A lateral error of `sigma_px * z / f` per landmark tilts a fitted
+/// line by a variance of that squared over the spread of the points along it.
+fn with_pixel_noise(
+    pts: &[Point3<f64>],
+    direction: &nalgebra::Unit<nalgebra::Vector3<f64>>,
+    fit: Matrix3<f64>,
+    o: &Observation,
+    sigma_px: f64,
+) -> Matrix3<f64> {
+    let n = pts.len() as f64;
+    let focal = 0.5 * (o.camera.fx + o.camera.fy);
+    let lateral = pts
+        .iter()
+        .map(|p| {
+            let z = (o.camera.pose().inverse() * p).z;
+            (sigma_px * z / focal).powi(2)
+        })
+        .sum::<f64>()
+        / n;
+    let along: Vec<f64> = pts.iter().map(|p| p.coords.dot(direction)).collect();
+    let mean = along.iter().sum::<f64>() / n;
+    let spread = along.iter().map(|t| (t - mean).powi(2)).sum::<f64>();
+    if spread <= 0.0 {
+        return fit;
+    }
+    let floor = lateral / spread;
+    let var = (fit.trace() / 2.0).max(floor);
+    (Matrix3::identity() - direction.into_inner() * direction.transpose()) * var
+}
+
+/// The centroid and principal axis (toward the last point) of points on a line.
+fn fit_line(points: &[Point3<f64>]) -> Option<(Point3<f64>, nalgebra::Vector3<f64>)> {
+    let (axis, _) = fit_direction(points)?;
+    let n = points.len() as f64;
+    let centre = points
+        .iter()
+        .fold(nalgebra::Vector3::zeros(), |a, p| a + p.coords)
+        / n;
+    Some((Point3::from(centre), axis.into_inner()))
 }
 
 /// The pointing of the last usable keyframe: back-projected index finger, fitted direction.
@@ -100,17 +190,18 @@ pub fn pointing(o: &Observation, depth: &Depth, rules: &KeyframeRules) -> Result
         let Some(index) = frames[k].index else {
             continue;
         };
-        let pts: Option<Vec<Point3<f64>>> = index
+        let depths: Option<Vec<f64>> = index
             .iter()
-            .map(|[u, v]| {
-                median_depth(&depth_at, depth.width, depth.height, *u, *v, 2)
-                    .map(|z| o.camera.back_project(*u, *v, z))
-            })
+            .map(|[u, v]| median_depth(&depth_at, depth.width, depth.height, *u, *v, 2))
             .collect();
-        let Some(pts) = pts else { continue }; // invalid depth: discard this keyframe
+        let Some(depths) = depths else { continue }; // invalid depth: discard this keyframe
+        let Some(pts) = finger_points(o, &index, &depths) else {
+            continue;
+        };
         let Some((direction, fit)) = fit_direction(&pts) else {
             continue;
         };
+        let fit = with_pixel_noise(&pts, &direction, fit, o, rules.landmark_noise_px);
         let fit_covariance = o
             .fit_covariance
             .map_or(fit, |m| Matrix3::from_fn(|r, c| m[r][c]));
@@ -120,7 +211,7 @@ pub fn pointing(o: &Observation, depth: &Depth, rules: &KeyframeRules) -> Result
         };
         return Ok(Pointing {
             eye,
-            fingertip: pts[3],
+            fingertip: pts[pts.len() - 1],
             direction,
             fit_covariance,
         });
@@ -134,7 +225,12 @@ pub fn pointing(o: &Observation, depth: &Depth, rules: &KeyframeRules) -> Result
 /// belief updated before the goal is chosen.
 pub fn ground(o: &Observation, s: &Settings, answer: Option<bool>) -> Result<Grounding> {
     let depth = load_depth(o)?;
-    let p = pointing(o, &depth, &s.rules)?;
+    // Without a readable gesture the instruction alone grounds the goal, and says so.
+    let (p, gesture_unread) = match pointing(o, &depth, &s.rules) {
+        Ok(p) => (Some(p), None),
+        Err(GroundingError::NoGesture(why)) => (None, Some(why)),
+        Err(e) => return Err(e),
+    };
     let (w, h) = (o.camera.width, o.camera.height);
     let mut points: Vec<Point3<f64>> = Vec::new();
     let mut index_of = vec![u32::MAX; w * h];
@@ -191,7 +287,14 @@ pub fn ground(o: &Observation, s: &Settings, answer: Option<bool>) -> Result<Gro
     } else {
         Semantics::Confidence
     };
-    let belief = fuse(&points, &candidates, &p, &model, &s.noise, semantics);
+    let belief = fuse(
+        &points,
+        &candidates,
+        p.as_ref(),
+        &model,
+        &s.noise,
+        semantics,
+    );
     let attrs: Vec<_> = o
         .vlm
         .candidates
@@ -216,8 +319,9 @@ pub fn ground(o: &Observation, s: &Settings, answer: Option<bool>) -> Result<Gro
         pruned,
         decision,
         goal,
-        fingertip: p.fingertip.coords.into(),
-        direction: p.direction.into_inner().into(),
+        fingertip: p.as_ref().map(|p| p.fingertip.coords.into()),
+        direction: p.as_ref().map(|p| p.direction.into_inner().into()),
+        gesture_unread,
         points,
     })
 }

@@ -162,7 +162,7 @@ fn generated_benchmark_is_deterministic_and_evaluates() {
             );
         }
     }
-    let r = migu_grounding::bench::evaluate(&a).unwrap();
+    let r = migu_grounding::bench::evaluate(&a, &Default::default()).unwrap();
     assert_eq!(r.scenarios, 6);
     let results = &r.variants;
     assert_eq!(results.len(), 6, "MIGU and five variants");
@@ -188,4 +188,69 @@ fn generated_benchmark_is_deterministic_and_evaluates() {
     assert!(migu_grounding::bench::table(results).contains("MIGU (full)"));
     assert!(migu_grounding::bench::kind_table(&r).contains("semantic"));
     std::fs::remove_dir_all(base).unwrap();
+}
+
+/// A scratch folder holding the synthetic two-region observation.
+fn synthetic(tag: &str) -> (std::path::PathBuf, Observation) {
+    let dir = std::env::temp_dir().join(format!("migu-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = migu_grounding::synthetic::two_regions(&dir).unwrap();
+    let o = Observation::load(&path).unwrap();
+    (dir, o)
+}
+
+#[test]
+fn a_tip_seen_past_the_finger_edge_is_put_back_on_the_finger() {
+    use migu_grounding::images::{read_depth_png, write_depth_png};
+    use migu_grounding::pipeline::pointing;
+    let (dir, o) = synthetic("edge");
+    let (w, h) = (o.camera.width, o.camera.height);
+    let mut depth = read_depth_png(&dir.join("depth.png"), w, h).unwrap();
+    let clean = pointing(&o, &depth, &Default::default()).unwrap();
+    // The landmarks lie on a line, so the residuals are nil; a pixel of detector noise at
+    // about 1.1 m over a 15 cm finger still leaves the direction uncertain by degrees.
+    let sigma = (clean.fit_covariance.trace() / 2.0).sqrt();
+    assert!(sigma > 0.02 && sigma < 0.2, "{sigma} rad");
+    // The wall shows through most of the tip's 5x5 window: its median is the wall's depth.
+    let tip = o.hands[0].hands[0].landmarks[8].clone();
+    let (u, v) = ((tip[0] * w as f64) as i64, (tip[1] * h as f64) as i64);
+    for dv in -2..=2 {
+        for du in -2..=0 {
+            depth.metres[((v + dv) as usize) * w + (u + du) as usize] = 2.0;
+        }
+    }
+    write_depth_png(&dir.join("depth.png"), &depth).unwrap();
+    let depth = read_depth_png(&dir.join("depth.png"), w, h).unwrap();
+    let p = pointing(&o, &depth, &Default::default()).unwrap();
+    let angle = clean.direction.dot(&p.direction).clamp(-1.0, 1.0).acos();
+    assert!(
+        angle < 0.5f64.to_radians(),
+        "{} degrees off",
+        angle.to_degrees()
+    );
+    assert!(
+        (p.fingertip - clean.fingertip).norm() < 0.01,
+        "{:?}",
+        p.fingertip
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn without_a_readable_gesture_the_instruction_alone_grounds() {
+    let (dir, mut o) = synthetic("nogesture");
+    // A bent finger in every frame: no keyframe.
+    for f in &mut o.hands {
+        for hand in &mut f.hands {
+            hand.landmarks[7][0] += 0.1;
+        }
+    }
+    let g = ground(&o, &Settings::default(), None).unwrap();
+    assert!(g.gesture_unread.is_some() && g.fingertip.is_none());
+    let b = &g.belief.hypotheses;
+    assert!(
+        (b[0] - 0.5).abs() < 1e-9 && (b[1] - 0.5).abs() < 1e-9,
+        "{b:?}"
+    );
+    std::fs::remove_dir_all(dir).unwrap();
 }

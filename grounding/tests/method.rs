@@ -206,7 +206,7 @@ fn fusion_combines_gesture_and_semantics() {
     let b = fuse(
         &points,
         &cands,
-        &p,
+        Some(&p),
         &GestureModel::Geometric,
         &noise,
         Semantics::Confidence,
@@ -218,7 +218,7 @@ fn fusion_combines_gesture_and_semantics() {
     let flat = fuse(
         &points,
         &cands,
-        &p,
+        Some(&p),
         &GestureModel::Uniform,
         &noise,
         Semantics::Confidence,
@@ -233,7 +233,7 @@ fn fusion_combines_gesture_and_semantics() {
                 confidence: 1.0,
                 points: vec![1, 0]
             }],
-            &p,
+            Some(&p),
             &GestureModel::Uniform,
             &noise,
             Semantics::Uniform

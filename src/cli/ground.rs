@@ -4,6 +4,7 @@ use super::CliError;
 use super::output::emit;
 use clap::{Args, ValueEnum};
 use migu_grounding::decision::Decision;
+use migu_grounding::likelihood::GestureNoise;
 use migu_grounding::observation::Observation;
 use migu_grounding::pipeline::{Settings, ground};
 use std::io::{BufRead, IsTerminal, Write};
@@ -34,6 +35,36 @@ pub struct GroundArgs {
     /// Print everything as JSON.
     #[arg(long)]
     json: bool,
+    #[command(flatten)]
+    noise: NoiseArgs,
+}
+
+/// The gesture model's noise (the method's literature values by default).
+#[derive(Debug, Clone, Copy, Args)]
+pub struct NoiseArgs {
+    /// Angular standard deviation of the person's viewing direction, σ_u (rad).
+    #[arg(long, default_value_t = GestureNoise::default().sigma_u, value_parser = positive)]
+    sigma_u: f64,
+    /// Relative depth noise of the person's distance judgement, α_d (σ_d = α_d · d).
+    #[arg(long, default_value_t = GestureNoise::default().alpha_d, value_parser = positive)]
+    alpha_d: f64,
+}
+
+impl NoiseArgs {
+    fn noise(&self) -> GestureNoise {
+        GestureNoise {
+            sigma_u: self.sigma_u,
+            alpha_d: self.alpha_d,
+        }
+    }
+}
+
+fn positive(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(x) if x.is_finite() && x > 0.0 => Ok(x),
+        Ok(x) => Err(format!("expected a positive number, got {x}")),
+        Err(e) => Err(format!("expected a positive number: {e}")),
+    }
 }
 
 impl From<migu_grounding::GroundingError> for CliError {
@@ -64,6 +95,8 @@ pub enum GroundCommand {
         /// Write the results as JSON.
         #[arg(long)]
         json: Option<PathBuf>,
+        #[command(flatten)]
+        noise: NoiseArgs,
     },
 }
 
@@ -75,8 +108,8 @@ pub fn run(a: &GroundArgs) -> Result<ExitCode, CliError> {
             eprintln!("wrote {count} scenarios to {}", out.display());
             return Ok(ExitCode::SUCCESS);
         }
-        Some(GroundCommand::Bench { dir, json }) => {
-            let r = migu_grounding::bench::evaluate(dir)?;
+        Some(GroundCommand::Bench { dir, json, noise }) => {
+            let r = migu_grounding::bench::evaluate(dir, &noise.noise())?;
             emit(&format!(
                 "{} scenarios\n{}\n{}",
                 r.scenarios,
@@ -100,9 +133,17 @@ pub fn run(a: &GroundArgs) -> Result<ExitCode, CliError> {
         return Err(CliError::Input("expected an observation file".into()));
     };
     let obs = Observation::load(path)?;
-    let settings = Settings::default();
+    let settings = Settings {
+        noise: a.noise.noise(),
+        ..Settings::default()
+    };
     let mut answer = a.answer.map(|x| matches!(x, Answer::Yes));
     let mut g = ground(&obs, &settings, answer)?;
+    if let Some(why) = &g.gesture_unread {
+        eprintln!(
+            "warning: no pointing gesture used ({why}); the instruction alone grounds the goal"
+        );
+    }
     // On a terminal without --answer, ask the question and read y/n.
     if let (Decision::Ask { query, .. }, None, false) = (&g.decision, answer, a.json) {
         if std::io::stdin().is_terminal() {
