@@ -583,7 +583,13 @@ impl Checker {
         let dof = a.len();
         let mut points = std::mem::take(&mut self.segment);
         points.clear();
-        for i in spread_order(n) {
+        // The first batch samples the whole segment (spread order, to meet a collision
+        // early); the rest go in order, so each batch spans a short stretch and its bodies'
+        // boxes miss most obstacles.
+        let mut order: Vec<usize> = spread_order(n).collect();
+        let coarse = order.len().min(lanes::LANES);
+        order[coarse..].sort_unstable();
+        for i in order {
             let t = i as f64 / n as f64;
             points.extend(a.iter().zip(b).map(|(x, y)| x + (y - x) * t));
         }

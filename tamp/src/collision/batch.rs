@@ -97,7 +97,14 @@ impl Checker {
         for i in 0..self.moving_bodies.len() {
             let k = self.moving_bodies[i];
             let radius = f32x8::splat(self.bodies[k].bound.1 + PAD);
+            // The box around the body's bound in every lane: shapes it misses are skipped
+            // for all lanes with one scalar test.
+            let (lo, hi) = lane_box(&self.lanes.bounds[k], self.bodies[k].bound.1 + PAD);
             for wi in 0..self.world.len() {
+                let aabb = &self.world[wi].aabb;
+                if (0..3).any(|a| hi[a] < aabb.mins[a] || lo[a] > aabb.maxs[a]) {
+                    continue;
+                }
                 tests += 1;
                 let w = &self.lanes.world[wi];
                 let bound = &self.lanes.bounds[k];
@@ -187,4 +194,18 @@ impl Checker {
             _ => f32x8::splat(f32::from_bits(u32::MAX)),
         }
     }
+}
+
+/// The box holding a ball of radius `r` around the point of every lane.
+fn lane_box(c: &LanePoint, r: f32) -> ([f32; 3], [f32; 3]) {
+    let (mut lo, mut hi) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
+    for a in 0..3 {
+        for v in c[a].to_array() {
+            lo[a] = lo[a].min(v);
+            hi[a] = hi[a].max(v);
+        }
+        lo[a] -= r;
+        hi[a] += r;
+    }
+    (lo, hi)
 }

@@ -253,7 +253,7 @@ pub fn rrt_connect(
             a_is_start = !a_is_start;
         }
         for (s, (lo, hi)) in sample.iter_mut().zip(&limits) {
-            *s = rng.random_range(*lo..=*hi);
+            *s = lo + (hi - lo) * rng.random::<f64>();
         }
         let (near, distance) = a.nearest(&sample);
         let radius = a.radii[near as usize];
