@@ -109,8 +109,15 @@ impl Pointing {
         }
         let mu = y / r;
         let basis = tangent_basis(&mu);
-        let sy = self.y_covariance(x, noise);
-        let geometric = basis.transpose() * sy * basis / (r * r);
+        // Bᵀ Σ_y B without the 3x3 products: with BᵀB = I, equation (4) projects to
+        // d²σ_u² I + (σ_d² - d²σ_u²) w wᵀ, w = Bᵀu.
+        let v = x - self.eye;
+        let d = v.norm().max(MIN_RANGE);
+        let w = basis.transpose() * (v / d);
+        let across = d * d * noise.sigma_u * noise.sigma_u;
+        let along = (noise.alpha_d * d).powi(2);
+        let geometric =
+            (Matrix2::identity() * across + w * w.transpose() * (along - across)) / (r * r);
         let total = geometric + basis.transpose() * self.fit_covariance * basis;
         let residual = basis.transpose() * log_map(&mu, &self.direction);
         Some(Tangent {

@@ -606,7 +606,14 @@ impl Checker {
             };
             let qs: [&[f64]; lanes::LANES] = std::array::from_fn(lane);
             let used = (count - start).min(lanes::LANES);
-            let maybe = self.lanes_to_check(&qs) & ((1 << used) - 1);
+            let (maybe, proved) = self.lanes_to_check(&qs);
+            let in_use = (1 << used) - 1;
+            if proved & in_use != 0 {
+                self.stats.inner_contacts += 1;
+                valid = false;
+                break 'chunks;
+            }
+            let maybe = maybe & in_use;
             // Lanes proved free count here; the others count in `contact`.
             self.stats.configurations += (used - maybe.count_ones() as usize) as u64;
             for (l, q) in qs.iter().enumerate().take(used) {

@@ -177,6 +177,16 @@ impl LaneShape {
         (dx * dx + dy * dy + dz * dz).cmp_le(r * r)
     }
 
+    /// Lanes where a ball of radius `r` at `c` certainly overlaps the shape: as
+    /// [`LaneShape::touches`] for primitives, no lane for meshes.
+    #[inline]
+    pub fn surely_touches(&self, c: &LanePoint, r: f32x8) -> f32x8 {
+        match self.primitive {
+            Primitive::Mesh => f32x8::ZERO,
+            _ => self.touches(c, r),
+        }
+    }
+
     /// Lanes where a ball of radius `r` at `c` may overlap the shape: exact for primitives,
     /// every lane for meshes.
     #[inline]

@@ -17,6 +17,8 @@ pub(super) struct LaneState {
     frames: Vec<LaneFrame>,
     bounds: Vec<LanePoint>,
     spheres: Vec<Vec<LanePoint>>,
+    /// Centres of the inscribed spheres, filled like `spheres`.
+    inner: Vec<Vec<LanePoint>>,
     /// Batch whose sphere centres `spheres[k]` holds (`u64::MAX`: constant, a static body).
     sphere_batch: Vec<u64>,
     batch: u64,
@@ -33,6 +35,7 @@ impl Checker {
             frames: Vec::with_capacity(n),
             bounds: Vec::with_capacity(n),
             spheres: vec![Vec::new(); n],
+            inner: vec![Vec::new(); n],
             sphere_batch: vec![0; n],
             batch: 1,
             world: self.world.iter().map(LaneShape::new).collect(),
@@ -51,6 +54,11 @@ impl Checker {
                     .iter()
                     .map(|(c, _)| frame.point_const(&c.coords.into()))
                     .collect();
+                s.inner[k] = b
+                    .inner
+                    .iter()
+                    .map(|(c, _)| frame.point_const(&c.coords.into()))
+                    .collect();
                 s.sphere_batch[k] = u64::MAX;
             }
             s.frames.push(frame);
@@ -62,21 +70,24 @@ impl Checker {
         let s = &mut self.lanes;
         if s.sphere_batch[k] != s.batch && s.sphere_batch[k] != u64::MAX {
             let frame = s.frames[k];
-            let out = &mut s.spheres[k];
-            out.clear();
-            out.extend(
-                self.bodies[k]
-                    .spheres
-                    .iter()
-                    .map(|(c, _)| frame.point_const(&c.coords.into())),
-            );
+            let place = |out: &mut Vec<LanePoint>, spheres: &[(nalgebra::Point3<f32>, f32)]| {
+                out.clear();
+                out.extend(
+                    spheres
+                        .iter()
+                        .map(|(c, _)| frame.point_const(&c.coords.into())),
+                );
+            };
+            place(&mut s.spheres[k], &self.bodies[k].spheres);
+            place(&mut s.inner[k], &self.bodies[k].inner);
             s.sphere_batch[k] = s.batch;
         }
     }
 
-    /// The lanes (bits of the result) the sphere pass cannot prove free, for one
-    /// configuration per lane (within limits; the static bodies known free).
-    pub(super) fn lanes_to_check(&mut self, qs: &[&[f64]; LANES]) -> u32 {
+    /// For one configuration per lane (within limits; the static bodies known free): the
+    /// lanes (bits) the sphere pass cannot prove free, and among them those whose contact
+    /// inscribed spheres prove.
+    pub(super) fn lanes_to_check(&mut self, qs: &[&[f64]; LANES]) -> (u32, u32) {
         self.kinematics.place_lanes(qs);
         self.lanes.batch += 1;
         for i in 0..self.moving_bodies.len() {
@@ -93,6 +104,7 @@ impl Checker {
         }
         let full = (1u32 << LANES) - 1;
         let mut open = f32x8::splat(f32::from_bits(u32::MAX));
+        let mut proved = f32x8::ZERO;
         let mut tests = 0u64;
         for i in 0..self.moving_bodies.len() {
             let k = self.moving_bodies[i];
@@ -126,12 +138,20 @@ impl Checker {
                         hit |= w.touches(c, f32x8::splat(r + PAD));
                     }
                     tests += self.bodies[k].spheres.len() as u64;
-                    hit & near
+                    let hit = hit & near;
+                    if hit.any() {
+                        let mut inside = f32x8::ZERO;
+                        for (c, (_, r)) in self.lanes.inner[k].iter().zip(&self.bodies[k].inner) {
+                            inside |= w.surely_touches(c, f32x8::splat(*r - PAD));
+                        }
+                        proved |= inside & hit;
+                    }
+                    hit
                 };
                 open &= !hit;
-                if open.move_mask() == 0 {
+                if open.move_mask() == 0 || proved.any() {
                     self.stats.sphere_tests += tests * LANES as u64;
-                    return full;
+                    return (!(open.move_mask() as u32) & full, proved.move_mask() as u32);
                 }
             }
         }
@@ -148,12 +168,11 @@ impl Checker {
             let hit = self.pair_hits_lanes(a, b, &mut tests) & near;
             open &= !hit;
             if open.move_mask() == 0 {
-                self.stats.sphere_tests += tests * LANES as u64;
-                return full;
+                break;
             }
         }
         self.stats.sphere_tests += tests * LANES as u64;
-        !(open.move_mask() as u32) & full
+        (!(open.move_mask() as u32) & full, proved.move_mask() as u32)
     }
 
     /// Lanes where two bodies' spheres may touch (all lanes where neither test applies).
