@@ -104,6 +104,13 @@ pub struct CheckStats {
     pub inner_contacts: u64,
 }
 
+/// A contact by index: a moving body and a world shape, or a checked pair of bodies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Hit {
+    World(usize, usize),
+    Pair(usize, usize),
+}
+
 /// What a configuration collides with.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Contact {
@@ -492,50 +499,57 @@ impl Checker {
 
     /// The first contact among bodies that move (or, with `statics`, among those that do not).
     fn find_contact(&mut self, statics: bool) -> Option<Contact> {
-        let (bodies, pairs) = if statics {
+        let hit = if statics {
             let bodies: Vec<usize> = (0..self.bodies.len())
                 .filter(|&k| !self.bodies[k].moving)
                 .collect();
-            let pairs = self
+            let pairs: Vec<(usize, usize)> = self
                 .self_pairs
                 .iter()
                 .copied()
                 .filter(|&(a, b)| !self.bodies[a].moving && !self.bodies[b].moving)
                 .collect();
-            (bodies, pairs)
+            self.first_hit(&bodies, &pairs)
         } else {
-            (
-                std::mem::take(&mut self.moving_bodies),
-                std::mem::take(&mut self.moving_pairs),
-            )
+            self.moving_hit()
         };
-        let found = self.first_contact(&bodies, &pairs);
-        if !statics {
-            (self.moving_bodies, self.moving_pairs) = (bodies, pairs);
-        }
-        found
+        hit.map(|h| self.describe(h))
     }
 
-    fn first_contact(&mut self, bodies: &[usize], pairs: &[(usize, usize)]) -> Option<Contact> {
+    /// The first contact of the moving bodies.
+    fn moving_hit(&mut self) -> Option<Hit> {
+        let (bodies, pairs) = (
+            std::mem::take(&mut self.moving_bodies),
+            std::mem::take(&mut self.moving_pairs),
+        );
+        let hit = self.first_hit(&bodies, &pairs);
+        (self.moving_bodies, self.moving_pairs) = (bodies, pairs);
+        hit
+    }
+
+    fn first_hit(&mut self, bodies: &[usize], pairs: &[(usize, usize)]) -> Option<Hit> {
         for &bi in bodies {
             for wi in 0..self.world.len() {
                 if self.body_hits_world(bi, wi) {
-                    return Some(Contact {
-                        body: self.bodies[bi].name.clone(),
-                        other: self.world[wi].name.clone(),
-                    });
+                    return Some(Hit::World(bi, wi));
                 }
             }
         }
-        for &(a, b) in pairs {
-            if self.bodies_hit(a, b) {
-                return Some(Contact {
-                    body: self.bodies[a].name.clone(),
-                    other: self.bodies[b].name.clone(),
-                });
-            }
+        pairs
+            .iter()
+            .find(|&&(a, b)| self.bodies_hit(a, b))
+            .map(|&(a, b)| Hit::Pair(a, b))
+    }
+
+    fn describe(&self, hit: Hit) -> Contact {
+        let (body, other) = match hit {
+            Hit::World(b, w) => (&self.bodies[b].name, &self.world[w].name),
+            Hit::Pair(a, b) => (&self.bodies[a].name, &self.bodies[b].name),
+        };
+        Contact {
+            body: body.clone(),
+            other: other.clone(),
         }
-        None
     }
 
     /// What the configuration collides with, if anything (including limit violations).
@@ -545,12 +559,17 @@ impl Checker {
         }
         self.stats.configurations += 1;
         self.place(q);
-        self.find_contact(false)
+        self.moving_hit().map(|h| self.describe(h))
     }
 
     /// Whether the configuration is within limits and free of collisions.
     pub fn is_valid(&mut self, q: &[f64]) -> bool {
-        self.within_limits(q) && self.contact(q).is_none()
+        if self.static_contact.is_some() || !self.within_limits(q) {
+            return false;
+        }
+        self.stats.configurations += 1;
+        self.place(q);
+        self.moving_hit().is_none()
     }
 
     /// Whether every variable is within its limits.
