@@ -123,6 +123,7 @@ fn sample_scenario(
     n01: &Normal<f64>,
     s: usize,
     dir: &Path,
+    person: &Person,
 ) -> Result<Option<Sampled>> {
     let room = s % 2 == 1;
     let ambiguity = ["semantic", "geometric", "both"][s % 3];
@@ -197,7 +198,7 @@ fn sample_scenario(
     // Up in the world is -y (image y points down); side is horizontal.
     let up = (-Vector3::y() + to_target * to_target.y).normalize();
     let side = to_target.cross(&up).normalize();
-    let bias = 3.0f64.to_radians();
+    let bias = person.vertical_bias_deg.to_radians();
     let (yaw, pitch) = (n01.sample(rng) * sigma, n01.sample(rng) * sigma + bias);
     let aim_dir = (to_target + up * pitch.tan() + side * yaw.tan()).normalize();
     let fingertip = eye + aim_dir * 0.55;
@@ -259,8 +260,24 @@ fn sample_scenario(
     }))
 }
 
-/// Writes `count` scenarios into `dir/NNNN/` (observation.json, depth.png, truth.json).
-pub fn generate(dir: &Path, count: usize, seed: u64) -> Result<()> {
+/// How the simulated person points.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Person {
+    /// Systematic upward error of the aim (degrees): people point above distal targets.
+    pub vertical_bias_deg: f64,
+}
+
+impl Default for Person {
+    fn default() -> Self {
+        Person {
+            vertical_bias_deg: 3.0,
+        }
+    }
+}
+
+/// Writes `count` scenarios into `dir/NNNN/` (observation.json, depth.png, truth.json), the
+/// person pointing as `person` says.
+pub fn generate(dir: &Path, count: usize, seed: u64, person: &Person) -> Result<()> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let n01 = Normal::new(0.0, 1.0).map_err(|e| io(dir, e))?;
     for s in 0..count {
@@ -278,7 +295,7 @@ pub fn generate(dir: &Path, count: usize, seed: u64) -> Result<()> {
             eye,
             target_point,
         } = loop {
-            if let Some(sampled) = sample_scenario(&mut rng, &n01, s, dir)? {
+            if let Some(sampled) = sample_scenario(&mut rng, &n01, s, dir, person)? {
                 break sampled;
             }
         };

@@ -150,8 +150,8 @@ fn synthetic_observation_is_grounded_to_the_pointed_region() {
 fn generated_benchmark_is_deterministic_and_evaluates() {
     let base = std::env::temp_dir().join(format!("migu-gen-{}", std::process::id()));
     let (a, b) = (base.join("a"), base.join("b"));
-    migu_grounding::generate::generate(&a, 6, 3).unwrap();
-    migu_grounding::generate::generate(&b, 6, 3).unwrap();
+    migu_grounding::generate::generate(&a, 6, 3, &Default::default()).unwrap();
+    migu_grounding::generate::generate(&b, 6, 3, &Default::default()).unwrap();
     for s in 0..6 {
         for f in ["observation.json", "truth.json", "depth.png"] {
             let p = format!("{s:04}/{f}");

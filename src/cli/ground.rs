@@ -4,6 +4,7 @@ use super::CliError;
 use super::output::emit;
 use clap::{Args, ValueEnum};
 use migu_grounding::decision::Decision;
+use migu_grounding::generate::Person;
 use migu_grounding::likelihood::GestureNoise;
 use migu_grounding::observation::Observation;
 use migu_grounding::pipeline::{Settings, ground};
@@ -87,6 +88,9 @@ pub enum GroundCommand {
         /// Seed.
         #[arg(long, default_value_t = 1)]
         seed: u64,
+        /// The simulated person's systematic upward pointing error (degrees).
+        #[arg(long, default_value_t = Person::default().vertical_bias_deg, allow_negative_numbers = true)]
+        vertical_bias_deg: f64,
     },
     /// Runs MIGU and every ablation variant on a benchmark set and prints the table.
     Bench {
@@ -103,8 +107,21 @@ pub enum GroundCommand {
 /// Runs `migu ground`.
 pub fn run(a: &GroundArgs) -> Result<ExitCode, CliError> {
     match &a.command {
-        Some(GroundCommand::Generate { out, count, seed }) => {
-            migu_grounding::generate::generate(out, *count, *seed)?;
+        Some(GroundCommand::Generate {
+            out,
+            count,
+            seed,
+            vertical_bias_deg,
+        }) => {
+            if !vertical_bias_deg.is_finite() || vertical_bias_deg.abs() > 45.0 {
+                return Err(CliError::Input(format!(
+                    "--vertical-bias-deg: expected degrees within ±45, got {vertical_bias_deg}"
+                )));
+            }
+            let person = Person {
+                vertical_bias_deg: *vertical_bias_deg,
+            };
+            migu_grounding::generate::generate(out, *count, *seed, &person)?;
             eprintln!("wrote {count} scenarios to {}", out.display());
             return Ok(ExitCode::SUCCESS);
         }
