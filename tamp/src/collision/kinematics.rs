@@ -5,7 +5,7 @@
 use super::lanes::{Frame, LANES, LaneFrame};
 use migu_robots::model::{JointKind, RobotModel};
 use migu_robots::robot::{Group, Variable};
-use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Quaternion, Translation3, Unit, UnitQuaternion, Vector3};
 use parry3d::math::{Isometry, Real};
 use wide::f32x8;
 
@@ -43,6 +43,8 @@ struct Step {
     origin: Isometry<Real>,
     /// The origin in the lane layout.
     origin_frame: Frame,
+    /// The whole local transform, when the joint's position is a constant.
+    fixed_local: Option<Isometry<Real>>,
     motion: Motion,
     source: Source,
 }
@@ -75,6 +77,9 @@ pub(crate) struct GroupKinematics {
     pub poses: Vec<Isometry<Real>>,
     /// The same per lane, for [`GroupKinematics::place_lanes`].
     pub lane_poses: Vec<LaneFrame>,
+    /// Scratch of `place`: half angles, then their sines and cosines.
+    halves: Vec<Real>,
+    trig: Vec<(Real, Real)>,
 }
 
 impl GroupKinematics {
@@ -131,11 +136,22 @@ impl GroupKinematics {
                     JointKind::Prismatic => Motion::Translation(axis.into_inner()),
                 };
                 let origin = j.origin.cast::<Real>();
+                let fixed_local = match source {
+                    Source::Constant(v) => Some(match motion {
+                        Motion::Fixed => origin,
+                        Motion::Rotation { axis, .. } => {
+                            origin * UnitQuaternion::from_axis_angle(&axis, v)
+                        }
+                        Motion::Translation(axis) => origin * Translation3::from(axis * v),
+                    }),
+                    _ => None,
+                };
                 Step {
                     parent: j.parent,
                     child: j.child,
                     origin,
                     origin_frame: Frame::new(&origin),
+                    fixed_local,
                     motion,
                     source,
                 }
@@ -171,6 +187,8 @@ impl GroupKinematics {
             root_link,
             poses,
             lane_poses,
+            halves: Vec::new(),
+            trig: Vec::new(),
         }
     }
 
@@ -187,17 +205,46 @@ impl GroupKinematics {
             );
             self.poses[self.root_link] = pose.cast::<Real>();
         }
+        // The half-angle sines and cosines of every rotation, eight at a time in one SIMD
+        // evaluation instead of a libm call each.
+        let mut halves = std::mem::take(&mut self.halves);
+        halves.clear();
         for s in &self.steps {
-            let value = s.source.value(q);
-            let local = match s.motion {
-                Motion::Fixed => s.origin,
-                Motion::Rotation { axis, .. } => {
-                    s.origin * UnitQuaternion::from_axis_angle(&axis, value)
+            if let (Motion::Rotation { .. }, false) = (s.motion, s.fixed_local.is_some()) {
+                halves.push(0.5 * s.source.value(q));
+            }
+        }
+        let mut trig = std::mem::take(&mut self.trig);
+        trig.clear();
+        for chunk in halves.chunks(LANES) {
+            let mut v = [0.0; LANES];
+            v[..chunk.len()].copy_from_slice(chunk);
+            let (sin, cos) = f32x8::new(v).sin_cos();
+            trig.extend(
+                sin.to_array()
+                    .into_iter()
+                    .zip(cos.to_array())
+                    .take(chunk.len()),
+            );
+        }
+        let mut next = 0;
+        for s in &self.steps {
+            let local = match (s.fixed_local, s.motion) {
+                (Some(local), _) => local,
+                (None, Motion::Fixed) => s.origin,
+                (None, Motion::Rotation { axis, .. }) => {
+                    let (sin, cos) = trig[next];
+                    next += 1;
+                    let a = axis.into_inner() * sin;
+                    s.origin * UnitQuaternion::new_unchecked(Quaternion::new(cos, a.x, a.y, a.z))
                 }
-                Motion::Translation(axis) => s.origin * Translation3::from(axis * value),
+                (None, Motion::Translation(axis)) => {
+                    s.origin * Translation3::from(axis * s.source.value(q))
+                }
             };
             self.poses[s.child] = self.poses[s.parent] * local;
         }
+        (self.halves, self.trig) = (halves, trig);
     }
 
     /// Updates `lane_poses` of the moving links for one configuration per lane.
