@@ -66,10 +66,22 @@ impl Checker {
         self.lanes = s;
     }
 
+    /// A moving body's frame in every lane: its link's, unless it sits at an offset (the
+    /// held object). Static bodies keep the frame `init_lanes` gave them.
+    fn body_frame(&self, k: usize) -> &LaneFrame {
+        let b = &self.bodies[k];
+        if b.at_link && b.moving {
+            &self.kinematics.lane_poses[b.link]
+        } else {
+            &self.lanes.frames[k]
+        }
+    }
+
     fn lane_spheres_of(&mut self, k: usize) {
         let s = &mut self.lanes;
         if s.sphere_batch[k] != s.batch && s.sphere_batch[k] != u64::MAX {
-            let frame = s.frames[k];
+            let frame = *self.body_frame(k);
+            let s = &mut self.lanes;
             let place = |out: &mut Vec<LanePoint>, spheres: &[(nalgebra::Point3<f32>, f32)]| {
                 out.clear();
                 out.extend(
@@ -93,14 +105,12 @@ impl Checker {
         for i in 0..self.moving_bodies.len() {
             let k = self.moving_bodies[i];
             let b = &self.bodies[k];
-            let link = &self.kinematics.lane_poses[b.link];
-            let frame = if b.at_link {
-                *link
-            } else {
-                link.then(&b.offset_frame)
-            };
-            self.lanes.bounds[k] = frame.point_const(&b.bound.0.coords.into());
-            self.lanes.frames[k] = frame;
+            if !b.at_link {
+                let link = &self.kinematics.lane_poses[b.link];
+                link.compose_into(&b.offset_frame, &mut self.lanes.frames[k]);
+            }
+            let bound = self.body_frame(k).point_const(&b.bound.0.coords.into());
+            self.lanes.bounds[k] = bound;
         }
         let full = (1u32 << LANES) - 1;
         let mut open = f32x8::splat(f32::from_bits(u32::MAX));
@@ -199,7 +209,7 @@ impl Checker {
                     return f32x8::splat(f32::from_bits(u32::MAX));
                 }
                 self.lane_spheres_of(s);
-                let frame = self.lanes.frames[big];
+                let frame = *self.body_frame(big);
                 for (c, (_, r)) in self.lanes.spheres[s].iter().zip(&self.bodies[s].spheres) {
                     let local = frame.inverse_point(c);
                     let r = f32x8::splat(r + PAD);

@@ -45,6 +45,8 @@ struct Step {
     origin_frame: Frame,
     /// The whole local transform, when the joint's position is a constant.
     fixed_local: Option<Isometry<Real>>,
+    /// The same in the lane layout.
+    fixed_local_frame: Option<Frame>,
     motion: Motion,
     source: Source,
 }
@@ -151,6 +153,7 @@ impl GroupKinematics {
                     child: j.child,
                     origin,
                     origin_frame: Frame::new(&origin),
+                    fixed_local_frame: fixed_local.as_ref().map(Frame::new),
                     fixed_local,
                     motion,
                     source,
@@ -272,21 +275,37 @@ impl GroupKinematics {
                 LaneFrame::planar(pick(x, x0), pick(y, y0), r.translation.z as Real, c, s);
         }
         for s in &self.steps {
-            let parent = self.lane_poses[s.parent].then(&s.origin_frame);
-            self.lane_poses[s.child] = match s.motion {
-                Motion::Fixed => parent,
+            let (parent, out) = pair_mut(&mut self.lane_poses, s.parent, s.child);
+            if let Some(local) = &s.fixed_local_frame {
+                parent.compose_into(local, out);
+                continue;
+            }
+            parent.compose_into(&s.origin_frame, out);
+            match s.motion {
+                Motion::Fixed => {}
                 Motion::Rotation { axis, coordinate } => {
                     let (sin, cos) = lanes(qs, |q: &[f64]| s.source.value(q)).sin_cos();
                     match coordinate {
-                        Some((k, flip)) => parent.then_axis_rotation(k, flip, cos, sin),
-                        None => parent.then_rotation(&axis.into_inner().into(), cos, sin),
+                        Some((k, flip)) => out.rotate_axis_in_place(k, flip, cos, sin),
+                        None => *out = out.then_rotation(&axis.into_inner().into(), cos, sin),
                     }
                 }
                 Motion::Translation(axis) => {
-                    parent.then_translation(&axis.into(), lanes(qs, |q: &[f64]| s.source.value(q)))
+                    out.translate_in_place(&axis.into(), lanes(qs, |q: &[f64]| s.source.value(q)))
                 }
-            };
+            }
         }
+    }
+}
+
+/// A shared and a mutable element of one slice (`i != j`).
+fn pair_mut<T>(v: &mut [T], i: usize, j: usize) -> (&T, &mut T) {
+    if i < j {
+        let (a, b) = v.split_at_mut(j);
+        (&a[i], &mut b[0])
+    } else {
+        let (a, b) = v.split_at_mut(i);
+        (&b[0], &mut a[j])
     }
 }
 

@@ -74,26 +74,6 @@ impl LaneFrame {
         ]
     }
 
-    /// `self * f` for a constant `f`.
-    #[inline]
-    pub fn then(&self, f: &Frame) -> LaneFrame {
-        let t = self.rotate_const(&f.t);
-        if f.pure_translation {
-            return LaneFrame {
-                r: self.r,
-                t: [self.t[0] + t[0], self.t[1] + t[1], self.t[2] + t[2]],
-            };
-        }
-        LaneFrame {
-            r: [
-                self.rotate_const(&f.r[0]),
-                self.rotate_const(&f.r[1]),
-                self.rotate_const(&f.r[2]),
-            ],
-            t: [self.t[0] + t[0], self.t[1] + t[1], self.t[2] + t[2]],
-        }
-    }
-
     /// `self` followed by a rotation about the unit `axis` by angles with cosines `c` and
     /// sines `s` (Rodrigues' formula, per lane).
     #[inline]
@@ -115,47 +95,56 @@ impl LaneFrame {
         }
     }
 
-    /// `self` followed by a rotation about coordinate axis `k` (negative when `flip`): only
-    /// two columns change.
-    #[inline]
-    pub fn then_axis_rotation(&self, k: usize, flip: bool, c: f32x8, s: f32x8) -> LaneFrame {
-        let s = if flip { -s } else { s };
-        let (i, j) = ((k + 1) % 3, (k + 2) % 3);
-        let (u, v) = (&self.r[i], &self.r[j]);
-        let mut r = self.r;
-        r[i] = [
-            u[0] * c + v[0] * s,
-            u[1] * c + v[1] * s,
-            u[2] * c + v[2] * s,
-        ];
-        r[j] = [
-            v[0] * c - u[0] * s,
-            v[1] * c - u[1] * s,
-            v[2] * c - u[2] * s,
-        ];
-        LaneFrame { r, t: self.t }
-    }
-
-    /// `self` followed by a translation `axis * d` (per lane).
-    #[inline]
-    pub fn then_translation(&self, axis: &[Real; 3], d: f32x8) -> LaneFrame {
-        let v = self.rotate_const(axis);
-        LaneFrame {
-            r: self.r,
-            t: [
-                self.t[0] + v[0] * d,
-                self.t[1] + v[1] * d,
-                self.t[2] + v[2] * d,
-            ],
-        }
-    }
-
     /// A planar pose per lane: heading `yaw` (cosines, sines) at (x, y, z).
     pub fn planar(x: f32x8, y: f32x8, z: Real, c: f32x8, s: f32x8) -> LaneFrame {
         let (zero, one) = (f32x8::ZERO, f32x8::ONE);
         LaneFrame {
             r: [[c, s, zero], [-s, c, zero], [zero, zero, one]],
             t: [x, y, f32x8::splat(z)],
+        }
+    }
+
+    /// Writes `self * f` into `out` (no intermediate copies of the 384-byte frames).
+    #[inline(always)]
+    pub fn compose_into(&self, f: &Frame, out: &mut LaneFrame) {
+        let t = self.rotate_const(&f.t);
+        out.t = [self.t[0] + t[0], self.t[1] + t[1], self.t[2] + t[2]];
+        if f.pure_translation {
+            out.r = self.r;
+        } else {
+            out.r = [
+                self.rotate_const(&f.r[0]),
+                self.rotate_const(&f.r[1]),
+                self.rotate_const(&f.r[2]),
+            ];
+        }
+    }
+
+    /// A rotation about coordinate axis `k` (negative when `flip`) applied in place: only
+    /// two columns change.
+    #[inline(always)]
+    pub fn rotate_axis_in_place(&mut self, k: usize, flip: bool, c: f32x8, s: f32x8) {
+        let s = if flip { -s } else { s };
+        let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+        let (u, v) = (self.r[i], self.r[j]);
+        self.r[i] = [
+            u[0] * c + v[0] * s,
+            u[1] * c + v[1] * s,
+            u[2] * c + v[2] * s,
+        ];
+        self.r[j] = [
+            v[0] * c - u[0] * s,
+            v[1] * c - u[1] * s,
+            v[2] * c - u[2] * s,
+        ];
+    }
+
+    /// A translation `axis * d` (per lane) applied in place.
+    #[inline(always)]
+    pub fn translate_in_place(&mut self, axis: &[Real; 3], d: f32x8) {
+        let v = self.rotate_const(axis);
+        for (t, v) in self.t.iter_mut().zip(v) {
+            *t += v * d;
         }
     }
 
