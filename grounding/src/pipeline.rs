@@ -133,10 +133,11 @@ fn with_pixel_noise(
 ) -> Matrix3<f64> {
     let n = pts.len() as f64;
     let focal = 0.5 * (o.camera.fx + o.camera.fy);
+    let to_camera = o.camera.pose().inverse();
     let lateral = pts
         .iter()
         .map(|p| {
-            let z = (o.camera.pose().inverse() * p).z;
+            let z = (to_camera * p).z;
             (sigma_px * z / focal).powi(2)
         })
         .sum::<f64>()

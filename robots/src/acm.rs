@@ -57,19 +57,17 @@ pub fn link_shapes(model: &RobotModel, link: usize) -> LinkShapes {
         .collect()
 }
 
-/// Whether two placed shapes touch. Bounding boxes first; then parry's GJK intersection
-/// test, which can answer yes for shapes a fraction of a millimetre apart (seen with
-/// Fetch's wrist capsule against a table box), so a yes is confirmed by the distance query
-/// and the answer is the one the distance gives.
+/// Whether two placed shapes touch. parry's GJK intersection test can answer yes for
+/// shapes a fraction of a millimetre apart (seen with Fetch's wrist capsule against a table
+/// box), so a yes is confirmed by the distance query and the answer is the one the distance
+/// gives. Callers filter by bounding boxes first, with boxes they may already hold.
 pub fn shapes_touch(
     pa: &Isometry<Real>,
     a: &dyn parry3d::shape::Shape,
     pb: &Isometry<Real>,
     b: &dyn parry3d::shape::Shape,
 ) -> bool {
-    use parry3d::bounding_volume::BoundingVolume;
-    a.compute_aabb(pa).intersects(&b.compute_aabb(pb))
-        && parry3d::query::intersection_test(pa, a, pb, b).unwrap_or(true)
+    parry3d::query::intersection_test(pa, a, pb, b).unwrap_or(true)
         && parry3d::query::distance(pa, a, pb, b).map_or(true, |d| d <= 0.0)
 }
 
@@ -80,10 +78,15 @@ pub fn links_collide(
     b: &LinkShapes,
     pb: &Isometry3<f64>,
 ) -> bool {
+    use parry3d::bounding_volume::BoundingVolume;
     let (pa, pb) = (to_parry(pa), to_parry(pb));
     a.iter().any(|(oa, sa)| {
-        b.iter()
-            .any(|(ob, sb)| shapes_touch(&(pa * oa), &**sa, &(pb * ob), &**sb))
+        let qa = pa * oa;
+        let box_a = sa.compute_aabb(&qa);
+        b.iter().any(|(ob, sb)| {
+            let qb = pb * ob;
+            box_a.intersects(&sb.compute_aabb(&qb)) && shapes_touch(&qa, &**sa, &qb, &**sb)
+        })
     })
 }
 

@@ -422,10 +422,15 @@ impl Checker {
         // The first batch samples the whole segment (spread order, to meet a collision
         // early); the rest go in order, so each batch spans a short stretch and its bodies'
         // boxes miss most obstacles.
-        let mut order: Vec<usize> = spread_order(n).collect();
-        let coarse = order.len().min(lanes::LANES);
-        order[coarse..].sort_unstable();
-        for i in order {
+        let mut coarse = [0usize; lanes::LANES];
+        let mut spread = 0;
+        for (slot, i) in coarse.iter_mut().zip(spread_order(n)) {
+            *slot = i;
+            spread += 1;
+        }
+        let coarse = &coarse[..spread];
+        let rest = (1..n).filter(|i| !coarse.contains(i));
+        for i in coarse.iter().copied().chain(rest) {
             let t = i as f64 / n as f64;
             points.extend(a.iter().zip(b).map(|(x, y)| x + (y - x) * t));
         }

@@ -196,12 +196,10 @@ impl Rechecker {
             let pose = poses[*link] * offset;
             let placed = (pose.cast::<f32>(), held.shape.clone());
             for w in &self.world {
-                if shapes_touch(
-                    &(placed.0 * held.shape_pose),
-                    &*placed.1,
-                    &w.shape_pose,
-                    &*w.shape,
-                ) {
+                let at = placed.0 * held.shape_pose;
+                if placed.1.compute_aabb(&at).intersects(&w.aabb)
+                    && shapes_touch(&at, &*placed.1, &w.shape_pose, &*w.shape)
+                {
                     return Some(format!("the held {} touches {}", held.name, w.name));
                 }
             }
