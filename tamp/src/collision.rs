@@ -401,8 +401,8 @@ impl Checker {
     }
 
     /// Whether the straight segment from `a` to `b` is valid, checked at `resolution` (the
-    /// largest joint step between checks), in a spread-out order so collisions show early.
-    /// `a` is assumed valid; `b` is checked. Configurations go through the sphere pass
+    /// largest joint step between checks), eight evenly spread points first so collisions
+    /// show early. `a` is assumed valid; `b` is checked. Configurations go through the sphere pass
     /// [`LANES`](lanes::LANES) at a time; those it cannot prove free, through [`Checker::contact`].
     pub fn segment_valid(&mut self, a: &[f64], b: &[f64], resolution: f64) -> bool {
         let span = a
@@ -411,42 +411,47 @@ impl Checker {
             .map(|(x, y)| (x - y).abs())
             .fold(0.0, f64::max);
         let n = (span / resolution).ceil().max(1.0) as usize;
-        // The end alone first (extensions often end in collision), then the interior in
-        // spread-out order.
-        if !self.is_valid(b) {
+        if self.static_contact.is_some() || !self.within_limits(b) {
             return false;
         }
         let dof = a.len();
         let mut points = std::mem::take(&mut self.segment);
-        points.clear();
-        // The first batch samples the whole segment (spread order, to meet a collision
-        // early); the rest go in order, so each batch spans a short stretch and its bodies'
-        // boxes miss most obstacles.
+        // The first batch rakes the whole segment, the end included, at eight evenly
+        // spaced points: most extensions fail, and a collision anywhere along the
+        // segment then costs one batch. The rest go in order, so each later batch spans a
+        // short stretch and its bodies' boxes miss most obstacles.
         let mut coarse = [0usize; lanes::LANES];
         let mut spread = 0;
-        for (slot, i) in coarse.iter_mut().zip(spread_order(n)) {
-            *slot = i;
-            spread += 1;
+        for j in (1..=lanes::LANES).rev() {
+            let i = (n * j).div_ceil(lanes::LANES);
+            if spread == 0 || coarse[spread - 1] != i {
+                coarse[spread] = i;
+                spread += 1;
+            }
         }
         let coarse = &coarse[..spread];
-        let rest = (1..n).filter(|i| !coarse.contains(i));
-        for i in coarse.iter().copied().chain(rest) {
-            let t = i as f64 / n as f64;
-            points.extend(a.iter().zip(b).map(|(x, y)| x + (y - x) * t));
-        }
-        let count = points.len() / dof;
+        let mut order = coarse
+            .iter()
+            .copied()
+            .chain((1..=n).filter(|i| !coarse.contains(i)));
         let mut valid = true;
-        if count == 0 {
-            self.segment = points;
-            return true;
-        }
-        'chunks: for start in (0..count).step_by(lanes::LANES) {
+        // Points are made a batch at a time: most segments fail in the first.
+        'chunks: loop {
+            points.clear();
+            let mut used = 0;
+            for i in order.by_ref().take(lanes::LANES) {
+                let t = i as f64 / n as f64;
+                points.extend(a.iter().zip(b).map(|(x, y)| x + (y - x) * t));
+                used += 1;
+            }
+            if used == 0 {
+                break;
+            }
             let lane = |l: usize| {
-                let k = (start + l).min(count - 1);
+                let k = l.min(used - 1);
                 &points[k * dof..(k + 1) * dof]
             };
             let qs: [&[f64]; lanes::LANES] = std::array::from_fn(lane);
-            let used = (count - start).min(lanes::LANES);
             let (maybe, proved) = self.lanes_to_check(&qs);
             let in_use = (1 << used) - 1;
             if proved & in_use != 0 {
@@ -489,16 +494,6 @@ impl Checker {
             .map(|(b, p)| (b.name.clone(), p.cast::<f64>()))
             .collect()
     }
-}
-
-/// Indices `1..n` in bit-reversed (van der Corput) order: the midpoint first, then quarters...
-pub fn spread_order(n: usize) -> impl Iterator<Item = usize> {
-    let bits = usize::BITS - n.next_power_of_two().leading_zeros() - 1;
-    let size = 1usize << bits;
-    (0..size)
-        .map(move |i| i.reverse_bits() >> (usize::BITS - bits.max(1)))
-        .filter(move |&i| i > 0 && i < n)
-        .chain(if size < n { size..n } else { n..n })
 }
 
 fn held_shapes(s: &Shape) -> LinkShapes {

@@ -172,7 +172,8 @@ impl LaneShape {
     #[inline]
     pub fn near(&self, c: &LanePoint, r: f32x8) -> f32x8 {
         let zero = f32x8::ZERO;
-        let outside = |k: usize| (self.mins[k] - c[k]).max(zero) + (c[k] - self.maxs[k]).max(zero);
+        let outside =
+            |k: usize| (self.mins[k] - c[k]).fast_max(zero) + (c[k] - self.maxs[k]).fast_max(zero);
         let (dx, dy, dz) = (outside(0), outside(1), outside(2));
         (dx * dx + dy * dy + dz * dz).cmp_le(r * r)
     }
@@ -200,7 +201,7 @@ impl LaneShape {
         let r2 = r * r;
         match self.primitive {
             Primitive::Cuboid(h) => {
-                let e = |v: f32x8, h: f32| (v.abs() - f32x8::splat(h)).max(zero);
+                let e = |v: f32x8, h: f32| (v.abs() - f32x8::splat(h)).fast_max(zero);
                 let (ex, ey, ez) = (e(x, h.x), e(y, h.y), e(z, h.z));
                 (ex * ex + ey * ey + ez * ez).cmp_le(r2)
             }
@@ -212,8 +213,8 @@ impl LaneShape {
                 radius,
                 half_length,
             } => {
-                let radial = ((x * x + y * y).sqrt() - f32x8::splat(radius)).max(zero);
-                let axial = (z.abs() - f32x8::splat(half_length)).max(zero);
+                let radial = ((x * x + y * y).sqrt() - f32x8::splat(radius)).fast_max(zero);
+                let axial = (z.abs() - f32x8::splat(half_length)).fast_max(zero);
                 (radial * radial + axial * axial).cmp_le(r2)
             }
             Primitive::Capsule {
@@ -221,7 +222,7 @@ impl LaneShape {
                 half_length,
             } => {
                 let h = f32x8::splat(half_length);
-                let dz = z - z.max(-h).min(h);
+                let dz = z - z.fast_max(-h).fast_min(h);
                 let rr = r + f32x8::splat(radius);
                 (x * x + y * y + dz * dz).cmp_le(rr * rr)
             }

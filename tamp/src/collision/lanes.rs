@@ -175,12 +175,14 @@ pub(crate) fn distance_squared(a: &LanePoint, b: &LanePoint) -> f32x8 {
 impl LaneFrame {
     /// Lane `l` as an isometry.
     pub fn lane(&self, l: usize) -> Isometry<Real> {
-        let m = nalgebra::Matrix3::from_fn(|row, c| self.r[c][row].to_array()[l]);
-        let rotation = nalgebra::UnitQuaternion::from_matrix(&m);
+        let m = nalgebra::Matrix3::from_fn(|row, c| self.r[c][row].as_array_ref()[l]);
+        let rotation = nalgebra::UnitQuaternion::from_rotation_matrix(
+            &nalgebra::Rotation3::from_matrix_unchecked(m),
+        );
         let t = nalgebra::Translation3::new(
-            self.t[0].to_array()[l],
-            self.t[1].to_array()[l],
-            self.t[2].to_array()[l],
+            self.t[0].as_array_ref()[l],
+            self.t[1].as_array_ref()[l],
+            self.t[2].as_array_ref()[l],
         );
         Isometry::from_parts(t, rotation)
     }
