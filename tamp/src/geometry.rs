@@ -178,57 +178,131 @@ impl LaneShape {
         (dx * dx + dy * dy + dz * dz).cmp_le(r * r)
     }
 
-    /// Lanes where a ball of radius `r` at `c` certainly overlaps the shape: as
-    /// [`LaneShape::touches`] for primitives, no lane for meshes.
-    #[inline]
-    pub fn surely_touches(&self, c: &LanePoint, r: f32x8) -> f32x8 {
-        match self.primitive {
-            Primitive::Mesh => f32x8::ZERO,
-            _ => self.touches(c, r),
-        }
-    }
-
     /// Lanes where a ball of radius `r` at `c` may overlap the shape: exact for primitives,
     /// every lane for meshes.
     #[inline]
     pub fn touches(&self, c: &LanePoint, r: f32x8) -> f32x8 {
-        let zero = f32x8::ZERO;
+        let [x, y, z] = self.local(c);
+        match self.primitive {
+            Primitive::Cuboid(h) => cuboid_touches(h, x, y, z, r),
+            Primitive::Ball(radius) => ball_touches(radius, x, y, z, r),
+            Primitive::Cylinder {
+                radius,
+                half_length,
+            } => cylinder_touches(radius, half_length, x, y, z, r),
+            Primitive::Capsule {
+                radius,
+                half_length,
+            } => capsule_touches(radius, half_length, x, y, z, r),
+            Primitive::Mesh => f32x8::splat(f32::from_bits(u32::MAX)),
+        }
+    }
+
+    /// Lanes of `want` where some ball (centre per lane, radius `radius + pad`) may overlap
+    /// the shape, as [`LaneShape::touches`]; with `surely`, certainly overlaps, that is, never for meshes. Stops once every lane of `want` is hit.
+    #[inline]
+    pub fn balls_touch(
+        &self,
+        centres: &[LanePoint],
+        balls: &[(Point3<f32>, f32)],
+        pad: f32,
+        want: f32x8,
+        surely: bool,
+    ) -> f32x8 {
+        match self.primitive {
+            Primitive::Cuboid(h) => self.any_ball(centres, balls, pad, want, |x, y, z, r| {
+                cuboid_touches(h, x, y, z, r)
+            }),
+            Primitive::Ball(radius) => self.any_ball(centres, balls, pad, want, |x, y, z, r| {
+                ball_touches(radius, x, y, z, r)
+            }),
+            Primitive::Cylinder {
+                radius,
+                half_length,
+            } => self.any_ball(centres, balls, pad, want, |x, y, z, r| {
+                cylinder_touches(radius, half_length, x, y, z, r)
+            }),
+            Primitive::Capsule {
+                radius,
+                half_length,
+            } => self.any_ball(centres, balls, pad, want, |x, y, z, r| {
+                capsule_touches(radius, half_length, x, y, z, r)
+            }),
+            Primitive::Mesh if surely => f32x8::ZERO,
+            Primitive::Mesh => want,
+        }
+    }
+
+    /// The primitive's test over balls, the primitive chosen once for all of them.
+    #[inline(always)]
+    fn any_ball(
+        &self,
+        centres: &[LanePoint],
+        balls: &[(Point3<f32>, f32)],
+        pad: f32,
+        want: f32x8,
+        test: impl Fn(f32x8, f32x8, f32x8, f32x8) -> f32x8,
+    ) -> f32x8 {
+        let mut hit = f32x8::ZERO;
+        for (c, (_, r)) in centres.iter().zip(balls) {
+            let [x, y, z] = self.local(c);
+            hit |= test(x, y, z, f32x8::splat(r + pad)) & want;
+            if hit.move_mask() == want.move_mask() {
+                break;
+            }
+        }
+        hit
+    }
+
+    /// A world point per lane in the shape's frame.
+    #[inline(always)]
+    fn local(&self, c: &LanePoint) -> [f32x8; 3] {
         let row = |k: usize| {
             let m = &self.rows[k];
             m[0] * c[0] + m[1] * c[1] + m[2] * c[2] + self.offset[k]
         };
-        let (x, y, z) = (row(0), row(1), row(2));
-        let r2 = r * r;
-        match self.primitive {
-            Primitive::Cuboid(h) => {
-                let e = |v: f32x8, h: f32| (v.abs() - f32x8::splat(h)).fast_max(zero);
-                let (ex, ey, ez) = (e(x, h.x), e(y, h.y), e(z, h.z));
-                (ex * ex + ey * ey + ez * ez).cmp_le(r2)
-            }
-            Primitive::Ball(ro) => {
-                let rr = r + f32x8::splat(ro);
-                (x * x + y * y + z * z).cmp_le(rr * rr)
-            }
-            Primitive::Cylinder {
-                radius,
-                half_length,
-            } => {
-                let radial = ((x * x + y * y).sqrt() - f32x8::splat(radius)).fast_max(zero);
-                let axial = (z.abs() - f32x8::splat(half_length)).fast_max(zero);
-                (radial * radial + axial * axial).cmp_le(r2)
-            }
-            Primitive::Capsule {
-                radius,
-                half_length,
-            } => {
-                let h = f32x8::splat(half_length);
-                let dz = z - z.fast_max(-h).fast_min(h);
-                let rr = r + f32x8::splat(radius);
-                (x * x + y * y + dz * dz).cmp_le(rr * rr)
-            }
-            Primitive::Mesh => f32x8::splat(f32::from_bits(u32::MAX)),
-        }
+        [row(0), row(1), row(2)]
     }
+}
+
+/// Lanes where a ball of radius `r` at local (x, y, z) overlaps a box of half extents `h`.
+#[inline(always)]
+fn cuboid_touches(h: Vector3<f32>, x: f32x8, y: f32x8, z: f32x8, r: f32x8) -> f32x8 {
+    let e = |v: f32x8, h: f32| (v.abs() - f32x8::splat(h)).fast_max(f32x8::ZERO);
+    let (ex, ey, ez) = (e(x, h.x), e(y, h.y), e(z, h.z));
+    (ex * ex + ey * ey + ez * ez).cmp_le(r * r)
+}
+
+/// The same for a ball of radius `radius` at the origin.
+#[inline(always)]
+fn ball_touches(radius: f32, x: f32x8, y: f32x8, z: f32x8, r: f32x8) -> f32x8 {
+    let rr = r + f32x8::splat(radius);
+    (x * x + y * y + z * z).cmp_le(rr * rr)
+}
+
+/// The same for a cylinder along z.
+#[inline(always)]
+fn cylinder_touches(
+    radius: f32,
+    half_length: f32,
+    x: f32x8,
+    y: f32x8,
+    z: f32x8,
+    r: f32x8,
+) -> f32x8 {
+    let zero = f32x8::ZERO;
+    let radial = ((x * x + y * y).sqrt() - f32x8::splat(radius)).fast_max(zero);
+    let axial = (z.abs() - f32x8::splat(half_length)).fast_max(zero);
+    (radial * radial + axial * axial).cmp_le(r * r)
+}
+
+/// The same for a capsule along z.
+#[inline(always)]
+fn capsule_touches(radius: f32, half_length: f32, x: f32x8, y: f32x8, z: f32x8, r: f32x8) -> f32x8 {
+    let h = f32x8::splat(half_length);
+    let dz = z - z.fast_max(-h).fast_min(h);
+    let rr = r + f32x8::splat(radius);
+    (x * x + y * y + dz * dz).cmp_le(rr * rr)
 }
 
 /// Whether any shape of a placed link intersects a world shape (exact).

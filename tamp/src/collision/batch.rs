@@ -21,6 +21,8 @@ pub(super) struct LaneState {
     inner: Vec<Vec<LanePoint>>,
     /// Batch whose sphere centres `spheres[k]` holds (`u64::MAX`: constant, a static body).
     sphere_batch: Vec<u64>,
+    /// The same for `inner[k]`.
+    inner_batch: Vec<u64>,
     batch: u64,
     world: Vec<LaneShape>,
     /// Per body, its primitives (bodies with many spheres).
@@ -37,6 +39,7 @@ impl Checker {
             spheres: vec![Vec::new(); n],
             inner: vec![Vec::new(); n],
             sphere_batch: vec![0; n],
+            inner_batch: vec![0; n],
             batch: 1,
             world: self.world.iter().map(LaneShape::new).collect(),
             prims: self
@@ -60,6 +63,7 @@ impl Checker {
                     .map(|(c, _)| frame.point_const(&c.coords.into()))
                     .collect();
                 s.sphere_batch[k] = u64::MAX;
+                s.inner_batch[k] = u64::MAX;
             }
             s.frames.push(frame);
         }
@@ -77,23 +81,31 @@ impl Checker {
         }
     }
 
-    fn lane_spheres_of(&mut self, k: usize) {
+    /// Body `k`'s sphere centres in every lane (`inner`: its inscribed spheres), placed
+    /// once per batch, on first use.
+    fn lane_spheres_of(&mut self, k: usize, inner: bool) {
         let s = &mut self.lanes;
-        if s.sphere_batch[k] != s.batch && s.sphere_batch[k] != u64::MAX {
-            let frame = *self.body_frame(k);
-            let s = &mut self.lanes;
-            let place = |out: &mut Vec<LanePoint>, spheres: &[(nalgebra::Point3<f32>, f32)]| {
-                out.clear();
-                out.extend(
-                    spheres
-                        .iter()
-                        .map(|(c, _)| frame.point_const(&c.coords.into())),
-                );
-            };
-            place(&mut s.spheres[k], &self.bodies[k].spheres);
-            place(&mut s.inner[k], &self.bodies[k].inner);
-            s.sphere_batch[k] = s.batch;
+        let stamp = if inner {
+            &mut s.inner_batch[k]
+        } else {
+            &mut s.sphere_batch[k]
+        };
+        if *stamp == s.batch || *stamp == u64::MAX {
+            return;
         }
+        *stamp = s.batch;
+        let frame = *self.body_frame(k);
+        let (out, spheres) = if inner {
+            (&mut self.lanes.inner[k], &self.bodies[k].inner)
+        } else {
+            (&mut self.lanes.spheres[k], &self.bodies[k].spheres)
+        };
+        out.clear();
+        out.extend(
+            spheres
+                .iter()
+                .map(|(c, _)| frame.point_const(&c.coords.into())),
+        );
     }
 
     /// For one configuration per lane (within limits; the static bodies known free): the
@@ -141,20 +153,14 @@ impl Checker {
                 let hit = if self.bodies[k].spheres.len() > MAX_SPHERES {
                     near
                 } else {
-                    self.lane_spheres_of(k);
-                    let w = &self.lanes.world[wi];
-                    let mut hit = f32x8::ZERO;
-                    for (c, (_, r)) in self.lanes.spheres[k].iter().zip(&self.bodies[k].spheres) {
-                        hit |= w.touches(c, f32x8::splat(r + PAD));
-                    }
-                    tests += self.bodies[k].spheres.len() as u64;
-                    let hit = hit & near;
+                    self.lane_spheres_of(k, false);
+                    let (w, b) = (&self.lanes.world[wi], &self.bodies[k]);
+                    let hit = w.balls_touch(&self.lanes.spheres[k], &b.spheres, PAD, near, false);
+                    tests += b.spheres.len() as u64;
                     if hit.any() {
-                        let mut inside = f32x8::ZERO;
-                        for (c, (_, r)) in self.lanes.inner[k].iter().zip(&self.bodies[k].inner) {
-                            inside |= w.surely_touches(c, f32x8::splat(*r - PAD));
-                        }
-                        proved |= inside & hit;
+                        self.lane_spheres_of(k, true);
+                        let (w, b) = (&self.lanes.world[wi], &self.bodies[k]);
+                        proved |= w.balls_touch(&self.lanes.inner[k], &b.inner, -PAD, hit, true);
                     }
                     hit
                 };
@@ -191,8 +197,8 @@ impl Checker {
         let mut hit = f32x8::ZERO;
         match (small(a), small(b)) {
             (true, true) => {
-                self.lane_spheres_of(a);
-                self.lane_spheres_of(b);
+                self.lane_spheres_of(a, false);
+                self.lane_spheres_of(b, false);
                 let (sa, sb) = (&self.lanes.spheres[a], &self.lanes.spheres[b]);
                 for (ca, (_, ra)) in sa.iter().zip(&self.bodies[a].spheres) {
                     for (cb, (_, rb)) in sb.iter().zip(&self.bodies[b].spheres) {
@@ -208,7 +214,7 @@ impl Checker {
                 if self.lanes.prims[big].is_empty() {
                     return f32x8::splat(f32::from_bits(u32::MAX));
                 }
-                self.lane_spheres_of(s);
+                self.lane_spheres_of(s, false);
                 let frame = *self.body_frame(big);
                 for (c, (_, r)) in self.lanes.spheres[s].iter().zip(&self.bodies[s].spheres) {
                     let local = frame.inverse_point(c);

@@ -82,6 +82,8 @@ pub(crate) struct GroupKinematics {
     /// Scratch of `place`: half angles, then their sines and cosines.
     halves: Vec<Real>,
     trig: Vec<(Real, Real)>,
+    /// Scratch of `place_lanes`: the group variables, one vector each.
+    lane_vars: Vec<f32x8>,
 }
 
 impl GroupKinematics {
@@ -192,6 +194,7 @@ impl GroupKinematics {
             lane_poses,
             halves: Vec::new(),
             trig: Vec::new(),
+            lane_vars: Vec::new(),
         }
     }
 
@@ -252,14 +255,19 @@ impl GroupKinematics {
 
     /// Updates `lane_poses` of the moving links for one configuration per lane.
     pub fn place_lanes(&mut self, qs: &[&[f64]; LANES]) {
-        #[inline(always)]
-        fn lanes(qs: &[&[f64]; LANES], f: impl Fn(&[f64]) -> Real) -> f32x8 {
-            let mut v = [0.0; LANES];
-            for (x, q) in v.iter_mut().zip(qs) {
-                *x = f(q);
-            }
-            f32x8::new(v)
-        }
+        // The configurations transposed once: a vector per group variable.
+        let mut vars = std::mem::take(&mut self.lane_vars);
+        vars.clear();
+        vars.extend((0..qs[0].len()).map(|k| f32x8::new(qs.map(|q| q[k] as Real))));
+        let value = |source: &Source| match *source {
+            Source::Constant(v) => f32x8::splat(v),
+            Source::Variable(k) => vars[k],
+            Source::Mimic {
+                variable,
+                multiplier,
+                offset,
+            } => vars[variable] * f32x8::splat(multiplier) + f32x8::splat(offset),
+        };
         if let Some([x, y, yaw]) = self.base {
             let r = self.root_pose;
             let (x0, y0, yaw0) = (
@@ -268,7 +276,7 @@ impl GroupKinematics {
                 r.rotation.euler_angles().2,
             );
             let pick = |k: Option<usize>, default: f64| {
-                lanes(qs, |q: &[f64]| k.map_or(default, |k| q[k]) as Real)
+                k.map_or(f32x8::splat(default as Real), |k| vars[k])
             };
             let (s, c) = pick(yaw, yaw0).sin_cos();
             self.lane_poses[self.root_link] =
@@ -284,17 +292,16 @@ impl GroupKinematics {
             match s.motion {
                 Motion::Fixed => {}
                 Motion::Rotation { axis, coordinate } => {
-                    let (sin, cos) = lanes(qs, |q: &[f64]| s.source.value(q)).sin_cos();
+                    let (sin, cos) = value(&s.source).sin_cos();
                     match coordinate {
                         Some((k, flip)) => out.rotate_axis_in_place(k, flip, cos, sin),
                         None => *out = out.then_rotation(&axis.into_inner().into(), cos, sin),
                     }
                 }
-                Motion::Translation(axis) => {
-                    out.translate_in_place(&axis.into(), lanes(qs, |q: &[f64]| s.source.value(q)))
-                }
+                Motion::Translation(axis) => out.translate_in_place(&axis.into(), value(&s.source)),
             }
         }
+        self.lane_vars = vars;
     }
 }
 

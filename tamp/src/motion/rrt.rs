@@ -5,6 +5,10 @@ use crate::collision::Checker;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::time::{Duration, Instant};
+use wide::{CmpLt, f64x4};
+
+/// Tree nodes per block of the nearest-neighbour scan.
+const NODES_PER_BLOCK: usize = 4;
 
 /// Consecutive samples dynamic domains may reject before one is extended anyway.
 const MAX_REJECTIONS: usize = 64;
@@ -115,6 +119,11 @@ struct Tree {
     parents: Vec<u32>,
     /// Dynamic-domain radius per node (infinite until an extension from it fails).
     radii: Vec<f64>,
+    /// The nodes again, four to a block and coordinate-major within it
+    /// (`blocks[b * dof + d]` holds coordinate `d` of nodes `4b..4b + 4`), so the
+    /// nearest-neighbour scan measures four nodes per instruction, in the same order of
+    /// operations as one at a time (the same nearest node). Unused lanes are infinitely far.
+    blocks: Vec<f64x4>,
 }
 
 impl Tree {
@@ -124,14 +133,24 @@ impl Tree {
             nodes: Vec::new(),
             parents: Vec::new(),
             radii: Vec::new(),
+            blocks: Vec::new(),
         }
     }
 
     fn add(&mut self, q: &[f64], parent: u32) -> u32 {
+        let i = self.parents.len();
+        if i % NODES_PER_BLOCK == 0 {
+            self.blocks
+                .extend(std::iter::repeat_n(f64x4::splat(f64::INFINITY), self.dof));
+        }
+        let (block, lane) = (i / NODES_PER_BLOCK, i % NODES_PER_BLOCK);
+        for (d, x) in q.iter().enumerate() {
+            self.blocks[block * self.dof + d].as_array_mut()[lane] = *x;
+        }
         self.nodes.extend_from_slice(q);
         self.parents.push(parent);
         self.radii.push(f64::INFINITY);
-        (self.parents.len() - 1) as u32
+        i as u32
     }
 
     fn get(&self, i: u32) -> &[f64] {
@@ -142,16 +161,24 @@ impl Tree {
         self.parents.len()
     }
 
-    /// The nearest node and its distance.
+    /// The nearest node (the first of equals) and its distance.
     fn nearest(&self, q: &[f64]) -> (u32, f64) {
-        let mut best = (f64::INFINITY, 0u32);
-        for (i, node) in self.nodes.chunks_exact(self.dof).enumerate() {
-            let d: f64 = node.iter().zip(q).map(|(a, b)| (a - b) * (a - b)).sum();
-            if d < best.0 {
-                best = (d, i as u32);
+        let (mut best, mut best_i) = (f64::INFINITY, 0usize);
+        for (b, block) in self.blocks.chunks_exact(self.dof).enumerate() {
+            let mut d = f64x4::ZERO;
+            for (c, x) in block.iter().zip(q) {
+                let e = *c - f64x4::splat(*x);
+                d += e * e;
+            }
+            if d.cmp_lt(f64x4::splat(best)).any() {
+                for (l, v) in d.to_array().into_iter().enumerate() {
+                    if v < best {
+                        (best, best_i) = (v, b * NODES_PER_BLOCK + l);
+                    }
+                }
             }
         }
-        (best.1, best.0.sqrt())
+        (best_i as u32, best.sqrt())
     }
 
     fn path_to_root(&self, mut i: u32) -> Vec<Vec<f64>> {
