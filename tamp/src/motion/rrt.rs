@@ -3,12 +3,12 @@
 
 use crate::collision::Checker;
 use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
+use rand_xoshiro::Xoshiro256PlusPlus;
 use std::time::{Duration, Instant};
-use wide::{CmpLt, f64x4};
+use wide::{CmpLt, f32x8};
 
 /// Tree nodes per block of the nearest-neighbour scan.
-const NODES_PER_BLOCK: usize = 4;
+const NODES_PER_BLOCK: usize = 8;
 
 /// Consecutive samples dynamic domains may reject before one is extended anyway.
 const MAX_REJECTIONS: usize = 64;
@@ -119,11 +119,13 @@ struct Tree {
     parents: Vec<u32>,
     /// Dynamic-domain radius per node (infinite until an extension from it fails).
     radii: Vec<f64>,
-    /// The nodes again, four to a block and coordinate-major within it
-    /// (`blocks[b * dof + d]` holds coordinate `d` of nodes `4b..4b + 4`), so the
-    /// nearest-neighbour scan measures four nodes per instruction, in the same order of
-    /// operations as one at a time (the same nearest node). Unused lanes are infinitely far.
-    blocks: Vec<f64x4>,
+    /// The nodes again in f32, eight to a block and coordinate-major within it
+    /// (`blocks[b * dof + d]` holds coordinate `d` of nodes `8b..8b + 8`), so the
+    /// nearest-neighbour scan measures eight nodes per instruction. Unused lanes are
+    /// infinitely far.
+    blocks: Vec<f32x8>,
+    /// The query point, one vector per coordinate, reused between scans.
+    query: Vec<f32x8>,
 }
 
 impl Tree {
@@ -134,6 +136,7 @@ impl Tree {
             parents: Vec::new(),
             radii: Vec::new(),
             blocks: Vec::new(),
+            query: Vec::new(),
         }
     }
 
@@ -141,11 +144,11 @@ impl Tree {
         let i = self.parents.len();
         if i % NODES_PER_BLOCK == 0 {
             self.blocks
-                .extend(std::iter::repeat_n(f64x4::splat(f64::INFINITY), self.dof));
+                .extend(std::iter::repeat_n(f32x8::splat(f32::INFINITY), self.dof));
         }
         let (block, lane) = (i / NODES_PER_BLOCK, i % NODES_PER_BLOCK);
         for (d, x) in q.iter().enumerate() {
-            self.blocks[block * self.dof + d].as_array_mut()[lane] = *x;
+            self.blocks[block * self.dof + d].as_array_mut()[lane] = *x as f32;
         }
         self.nodes.extend_from_slice(q);
         self.parents.push(parent);
@@ -161,24 +164,43 @@ impl Tree {
         self.parents.len()
     }
 
-    /// The nearest node (the first of equals) and its distance.
-    fn nearest(&self, q: &[f64]) -> (u32, f64) {
-        let (mut best, mut best_i) = (f64::INFINITY, 0usize);
-        for (b, block) in self.blocks.chunks_exact(self.dof).enumerate() {
-            let mut d = f64x4::ZERO;
-            for (c, x) in block.iter().zip(q) {
-                let e = *c - f64x4::splat(*x);
+    /// The nearest node by the f32 distance (the first of equals), and its distance in f64.
+    fn nearest(&mut self, q: &[f64]) -> (u32, f64) {
+        let mut query = std::mem::take(&mut self.query);
+        query.clear();
+        query.extend(q.iter().map(|x| f32x8::splat(*x as f32)));
+        // Per lane the best so far (a lane sees nodes in index order); one reduction at
+        // the end instead of a branch per block.
+        let mut best = f32x8::splat(f32::INFINITY);
+        let mut best_i = f32x8::ZERO;
+        let mut index = f32x8::from([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
+        for block in self.blocks.chunks_exact(self.dof) {
+            let mut d = f32x8::ZERO;
+            for (c, x) in block.iter().zip(&query) {
+                let e = *c - *x;
                 d += e * e;
             }
-            if d.cmp_lt(f64x4::splat(best)).any() {
-                for (l, v) in d.to_array().into_iter().enumerate() {
-                    if v < best {
-                        (best, best_i) = (v, b * NODES_PER_BLOCK + l);
-                    }
-                }
+            let closer = d.cmp_lt(best);
+            best = closer.blend(d, best);
+            best_i = closer.blend(index, best_i);
+            index += f32x8::splat(NODES_PER_BLOCK as f32);
+        }
+        self.query = query;
+        let (d, i) = (best.to_array(), best_i.to_array());
+        let mut k = 0;
+        for l in 1..NODES_PER_BLOCK {
+            if d[l] < d[k] || (d[l] == d[k] && i[l] < i[k]) {
+                k = l;
             }
         }
-        (best_i as u32, best.sqrt())
+        let nearest = i[k] as u32;
+        let exact: f64 = self
+            .get(nearest)
+            .iter()
+            .zip(q)
+            .map(|(a, b)| (a - b) * (a - b))
+            .sum();
+        (nearest, exact.sqrt())
     }
 
     fn path_to_root(&self, mut i: u32) -> Vec<Vec<f64>> {
@@ -251,7 +273,7 @@ pub fn rrt_connect(
         .iter()
         .map(|v| (v.limits.lower, v.limits.upper))
         .collect();
-    let mut rng = ChaCha8Rng::seed_from_u64(o.seed);
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(o.seed);
     let mut a = Tree::new(dof);
     let mut b = Tree::new(dof);
     a.add(start, u32::MAX);
