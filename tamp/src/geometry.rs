@@ -259,7 +259,7 @@ impl LaneShape {
     fn local(&self, c: &LanePoint) -> [f32x8; 3] {
         let row = |k: usize| {
             let m = &self.rows[k];
-            m[0] * c[0] + m[1] * c[1] + m[2] * c[2] + self.offset[k]
+            m[2].mul_add(c[2], m[1].mul_add(c[1], m[0].mul_add(c[0], self.offset[k])))
         };
         [row(0), row(1), row(2)]
     }

@@ -55,11 +55,8 @@ impl LaneFrame {
     #[inline(always)]
     fn rotate(&self, v: &[f32x8; 3]) -> [f32x8; 3] {
         let a = &self.r;
-        [
-            a[0][0] * v[0] + a[1][0] * v[1] + a[2][0] * v[2],
-            a[0][1] * v[0] + a[1][1] * v[1] + a[2][1] * v[2],
-            a[0][2] * v[0] + a[1][2] * v[1] + a[2][2] * v[2],
-        ]
+        let row = |k: usize| a[2][k].mul_add(v[2], a[1][k].mul_add(v[1], a[0][k] * v[0]));
+        [row(0), row(1), row(2)]
     }
 
     /// The rotation applied to a constant vector.
@@ -67,11 +64,8 @@ impl LaneFrame {
     fn rotate_const(&self, v: &[Real; 3]) -> [f32x8; 3] {
         let a = &self.r;
         let (x, y, z) = (f32x8::splat(v[0]), f32x8::splat(v[1]), f32x8::splat(v[2]));
-        [
-            a[0][0] * x + a[1][0] * y + a[2][0] * z,
-            a[0][1] * x + a[1][1] * y + a[2][1] * z,
-            a[0][2] * x + a[1][2] * y + a[2][2] * z,
-        ]
+        let row = |k: usize| a[2][k].mul_add(z, a[1][k].mul_add(y, a[0][k] * x));
+        [row(0), row(1), row(2)]
     }
 
     /// `self` followed by a rotation about the unit `axis` by angles with cosines `c` and
@@ -107,8 +101,7 @@ impl LaneFrame {
     /// Writes `self * f` into `out` (no intermediate copies of the 384-byte frames).
     #[inline(always)]
     pub fn compose_into(&self, f: &Frame, out: &mut LaneFrame) {
-        let t = self.rotate_const(&f.t);
-        out.t = [self.t[0] + t[0], self.t[1] + t[1], self.t[2] + t[2]];
+        out.t = self.point_const(&f.t);
         if f.pure_translation {
             out.r = self.r;
         } else {
@@ -127,16 +120,8 @@ impl LaneFrame {
         let s = if flip { -s } else { s };
         let (i, j) = ((k + 1) % 3, (k + 2) % 3);
         let (u, v) = (self.r[i], self.r[j]);
-        self.r[i] = [
-            u[0] * c + v[0] * s,
-            u[1] * c + v[1] * s,
-            u[2] * c + v[2] * s,
-        ];
-        self.r[j] = [
-            v[0] * c - u[0] * s,
-            v[1] * c - u[1] * s,
-            v[2] * c - u[2] * s,
-        ];
+        self.r[i] = [0, 1, 2].map(|r| v[r].mul_add(s, u[r] * c));
+        self.r[j] = [0, 1, 2].map(|r| u[r].mul_neg_add(s, v[r] * c));
     }
 
     /// A translation `axis * d` (per lane) applied in place.
@@ -144,22 +129,24 @@ impl LaneFrame {
     pub fn translate_in_place(&mut self, axis: &[Real; 3], d: f32x8) {
         let v = self.rotate_const(axis);
         for (t, v) in self.t.iter_mut().zip(v) {
-            *t += v * d;
+            *t = v.mul_add(d, *t);
         }
     }
 
     /// A constant point mapped by the transform.
     #[inline]
     pub fn point_const(&self, p: &[Real; 3]) -> LanePoint {
-        let v = self.rotate_const(p);
-        [self.t[0] + v[0], self.t[1] + v[1], self.t[2] + v[2]]
+        let (a, t) = (&self.r, &self.t);
+        let (x, y, z) = (f32x8::splat(p[0]), f32x8::splat(p[1]), f32x8::splat(p[2]));
+        let row = |k: usize| a[2][k].mul_add(z, a[1][k].mul_add(y, a[0][k].mul_add(x, t[k])));
+        [row(0), row(1), row(2)]
     }
 
     /// A world point expressed in this frame (the inverse transform).
     #[inline]
     pub fn inverse_point(&self, p: &LanePoint) -> LanePoint {
         let d = [p[0] - self.t[0], p[1] - self.t[1], p[2] - self.t[2]];
-        let dot = |c: &[f32x8; 3]| c[0] * d[0] + c[1] * d[1] + c[2] * d[2];
+        let dot = |c: &[f32x8; 3]| c[2].mul_add(d[2], c[1].mul_add(d[1], c[0] * d[0]));
         [dot(&self.r[0]), dot(&self.r[1]), dot(&self.r[2])]
     }
 }
