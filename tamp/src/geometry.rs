@@ -1,7 +1,7 @@
 //! World geometry: scene shapes as parry shapes, and fast sphere-overlap tests against
 //! the analytic primitives (the conservative pass before an exact parry query).
 
-use crate::collision::lanes::LanePoint;
+use crate::collision::lanes::{LaneFrame, LanePoint};
 use migu_robots::Shape;
 use migu_robots::acm::LinkShapes;
 use nalgebra::{Isometry3, Point3, Vector3};
@@ -198,34 +198,35 @@ impl LaneShape {
         }
     }
 
-    /// Lanes of `want` where some ball (centre per lane, radius `radius + pad`) may overlap
-    /// the shape, as [`LaneShape::touches`]; with `surely`, certainly overlaps, that is, never for meshes. Stops once every lane of `want` is hit.
+    /// Lanes of `want` where some ball (centre placed by `frame` in each lane, radius
+    /// `radius + pad`) may overlap the shape, as [`LaneShape::touches`]; with `surely`,
+    /// certainly overlaps, so never for meshes. Stops once every lane of `want` is hit.
     #[inline]
     pub fn balls_touch(
         &self,
-        centres: &[LanePoint],
+        frame: &LaneFrame,
         balls: &[(Point3<f32>, f32)],
         pad: f32,
         want: f32x8,
         surely: bool,
     ) -> f32x8 {
         match self.primitive {
-            Primitive::Cuboid(h) => self.any_ball(centres, balls, pad, want, |x, y, z, r| {
+            Primitive::Cuboid(h) => self.any_ball(frame, balls, pad, want, |x, y, z, r| {
                 cuboid_touches(h, x, y, z, r)
             }),
-            Primitive::Ball(radius) => self.any_ball(centres, balls, pad, want, |x, y, z, r| {
+            Primitive::Ball(radius) => self.any_ball(frame, balls, pad, want, |x, y, z, r| {
                 ball_touches(radius, x, y, z, r)
             }),
             Primitive::Cylinder {
                 radius,
                 half_length,
-            } => self.any_ball(centres, balls, pad, want, |x, y, z, r| {
+            } => self.any_ball(frame, balls, pad, want, |x, y, z, r| {
                 cylinder_touches(radius, half_length, x, y, z, r)
             }),
             Primitive::Capsule {
                 radius,
                 half_length,
-            } => self.any_ball(centres, balls, pad, want, |x, y, z, r| {
+            } => self.any_ball(frame, balls, pad, want, |x, y, z, r| {
                 capsule_touches(radius, half_length, x, y, z, r)
             }),
             Primitive::Mesh if surely => f32x8::ZERO,
@@ -233,19 +234,20 @@ impl LaneShape {
         }
     }
 
-    /// The primitive's test over balls, the primitive chosen once for all of them.
+    /// The primitive's test over balls, the primitive chosen once for all of them; each
+    /// ball placed only when reached.
     #[inline(always)]
     fn any_ball(
         &self,
-        centres: &[LanePoint],
+        frame: &LaneFrame,
         balls: &[(Point3<f32>, f32)],
         pad: f32,
         want: f32x8,
         test: impl Fn(f32x8, f32x8, f32x8, f32x8) -> f32x8,
     ) -> f32x8 {
         let mut hit = f32x8::ZERO;
-        for (c, (_, r)) in centres.iter().zip(balls) {
-            let [x, y, z] = self.local(c);
+        for (c, r) in balls {
+            let [x, y, z] = self.local(&frame.point_const(&c.coords.into()));
             hit |= test(x, y, z, f32x8::splat(r + pad)) & want;
             if hit.move_mask() == want.move_mask() {
                 break;

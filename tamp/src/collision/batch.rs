@@ -17,16 +17,14 @@ pub(super) struct LaneState {
     frames: Vec<LaneFrame>,
     bounds: Vec<LanePoint>,
     spheres: Vec<Vec<LanePoint>>,
-    /// Centres of the inscribed spheres, filled like `spheres`.
-    inner: Vec<Vec<LanePoint>>,
     /// Batch whose sphere centres `spheres[k]` holds (`u64::MAX`: constant, a static body).
     sphere_batch: Vec<u64>,
-    /// The same for `inner[k]`.
-    inner_batch: Vec<u64>,
     batch: u64,
     world: Vec<LaneShape>,
     /// Per body, its primitives (bodies with many spheres).
     prims: Vec<Vec<LaneShape>>,
+    /// Index in `moving_bodies` of the body whose contact ended the last batch.
+    last_contact: usize,
 }
 
 impl Checker {
@@ -37,9 +35,7 @@ impl Checker {
             frames: Vec::with_capacity(n),
             bounds: Vec::with_capacity(n),
             spheres: vec![Vec::new(); n],
-            inner: vec![Vec::new(); n],
             sphere_batch: vec![0; n],
-            inner_batch: vec![0; n],
             batch: 1,
             world: self.world.iter().map(LaneShape::new).collect(),
             prims: self
@@ -47,6 +43,7 @@ impl Checker {
                 .iter()
                 .map(|b| b.prims.iter().map(LaneShape::new).collect())
                 .collect(),
+            last_contact: 0,
         };
         for (k, b) in self.bodies.iter().enumerate() {
             let frame = LaneFrame::splat(&super::lanes::Frame::new(&self.body_poses[k]));
@@ -57,13 +54,7 @@ impl Checker {
                     .iter()
                     .map(|(c, _)| frame.point_const(&c.coords.into()))
                     .collect();
-                s.inner[k] = b
-                    .inner
-                    .iter()
-                    .map(|(c, _)| frame.point_const(&c.coords.into()))
-                    .collect();
                 s.sphere_batch[k] = u64::MAX;
-                s.inner_batch[k] = u64::MAX;
             }
             s.frames.push(frame);
         }
@@ -81,28 +72,19 @@ impl Checker {
         }
     }
 
-    /// Body `k`'s sphere centres in every lane (`inner`: its inscribed spheres), placed
-    /// once per batch, on first use.
-    fn lane_spheres_of(&mut self, k: usize, inner: bool) {
+    /// Body `k`'s sphere centres in every lane, placed once per batch, on first use.
+    fn lane_spheres_of(&mut self, k: usize) {
         let s = &mut self.lanes;
-        let stamp = if inner {
-            &mut s.inner_batch[k]
-        } else {
-            &mut s.sphere_batch[k]
-        };
-        if *stamp == s.batch || *stamp == u64::MAX {
+        if s.sphere_batch[k] == s.batch || s.sphere_batch[k] == u64::MAX {
             return;
         }
-        *stamp = s.batch;
+        s.sphere_batch[k] = s.batch;
         let frame = *self.body_frame(k);
-        let (out, spheres) = if inner {
-            (&mut self.lanes.inner[k], &self.bodies[k].inner)
-        } else {
-            (&mut self.lanes.spheres[k], &self.bodies[k].spheres)
-        };
+        let out = &mut self.lanes.spheres[k];
         out.clear();
         out.extend(
-            spheres
+            self.bodies[k]
+                .spheres
                 .iter()
                 .map(|(c, _)| frame.point_const(&c.coords.into())),
         );
@@ -128,7 +110,12 @@ impl Checker {
         let mut open = f32x8::splat(f32::from_bits(u32::MAX));
         let mut proved = f32x8::ZERO;
         let mut tests = 0u64;
-        for i in 0..self.moving_bodies.len() {
+        // The body whose contact ended the last batch first (consecutive batches of a
+        // planner tend to hit the same obstacle with the same link), then distal first.
+        let first = self.lanes.last_contact;
+        let order =
+            std::iter::once(first).chain((0..self.moving_bodies.len()).filter(|&i| i != first));
+        for i in order {
             let k = self.moving_bodies[i];
             let radius = f32x8::splat(self.bodies[k].bound.1 + PAD);
             // The box around the body's bound in every lane: shapes it misses are skipped
@@ -153,19 +140,20 @@ impl Checker {
                 let hit = if self.bodies[k].spheres.len() > MAX_SPHERES {
                     near
                 } else {
-                    self.lane_spheres_of(k, false);
-                    let (w, b) = (&self.lanes.world[wi], &self.bodies[k]);
-                    let hit = w.balls_touch(&self.lanes.spheres[k], &b.spheres, PAD, near, false);
+                    let (w, b, frame) =
+                        (&self.lanes.world[wi], &self.bodies[k], self.body_frame(k));
+                    let hit = w.balls_touch(frame, &b.spheres, PAD, near, false);
                     tests += b.spheres.len() as u64;
                     if hit.any() {
-                        self.lane_spheres_of(k, true);
-                        let (w, b) = (&self.lanes.world[wi], &self.bodies[k]);
-                        proved |= w.balls_touch(&self.lanes.inner[k], &b.inner, -PAD, hit, true);
+                        proved |= w.balls_touch(frame, &b.inner, -PAD, hit, true);
                     }
                     hit
                 };
                 open &= !hit;
                 if open.move_mask() == 0 || proved.any() {
+                    if proved.any() {
+                        self.lanes.last_contact = i;
+                    }
                     self.stats.sphere_tests += tests * LANES as u64;
                     return (!(open.move_mask() as u32) & full, proved.move_mask() as u32);
                 }
@@ -197,8 +185,8 @@ impl Checker {
         let mut hit = f32x8::ZERO;
         match (small(a), small(b)) {
             (true, true) => {
-                self.lane_spheres_of(a, false);
-                self.lane_spheres_of(b, false);
+                self.lane_spheres_of(a);
+                self.lane_spheres_of(b);
                 let (sa, sb) = (&self.lanes.spheres[a], &self.lanes.spheres[b]);
                 for (ca, (_, ra)) in sa.iter().zip(&self.bodies[a].spheres) {
                     for (cb, (_, rb)) in sb.iter().zip(&self.bodies[b].spheres) {
@@ -214,7 +202,7 @@ impl Checker {
                 if self.lanes.prims[big].is_empty() {
                     return f32x8::splat(f32::from_bits(u32::MAX));
                 }
-                self.lane_spheres_of(s, false);
+                self.lane_spheres_of(s);
                 let frame = *self.body_frame(big);
                 for (c, (_, r)) in self.lanes.spheres[s].iter().zip(&self.bodies[s].spheres) {
                     let local = frame.inverse_point(c);
