@@ -79,12 +79,19 @@ impl Checker {
             return;
         }
         s.sphere_batch[k] = s.batch;
-        let frame = *self.body_frame(k);
-        let out = &mut self.lanes.spheres[k];
+        // The frame borrowed field by field, not through `body_frame`, so it is not copied.
+        let b = &self.bodies[k];
+        let (frame, out) = if b.at_link && b.moving {
+            (&self.kinematics.lane_poses[b.link], &mut s.spheres[k])
+        } else {
+            let LaneState {
+                frames, spheres, ..
+            } = s;
+            (&frames[k], &mut spheres[k])
+        };
         out.clear();
         out.extend(
-            self.bodies[k]
-                .spheres
+            b.spheres
                 .iter()
                 .map(|(c, _)| frame.point_const(&c.coords.into())),
         );
@@ -203,7 +210,7 @@ impl Checker {
                     return f32x8::splat(f32::from_bits(u32::MAX));
                 }
                 self.lane_spheres_of(s);
-                let frame = *self.body_frame(big);
+                let frame = self.body_frame(big);
                 for (c, (_, r)) in self.lanes.spheres[s].iter().zip(&self.bodies[s].spheres) {
                     let local = frame.inverse_point(c);
                     let r = f32x8::splat(r + PAD);
