@@ -7,7 +7,7 @@
 //! leaves the rest to the scalar pass.
 
 use crate::errors::{Result, TampError};
-use crate::geometry::{WorldShape, link_distance};
+use crate::geometry::{CLEARANCE, WorldShape, link_distance};
 use crate::scene::Scene;
 use migu_robots::acm::{LinkShapes, link_shapes};
 use migu_robots::model::{Collision, Shape};
@@ -60,9 +60,10 @@ impl Body {
         shapes: LinkShapes,
         moving: bool,
     ) -> Body {
+        // The spheres bound the body grown by the clearance the exact queries keep.
         let spheres: Vec<(Point3<f32>, f32)> = spheres
             .into_iter()
-            .map(|(c, r)| (c.cast::<f32>(), r as f32))
+            .map(|(c, r)| (c.cast::<f32>(), r as f32 + CLEARANCE))
             .collect();
         let inner = inner
             .into_iter()

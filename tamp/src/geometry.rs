@@ -307,22 +307,38 @@ fn capsule_touches(radius: f32, half_length: f32, x: f32x8, y: f32x8, z: f32x8, 
     (x * x + y * y + dz * dz).cmp_le(rr * rr)
 }
 
-/// Whether any shape of a placed link intersects a world shape (exact).
+/// Distance under which the checker counts two shapes as touching. Its answers are then
+/// conservative by far more than the f32 rounding of its kinematics, so an independent
+/// evaluation of a configuration it accepts (other kinematics, other rounding) finds no
+/// contact there.
+pub const CLEARANCE: f32 = 1e-4;
+
+/// Whether two placed shapes intersect or are closer than [`CLEARANCE`].
+fn within_clearance(
+    pa: &Isometry<Real>,
+    a: &dyn parry3d::shape::Shape,
+    pb: &Isometry<Real>,
+    b: &dyn parry3d::shape::Shape,
+) -> bool {
+    parry3d::query::intersection_test(pa, a, pb, b).unwrap_or(true)
+        || parry3d::query::distance(pa, a, pb, b).map_or(true, |d| d < CLEARANCE)
+}
+
+/// Whether any shape of a placed link is within [`CLEARANCE`] of a world shape (exact).
 pub fn link_hits(shapes: &LinkShapes, pose: &Isometry<Real>, w: &WorldShape) -> bool {
     shapes.iter().any(|(o, s)| {
         let p = pose * o;
-        s.compute_aabb(&p).intersects(&w.aabb)
-            && parry3d::query::intersection_test(&p, &**s, &w.shape_pose, &*w.shape).unwrap_or(true)
+        s.compute_aabb(&p).loosened(CLEARANCE).intersects(&w.aabb)
+            && within_clearance(&p, &**s, &w.shape_pose, &*w.shape)
     })
 }
 
-/// Whether two placed links' shapes intersect (exact).
+/// Whether two placed links' shapes are within [`CLEARANCE`] (exact).
 pub fn links_hit(a: &LinkShapes, pa: &Isometry<Real>, b: &LinkShapes, pb: &Isometry<Real>) -> bool {
     a.iter().any(|(oa, sa)| {
         let qa = pa * oa;
-        b.iter().any(|(ob, sb)| {
-            parry3d::query::intersection_test(&qa, &**sa, &(pb * ob), &**sb).unwrap_or(true)
-        })
+        b.iter()
+            .any(|(ob, sb)| within_clearance(&qa, &**sa, &(pb * ob), &**sb))
     })
 }
 

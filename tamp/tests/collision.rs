@@ -1,6 +1,7 @@
 //! Collision answers on hand-built cases, segment checks, planning determinism.
 
 use migu_robots::Robot;
+use migu_tamp::geometry::CLEARANCE;
 use migu_tamp::motion::{RrtOptions, plan_motion};
 use migu_tamp::recheck::Rechecker;
 use migu_tamp::scene::{Held, Movable, Obstacle, Pose, RobotSpec, Scene, Shape};
@@ -441,10 +442,27 @@ fn checker_and_exact_rechecker_agree_on_random_configurations() {
     let g = c.group().clone();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
     let (mut free, mut blocked) = (0, 0);
+    let mut within_clearance = 0;
     for _ in 0..3000 {
         let q = g.sample(&mut rng);
         let valid = c.is_valid(&q);
-        assert_eq!(valid, re.check(&q).is_none(), "{q:?}: {:?}", re.check(&q));
+        let exact_free = re.check(&q).is_none();
+        // Sound: what the checker accepts is free. Conservative only within the clearance:
+        // what it refuses and the re-checker accepts is that close to the world.
+        assert!(!valid || exact_free, "{q:?}: {:?}", re.check(&q));
+        if !valid && exact_free {
+            let contact = c
+                .contact(&q)
+                .expect("a refused configuration names its contact");
+            if c.world().iter().any(|w| w.name == contact.other) {
+                let d = c.min_distance(&q);
+                assert!(
+                    d < f64::from(CLEARANCE),
+                    "{q:?}: refused {contact:?} at {d} m"
+                );
+            }
+            within_clearance += 1;
+        }
         if valid {
             free += 1;
         } else {
@@ -452,6 +470,10 @@ fn checker_and_exact_rechecker_agree_on_random_configurations() {
         }
     }
     assert!(c.stats.inner_contacts > 100, "{:?}", c.stats);
+    assert!(
+        within_clearance < 10,
+        "{within_clearance} refused within the clearance"
+    );
     assert!(
         free > 300 && blocked > 300,
         "{free} free, {blocked} blocked"
