@@ -67,8 +67,24 @@ pub fn shapes_touch(
     pb: &Isometry<Real>,
     b: &dyn parry3d::shape::Shape,
 ) -> bool {
-    parry3d::query::intersection_test(pa, a, pb, b).unwrap_or(true)
-        && parry3d::query::distance(pa, a, pb, b).map_or(true, |d| d <= 0.0)
+    shapes_within(pa, a, pb, b, 0.0)
+}
+
+/// Whether two placed shapes are at most `margin` apart (touching counts), by the distance
+/// query wherever the intersection test cannot settle it, as in [`shapes_touch`].
+pub fn shapes_within(
+    pa: &Isometry<Real>,
+    a: &dyn parry3d::shape::Shape,
+    pb: &Isometry<Real>,
+    b: &dyn parry3d::shape::Shape,
+    margin: Real,
+) -> bool {
+    let close = || parry3d::query::distance(pa, a, pb, b).map_or(true, |d| d <= margin);
+    if parry3d::query::intersection_test(pa, a, pb, b).unwrap_or(true) {
+        close()
+    } else {
+        margin > 0.0 && close()
+    }
 }
 
 /// Whether two placed links' geometries intersect.

@@ -3,7 +3,7 @@
 
 use crate::collision::lanes::{LaneFrame, LanePoint};
 use migu_robots::Shape;
-use migu_robots::acm::LinkShapes;
+use migu_robots::acm::{LinkShapes, shapes_within};
 use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d::bounding_volume::{Aabb, BoundingVolume};
 use parry3d::math::{Isometry, Real};
@@ -313,23 +313,12 @@ fn capsule_touches(radius: f32, half_length: f32, x: f32x8, y: f32x8, z: f32x8, 
 /// contact there.
 pub const CLEARANCE: f32 = 1e-4;
 
-/// Whether two placed shapes intersect or are closer than [`CLEARANCE`].
-fn within_clearance(
-    pa: &Isometry<Real>,
-    a: &dyn parry3d::shape::Shape,
-    pb: &Isometry<Real>,
-    b: &dyn parry3d::shape::Shape,
-) -> bool {
-    parry3d::query::intersection_test(pa, a, pb, b).unwrap_or(true)
-        || parry3d::query::distance(pa, a, pb, b).map_or(true, |d| d < CLEARANCE)
-}
-
 /// Whether any shape of a placed link is within [`CLEARANCE`] of a world shape (exact).
 pub fn link_hits(shapes: &LinkShapes, pose: &Isometry<Real>, w: &WorldShape) -> bool {
     shapes.iter().any(|(o, s)| {
         let p = pose * o;
         s.compute_aabb(&p).loosened(CLEARANCE).intersects(&w.aabb)
-            && within_clearance(&p, &**s, &w.shape_pose, &*w.shape)
+            && shapes_within(&p, &**s, &w.shape_pose, &*w.shape, CLEARANCE)
     })
 }
 
@@ -338,7 +327,7 @@ pub fn links_hit(a: &LinkShapes, pa: &Isometry<Real>, b: &LinkShapes, pb: &Isome
     a.iter().any(|(oa, sa)| {
         let qa = pa * oa;
         b.iter()
-            .any(|(ob, sb)| within_clearance(&qa, &**sa, &(pb * ob), &**sb))
+            .any(|(ob, sb)| shapes_within(&qa, &**sa, &(pb * ob), &**sb, CLEARANCE))
     })
 }
 
