@@ -70,8 +70,10 @@ pub fn shapes_touch(
     shapes_within(pa, a, pb, b, 0.0)
 }
 
-/// Whether two placed shapes are at most `margin` apart (touching counts), by the distance
-/// query wherever the intersection test cannot settle it, as in [`shapes_touch`].
+/// Whether two placed shapes are at most `margin` apart (touching counts). Without a
+/// margin the answer is exact, as in [`shapes_touch`]; with one the caller wants a
+/// conservative answer, so a yes of the intersection test stands and only a no is checked
+/// against the distance.
 pub fn shapes_within(
     pa: &Isometry<Real>,
     a: &dyn parry3d::shape::Shape,
@@ -81,7 +83,7 @@ pub fn shapes_within(
 ) -> bool {
     let close = || parry3d::query::distance(pa, a, pb, b).map_or(true, |d| d <= margin);
     if parry3d::query::intersection_test(pa, a, pb, b).unwrap_or(true) {
-        close()
+        margin > 0.0 || close()
     } else {
         margin > 0.0 && close()
     }
