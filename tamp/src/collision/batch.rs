@@ -1,6 +1,7 @@
-//! The conservative sphere pass for eight configurations at once. It proves lanes free;
-//! the lanes it cannot prove free go through the scalar check, which decides them with the
-//! exact queries. So the batch changes how fast an answer comes, never the answer.
+//! The conservative sphere pass for eight configurations at once. It proves lanes free, or
+//! in contact where an inscribed sphere touches; the lanes it cannot decide go through the
+//! scalar check, which decides them with the exact queries. So the batch changes how fast
+//! an answer comes, never the answer.
 
 use super::lanes::{LANES, LaneFrame, LanePoint, distance_squared};
 use super::{Checker, MAX_SPHERES};
@@ -64,12 +65,12 @@ impl Checker {
     /// A moving body's frame in every lane: its link's, unless it sits at an offset (the
     /// held object). Static bodies keep the frame `init_lanes` gave them.
     fn body_frame(&self, k: usize) -> &LaneFrame {
-        let b = &self.bodies[k];
-        if b.at_link && b.moving {
-            &self.kinematics.lane_poses[b.link]
-        } else {
-            &self.lanes.frames[k]
-        }
+        body_frame(
+            &self.bodies[k],
+            k,
+            &self.kinematics.lane_poses,
+            &self.lanes.frames,
+        )
     }
 
     /// Body `k`'s sphere centres in every lane, placed once per batch, on first use.
@@ -79,16 +80,10 @@ impl Checker {
             return;
         }
         s.sphere_batch[k] = s.batch;
-        // The frame borrowed field by field, not through `body_frame`, so it is not copied.
+        // Borrowed field by field, so the frame is not copied.
         let b = &self.bodies[k];
-        let (frame, out) = if b.at_link && b.moving {
-            (&self.kinematics.lane_poses[b.link], &mut s.spheres[k])
-        } else {
-            let LaneState {
-                frames, spheres, ..
-            } = s;
-            (&frames[k], &mut spheres[k])
-        };
+        let frame = body_frame(b, k, &self.kinematics.lane_poses, &s.frames);
+        let out = &mut s.spheres[k];
         out.clear();
         out.extend(
             b.spheres
@@ -223,6 +218,21 @@ impl Checker {
             }
             _ => f32x8::splat(f32::from_bits(u32::MAX)),
         }
+    }
+}
+
+/// The frame of body `b` (index `k`): its link's lane pose when it moves at its link,
+/// otherwise its own entry of `frames`.
+fn body_frame<'a>(
+    b: &super::Body,
+    k: usize,
+    link_poses: &'a [LaneFrame],
+    frames: &'a [LaneFrame],
+) -> &'a LaneFrame {
+    if b.at_link && b.moving {
+        &link_poses[b.link]
+    } else {
+        &frames[k]
     }
 }
 

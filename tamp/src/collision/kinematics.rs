@@ -65,6 +65,20 @@ impl Source {
             } => multiplier * q[variable] as Real + offset,
         }
     }
+
+    /// The same per lane, from the group positions transposed (`vars[k]`: variable `k`).
+    #[inline]
+    fn lane_value(&self, vars: &[f32x8]) -> f32x8 {
+        match *self {
+            Source::Constant(v) => f32x8::splat(v),
+            Source::Variable(k) => vars[k],
+            Source::Mimic {
+                variable,
+                multiplier,
+                offset,
+            } => vars[variable] * f32x8::splat(multiplier) + f32x8::splat(offset),
+        }
+    }
 }
 
 /// World poses of a robot's links as functions of one group's positions.
@@ -259,15 +273,6 @@ impl GroupKinematics {
         let mut vars = std::mem::take(&mut self.lane_vars);
         vars.clear();
         vars.extend((0..qs[0].len()).map(|k| f32x8::new(qs.map(|q| q[k] as Real))));
-        let value = |source: &Source| match *source {
-            Source::Constant(v) => f32x8::splat(v),
-            Source::Variable(k) => vars[k],
-            Source::Mimic {
-                variable,
-                multiplier,
-                offset,
-            } => vars[variable] * f32x8::splat(multiplier) + f32x8::splat(offset),
-        };
         if let Some([x, y, yaw]) = self.base {
             let r = self.root_pose;
             let (x0, y0, yaw0) = (
@@ -292,13 +297,15 @@ impl GroupKinematics {
             match s.motion {
                 Motion::Fixed => {}
                 Motion::Rotation { axis, coordinate } => {
-                    let (sin, cos) = value(&s.source).sin_cos();
+                    let (sin, cos) = s.source.lane_value(&vars).sin_cos();
                     match coordinate {
                         Some((k, flip)) => out.rotate_axis_in_place(k, flip, cos, sin),
                         None => *out = out.then_rotation(&axis.into_inner().into(), cos, sin),
                     }
                 }
-                Motion::Translation(axis) => out.translate_in_place(&axis.into(), value(&s.source)),
+                Motion::Translation(axis) => {
+                    out.translate_in_place(&axis.into(), s.source.lane_value(&vars))
+                }
             }
         }
         self.lane_vars = vars;

@@ -170,7 +170,8 @@ impl Tree {
         query.clear();
         query.extend(q.iter().map(|x| f32x8::splat(*x as f32)));
         // Per lane the best so far (a lane sees nodes in index order); one reduction at
-        // the end instead of a branch per block.
+        // the end instead of a branch per block. Indices ride as f32, exact below 2^24
+        // nodes (the default budget is 100,000).
         let mut best = f32x8::splat(f32::INFINITY);
         let mut best_i = f32x8::ZERO;
         let mut index = f32x8::from([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
