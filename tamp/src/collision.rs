@@ -36,38 +36,46 @@ pub struct Body {
     pub offset: Isometry<Real>,
     /// Whether `offset` is the identity (links), so placing it costs nothing.
     at_link: bool,
-    /// `offset` in the lane layout.
-    offset_frame: lanes::Frame,
+    /// The link whose frame the spheres, bound and primitives are given in: the body
+    /// link's anchor (the nearest link at or above it that a group variable moves), so
+    /// that links rigidly attached to a moving one need no pose of their own per batch.
+    sphere_link: usize,
     spheres: Vec<(Point3<f32>, f32)>,
     /// Spheres inside the body's solid: one that touches something proves a contact.
     inner: Vec<(Point3<f32>, f32)>,
     bound: (Point3<f32>, f32),
+    /// The exact shapes, in the body frame.
     shapes: LinkShapes,
-    /// For bodies with many spheres: their primitives in the body frame, tested
-    /// analytically against another body's spheres.
+    /// For bodies with many spheres: their primitives, tested analytically against
+    /// another body's spheres.
     prims: Vec<WorldShape>,
     /// Whether the group moves it.
     pub moving: bool,
 }
 
 impl Body {
+    /// A body at `offset` from `link`, whose link has pose `to_anchor` in the frame of
+    /// its anchor `anchor`; `spheres` and `inner` are given in the body frame.
+    #[allow(clippy::too_many_arguments)]
     fn new(
         name: String,
         link: usize,
         offset: Isometry3<f64>,
+        (anchor, to_anchor): (usize, Isometry3<f64>),
         spheres: Vec<(Point3<f64>, f64)>,
         inner: Vec<Sphere>,
         shapes: LinkShapes,
         moving: bool,
     ) -> Body {
+        let to_anchor = to_anchor * offset;
         // The spheres bound the body grown by the clearance the exact queries keep.
         let spheres: Vec<(Point3<f32>, f32)> = spheres
             .into_iter()
-            .map(|(c, r)| (c.cast::<f32>(), r as f32 + CLEARANCE))
+            .map(|(c, r)| ((to_anchor * c).cast::<f32>(), r as f32 + CLEARANCE))
             .collect();
         let inner = inner
             .into_iter()
-            .map(|s| (s.center.cast::<f32>(), s.radius as f32))
+            .map(|s| ((to_anchor * s.center).cast::<f32>(), s.radius as f32))
             .collect();
         let n = spheres.len().max(1) as f32;
         let center = Point3::from(
@@ -85,7 +93,7 @@ impl Body {
             link,
             at_link: offset == Isometry3::identity(),
             offset: offset.cast::<Real>(),
-            offset_frame: lanes::Frame::new(&offset.cast::<Real>()),
+            sphere_link: anchor,
             spheres,
             inner,
             bound: (center, radius),
@@ -185,6 +193,24 @@ impl Checker {
                 moved[j.child] = true;
             }
         }
+        let held = scene.held.as_ref().and_then(|h| {
+            scene
+                .objects
+                .iter()
+                .find(|o| o.name == h.object)
+                .map(|o| (h, o))
+        });
+        let root_pose = scene.robot.base.isometry();
+        let mut wanted: Vec<bool> = model
+            .links
+            .iter()
+            .map(|l| !l.collisions.is_empty())
+            .collect();
+        if held.is_some() {
+            wanted[robot.tool.0] = true;
+        }
+        let kinematics =
+            GroupKinematics::new(&model, &group, &template, root_pose, &moved, &wanted);
         let spheres = sphere_model(&model);
         let mut bodies = Vec::new();
         for (l, link) in model.links.iter().enumerate() {
@@ -193,10 +219,12 @@ impl Checker {
             }
             let sp: Vec<_> = spheres[l].iter().map(|s| (s.center, s.radius)).collect();
             let many = sp.len() > MAX_SPHERES;
+            let anchor = kinematics.anchor(l);
             let mut body = Body::new(
                 link.name.clone(),
                 l,
                 Isometry3::identity(),
+                anchor,
                 sp,
                 link.collisions.iter().flat_map(inscribed).collect(),
                 link_shapes(&model, l),
@@ -206,7 +234,7 @@ impl Checker {
                 body.prims = link
                     .collisions
                     .iter()
-                    .map(|c| WorldShape::new(&link.name, &c.shape, &c.origin))
+                    .map(|c| WorldShape::new(&link.name, &c.shape, &(anchor.1 * c.origin)))
                     .collect();
                 if link
                     .collisions
@@ -218,13 +246,6 @@ impl Checker {
             }
             bodies.push(body);
         }
-        let held = scene.held.as_ref().and_then(|h| {
-            scene
-                .objects
-                .iter()
-                .find(|o| o.name == h.object)
-                .map(|o| (h, o))
-        });
         let mut held_index = None;
         if let Some((h, o)) = held {
             let (tool_link, tool_offset) = robot.tool;
@@ -243,6 +264,7 @@ impl Checker {
                 o.name.clone(),
                 tool_link,
                 offset,
+                kinematics.anchor(tool_link),
                 sp,
                 inscribed(&collision),
                 shapes,
@@ -280,13 +302,6 @@ impl Checker {
             }
         }
         let n = bodies.len();
-        let root_pose = scene.robot.base.isometry();
-        let mut wanted = vec![false; model.links.len()];
-        for b in &bodies {
-            wanted[b.link] = true;
-        }
-        let kinematics =
-            GroupKinematics::new(&model, &group, &template, root_pose, &moved, &wanted);
         // Distal bodies first: they are the likeliest to touch something.
         let moving_bodies = (0..bodies.len())
             .rev()
@@ -361,10 +376,10 @@ impl Checker {
         let first = self.stamp == 1;
         for (k, b) in self.bodies.iter().enumerate() {
             if b.moving || first {
-                let link = &self.kinematics.poses[b.link];
-                let pose = if b.at_link { *link } else { link * b.offset };
-                self.bound_centres[k] = pose * b.bound.0;
-                self.body_poses[k] = pose;
+                let poses = &self.kinematics.poses;
+                let link = &poses[b.link];
+                self.body_poses[k] = if b.at_link { *link } else { link * b.offset };
+                self.bound_centres[k] = poses[b.sphere_link] * b.bound.0;
             }
         }
         self.stamp += 1;

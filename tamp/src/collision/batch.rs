@@ -15,7 +15,6 @@ const PAD: f32 = 1e-5;
 /// Per-lane state of the bodies, reused between batches.
 #[derive(Default)]
 pub(super) struct LaneState {
-    frames: Vec<LaneFrame>,
     bounds: Vec<LanePoint>,
     spheres: Vec<Vec<LanePoint>>,
     /// Batch whose sphere centres `spheres[k]` holds (`u64::MAX`: constant, a static body).
@@ -33,7 +32,6 @@ impl Checker {
     pub(super) fn init_lanes(&mut self) {
         let n = self.bodies.len();
         let mut s = LaneState {
-            frames: Vec::with_capacity(n),
             bounds: Vec::with_capacity(n),
             spheres: vec![Vec::new(); n],
             sphere_batch: vec![0; n],
@@ -47,7 +45,8 @@ impl Checker {
             last_contact: 0,
         };
         for (k, b) in self.bodies.iter().enumerate() {
-            let frame = LaneFrame::splat(&super::lanes::Frame::new(&self.body_poses[k]));
+            // A static body's anchor is its own link, whose lane pose never changes.
+            let frame = &self.kinematics.lane_poses[b.sphere_link];
             s.bounds.push(frame.point_const(&b.bound.0.coords.into()));
             if !b.moving {
                 s.spheres[k] = b
@@ -57,20 +56,14 @@ impl Checker {
                     .collect();
                 s.sphere_batch[k] = u64::MAX;
             }
-            s.frames.push(frame);
         }
         self.lanes = s;
     }
 
-    /// A moving body's frame in every lane: its link's, unless it sits at an offset (the
-    /// held object). Static bodies keep the frame `init_lanes` gave them.
+    /// The frame of body `k`'s spheres in every lane: its anchor's lane pose.
+    #[inline]
     fn body_frame(&self, k: usize) -> &LaneFrame {
-        body_frame(
-            &self.bodies[k],
-            k,
-            &self.kinematics.lane_poses,
-            &self.lanes.frames,
-        )
+        &self.kinematics.lane_poses[self.bodies[k].sphere_link]
     }
 
     /// Body `k`'s sphere centres in every lane, placed once per batch, on first use.
@@ -82,7 +75,7 @@ impl Checker {
         s.sphere_batch[k] = s.batch;
         // Borrowed field by field, so the frame is not copied.
         let b = &self.bodies[k];
-        let frame = body_frame(b, k, &self.kinematics.lane_poses, &s.frames);
+        let frame = &self.kinematics.lane_poses[b.sphere_link];
         let out = &mut s.spheres[k];
         out.clear();
         out.extend(
@@ -101,10 +94,6 @@ impl Checker {
         for i in 0..self.moving_bodies.len() {
             let k = self.moving_bodies[i];
             let b = &self.bodies[k];
-            if !b.at_link {
-                let link = &self.kinematics.lane_poses[b.link];
-                link.compose_into(&b.offset_frame, &mut self.lanes.frames[k]);
-            }
             let bound = self.body_frame(k).point_const(&b.bound.0.coords.into());
             self.lanes.bounds[k] = bound;
         }
@@ -218,21 +207,6 @@ impl Checker {
             }
             _ => f32x8::splat(f32::from_bits(u32::MAX)),
         }
-    }
-}
-
-/// The frame of body `b` (index `k`): its link's lane pose when it moves at its link,
-/// otherwise its own entry of `frames`.
-fn body_frame<'a>(
-    b: &super::Body,
-    k: usize,
-    link_poses: &'a [LaneFrame],
-    frames: &'a [LaneFrame],
-) -> &'a LaneFrame {
-    if b.at_link && b.moving {
-        &link_poses[b.link]
-    } else {
-        &frames[k]
     }
 }
 

@@ -38,15 +38,25 @@ enum Motion {
 /// One joint to evaluate: the child's world pose from the parent's.
 #[derive(Debug, Clone)]
 struct Step {
+    /// The joint's index in the model.
+    joint: usize,
     parent: usize,
     child: usize,
     origin: Isometry<Real>,
-    /// The origin in the lane layout.
-    origin_frame: Frame,
     /// The whole local transform, when the joint's position is a constant.
     fixed_local: Option<Isometry<Real>>,
-    /// The same in the lane layout.
-    fixed_local_frame: Option<Frame>,
+    motion: Motion,
+    source: Source,
+}
+
+/// One joint of the lane kinematics: only joints that move, each from its parent's anchor
+/// (joints of constant position are folded into the origins and into the bodies).
+#[derive(Debug, Clone)]
+struct LaneStep {
+    parent: usize,
+    child: usize,
+    /// The parent's pose in its anchor's frame, then the joint origin.
+    origin: Frame,
     motion: Motion,
     source: Source,
 }
@@ -85,13 +95,19 @@ impl Source {
 #[derive(Debug, Clone)]
 pub(crate) struct GroupKinematics {
     steps: Vec<Step>,
+    lane_steps: Vec<LaneStep>,
+    /// Per link, its anchor: the nearest link at or above it whose pose a group variable
+    /// changes (or the link itself when the group cannot move it), and the link's constant
+    /// pose in the anchor's frame. Only anchors get lane poses.
+    anchors: Vec<(usize, Isometry3<f64>)>,
     /// Indices of the base variables (x, y, yaw) in the group, when it moves the base.
     base: Option<[Option<usize>; 3]>,
     root_pose: Isometry3<f64>,
     root_link: usize,
     /// World poses of every link; entries the group cannot move never change.
     pub poses: Vec<Isometry<Real>>,
-    /// The same per lane, for [`GroupKinematics::place_lanes`].
+    /// The same per lane for anchors (see [`GroupKinematics::anchor`]), for
+    /// [`GroupKinematics::place_lanes`]; other links' entries are not kept up to date.
     pub lane_poses: Vec<LaneFrame>,
     /// Scratch of `place`: half angles, then their sines and cosines.
     halves: Vec<Real>,
@@ -123,7 +139,7 @@ impl GroupKinematics {
                 .iter()
                 .position(|v| v.variable == Variable::Joint(joint))
         };
-        let steps = model
+        let steps: Vec<Step> = model
             .joints
             .iter()
             .enumerate()
@@ -153,29 +169,43 @@ impl GroupKinematics {
                     },
                     JointKind::Prismatic => Motion::Translation(axis.into_inner()),
                 };
-                let origin = j.origin.cast::<Real>();
-                let fixed_local = match source {
-                    Source::Constant(v) => Some(match motion {
-                        Motion::Fixed => origin,
-                        Motion::Rotation { axis, .. } => {
-                            origin * UnitQuaternion::from_axis_angle(&axis, v)
-                        }
-                        Motion::Translation(axis) => origin * Translation3::from(axis * v),
-                    }),
+                let fixed_local = match (source, motion) {
+                    (Source::Constant(_), _) | (_, Motion::Fixed) => {
+                        Some(j.transform(template[i]).cast::<Real>())
+                    }
                     _ => None,
                 };
                 Step {
+                    joint: i,
                     parent: j.parent,
                     child: j.child,
-                    origin,
-                    origin_frame: Frame::new(&origin),
-                    fixed_local_frame: fixed_local.as_ref().map(Frame::new),
+                    origin: j.origin.cast::<Real>(),
                     fixed_local,
                     motion,
                     source,
                 }
             })
             .collect();
+        // Joints of constant position fold into their children's anchors, in f64.
+        let mut anchors: Vec<(usize, Isometry3<f64>)> = (0..model.links.len())
+            .map(|l| (l, Isometry3::identity()))
+            .collect();
+        let mut lane_steps = Vec::new();
+        for s in &steps {
+            let (anchor, above) = anchors[s.parent];
+            let j = &model.joints[s.joint];
+            if s.fixed_local.is_some() {
+                anchors[s.child] = (anchor, above * j.transform(template[s.joint]));
+            } else {
+                lane_steps.push(LaneStep {
+                    parent: anchor,
+                    child: s.child,
+                    origin: Frame::new(&(above * j.origin).cast::<Real>()),
+                    motion: s.motion,
+                    source: s.source,
+                });
+            }
+        }
         let base = group.has_base().then(|| {
             let find = |want: Variable| group.variables.iter().position(|v| v.variable == want);
             [
@@ -201,6 +231,8 @@ impl GroupKinematics {
             .unwrap_or(0);
         GroupKinematics {
             steps,
+            lane_steps,
+            anchors,
             base,
             root_pose,
             root_link,
@@ -210,6 +242,12 @@ impl GroupKinematics {
             trig: Vec::new(),
             lane_vars: Vec::new(),
         }
+    }
+
+    /// Link `link`'s anchor and its constant pose in the anchor's frame: the lane pose of
+    /// the anchor, composed with it, is the link's lane pose.
+    pub fn anchor(&self, link: usize) -> (usize, Isometry3<f64>) {
+        self.anchors[link]
     }
 
     /// Updates the world poses of the moving links for group positions `q`.
@@ -230,7 +268,7 @@ impl GroupKinematics {
         let mut halves = std::mem::take(&mut self.halves);
         halves.clear();
         for s in &self.steps {
-            if let (Motion::Rotation { .. }, false) = (s.motion, s.fixed_local.is_some()) {
+            if let (Motion::Rotation { .. }, None) = (s.motion, s.fixed_local) {
                 halves.push(0.5 * s.source.value(q));
             }
         }
@@ -287,13 +325,9 @@ impl GroupKinematics {
             self.lane_poses[self.root_link] =
                 LaneFrame::planar(pick(x, x0), pick(y, y0), r.translation.z as Real, c, s);
         }
-        for s in &self.steps {
+        for s in &self.lane_steps {
             let (parent, out) = pair_mut(&mut self.lane_poses, s.parent, s.child);
-            if let Some(local) = &s.fixed_local_frame {
-                parent.compose_into(local, out);
-                continue;
-            }
-            parent.compose_into(&s.origin_frame, out);
+            parent.compose_into(&s.origin, out);
             match s.motion {
                 Motion::Fixed => {}
                 Motion::Rotation { axis, coordinate } => {
@@ -329,8 +363,9 @@ mod tests {
     use migu_robots::Robot;
     use rand::SeedableRng;
 
-    /// The lane kinematics place every link where the scalar kinematics do, for groups
-    /// with and without the mobile base, from a base pose that is not the origin.
+    /// The lane kinematics place every link where the scalar kinematics do (through its
+    /// anchor), for groups with and without the mobile base, from a base pose that is not
+    /// the origin.
     #[test]
     fn lanes_match_the_scalar_kinematics() {
         let robot = Robot::fetch().unwrap();
@@ -351,7 +386,8 @@ mod tests {
             for (l, q) in qs.iter().enumerate() {
                 k.place(q);
                 for (link, pose) in k.poses.iter().enumerate() {
-                    let lane = lanes[link].lane(l);
+                    let (anchor, above) = k.anchor(link);
+                    let lane = lanes[anchor].lane(l) * above.cast::<Real>();
                     let dt = (lane.translation.vector - pose.translation.vector).norm();
                     let dr = lane.rotation.angle_to(&pose.rotation);
                     assert!(

@@ -9,10 +9,16 @@ use nalgebra::Point3;
 use parry3d::math::{Isometry, Real};
 
 impl Checker {
+    /// The world pose of the frame body `bi`'s spheres are given in.
+    #[inline]
+    fn sphere_pose(&self, bi: usize) -> Isometry<Real> {
+        self.kinematics.poses[self.bodies[bi].sphere_link]
+    }
+
     /// World centres of body `bi`'s spheres at the current configuration.
     pub(super) fn spheres_of(&mut self, bi: usize) {
         if self.sphere_stamp[bi] != self.stamp {
-            let pose = self.body_poses[bi];
+            let pose = self.sphere_pose(bi);
             let out = &mut self.world_spheres[bi];
             out.clear();
             out.extend(self.bodies[bi].spheres.iter().map(|(c, _)| pose * c));
@@ -38,7 +44,7 @@ impl Checker {
             }
         }
         let (b, w) = (&self.bodies[bi], &self.world[wi]);
-        let pose = &self.body_poses[bi];
+        let pose = self.sphere_pose(bi);
         if b.inner
             .iter()
             .any(|(c, r)| w.ball_overlaps(&(pose * c), *r))
@@ -69,7 +75,7 @@ impl Checker {
             let (s, big) = if small_a { (a, b) } else { (b, a) };
             if !self.bodies[big].prims.is_empty() {
                 self.spheres_of(s);
-                let inv = self.body_poses[big].inverse();
+                let inv = self.sphere_pose(big).inverse();
                 let (bs, bb) = (&self.bodies[s], &self.bodies[big]);
                 self.stats.sphere_tests += (bs.spheres.len() * bb.prims.len()) as u64;
                 let hit = self.world_spheres[s]
@@ -117,7 +123,7 @@ impl Checker {
     /// touch, which proves the bodies do.
     fn inner_bodies_hit(&self, a: usize, b: usize) -> bool {
         let (ba, bb) = (&self.bodies[a], &self.bodies[b]);
-        let (pa, pb) = (&self.body_poses[a], &self.body_poses[b]);
+        let (pa, pb) = (&self.sphere_pose(a), &self.sphere_pose(b));
         let world = |body: &Body, pose: &Isometry<Real>| -> Vec<(Point3<f32>, f32)> {
             body.inner.iter().map(|(c, r)| (pose * c, *r)).collect()
         };

@@ -5,7 +5,7 @@ use crate::collision::Checker;
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use std::time::{Duration, Instant};
-use wide::{CmpLt, f32x8};
+use wide::{CmpEq, CmpLt, f32x8};
 
 /// Tree nodes per block of the nearest-neighbour scan.
 const NODES_PER_BLOCK: usize = 8;
@@ -124,8 +124,8 @@ struct Tree {
     /// nearest-neighbour scan measures eight nodes per instruction. Unused lanes are
     /// infinitely far.
     blocks: Vec<f32x8>,
-    /// The query point, one vector per coordinate, reused between scans.
-    query: Vec<f32x8>,
+    /// The query point in f32, reused between scans.
+    query: Vec<f32>,
 }
 
 impl Tree {
@@ -164,11 +164,11 @@ impl Tree {
         self.parents.len()
     }
 
-    /// The nearest node by the f32 distance (the first of equals), and its distance in f64.
+    /// The nearest node by the f32 distance (the first of equals), and that distance.
     fn nearest(&mut self, q: &[f64]) -> (u32, f64) {
         let mut query = std::mem::take(&mut self.query);
         query.clear();
-        query.extend(q.iter().map(|x| f32x8::splat(*x as f32)));
+        query.extend(q.iter().map(|x| *x as f32));
         // Per lane the best so far (a lane sees nodes in index order); one reduction at
         // the end instead of a branch per block. Indices ride as f32, exact below 2^24
         // nodes (the default budget is 100,000).
@@ -178,8 +178,8 @@ impl Tree {
         for block in self.blocks.chunks_exact(self.dof) {
             let mut d = f32x8::ZERO;
             for (c, x) in block.iter().zip(&query) {
-                let e = *c - *x;
-                d += e * e;
+                let e = *c - f32x8::splat(*x);
+                d = e.mul_add(e, d);
             }
             let closer = d.cmp_lt(best);
             best = closer.blend(d, best);
@@ -187,21 +187,17 @@ impl Tree {
             index += f32x8::splat(NODES_PER_BLOCK as f32);
         }
         self.query = query;
-        let (d, i) = (best.to_array(), best_i.to_array());
-        let mut k = 0;
-        for l in 1..NODES_PER_BLOCK {
-            if d[l] < d[k] || (d[l] == d[k] && i[l] < i[k]) {
-                k = l;
-            }
-        }
-        let nearest = i[k] as u32;
-        let exact: f64 = self
-            .get(nearest)
-            .iter()
-            .zip(q)
-            .map(|(a, b)| (a - b) * (a - b))
-            .sum();
-        (nearest, exact.sqrt())
+        // The smallest distance, then the first node among the lanes that hold it.
+        let d = best.to_array();
+        let min = d
+            .into_iter()
+            .fold(f32::INFINITY, |a, b| if b < a { b } else { a });
+        let tied = best.cmp_eq(f32x8::splat(min));
+        let i = tied.blend(best_i, f32x8::splat(f32::INFINITY)).to_array();
+        let first = i
+            .into_iter()
+            .fold(f32::INFINITY, |a, b| if b < a { b } else { a });
+        (first as u32, f64::from(min.sqrt()))
     }
 
     fn path_to_root(&self, mut i: u32) -> Vec<Vec<f64>> {
