@@ -2,7 +2,7 @@
 
 use migu_robots::Robot;
 use migu_tamp::geometry::CLEARANCE;
-use migu_tamp::motion::{RrtOptions, plan_motion};
+use migu_tamp::motion::{RrtOptions, plan_motion, rrt_connect};
 use migu_tamp::recheck::Rechecker;
 use migu_tamp::scene::{Held, Movable, Obstacle, Pose, RobotSpec, Scene, Shape};
 use migu_tamp::{Checker, TampError};
@@ -258,6 +258,47 @@ fn segment_check_finds_a_thin_obstacle() {
         "both ends are clear of the 2 mm sheet"
     );
     assert!(!c.segment_valid(&a, &b, 0.01), "the sweep crosses it");
+}
+
+/// Trees grown on a grid too coarse to see a 2 mm sheet still return a path that is free
+/// at the fine resolution: the path is checked again before it is returned, and edges
+/// through the sheet are cut. Without that second check the coarse grid's path crosses it.
+#[test]
+fn lazy_search_cuts_edges_the_fine_check_refuses() {
+    let robot = Robot::fetch().unwrap();
+    let (q, g) = reach_pose(&robot);
+    let (mut a, mut b) = (q.clone(), q.clone());
+    (a[1], b[1]) = (-0.6, 0.6);
+    let mut scene = empty_scene();
+    scene.obstacles.push(boxed(
+        "sheet",
+        [0.2, 0.001, 0.2],
+        Point3::new(g.translation.x, 0.0, g.translation.z),
+    ));
+    let mut re = Rechecker::new(&robot, &scene, "arm_with_torso").unwrap();
+    let coarse = RrtOptions {
+        resolution: 0.4,
+        search_resolution: 0.4,
+        seed: 1,
+        ..RrtOptions::default()
+    };
+    let mut c = Checker::new(&robot, &scene, "arm_with_torso").unwrap();
+    let (path, _, _) = rrt_connect(&mut c, &a, std::slice::from_ref(&b), &coarse).unwrap();
+    assert!(
+        re.check_path(&path, 0.01).is_some(),
+        "at 0.4 alone the sheet is missed"
+    );
+    let lazy = RrtOptions {
+        resolution: 0.01,
+        ..coarse
+    };
+    let (path, _, direct) = rrt_connect(&mut c, &a, std::slice::from_ref(&b), &lazy).unwrap();
+    assert!(!direct);
+    assert_eq!((path.first(), path.last()), (Some(&a), Some(&b)));
+    assert!(re.check_path(&path, 0.01).is_none(), "{path:?}");
+    for w in path.windows(2) {
+        assert!(c.segment_valid(&w[0], &w[1], 0.01));
+    }
 }
 
 #[test]

@@ -21,6 +21,10 @@ pub(super) struct LaneState {
     sphere_batch: Vec<u64>,
     batch: u64,
     world: Vec<LaneShape>,
+    /// The world shapes' bounding boxes, packed for the cull.
+    world_boxes: Vec<([f32; 3], [f32; 3])>,
+    /// Per moving pair, the squared distance within which their bounds may touch.
+    pair_reach: Vec<f32>,
     /// Per body, its primitives (bodies with many spheres).
     prims: Vec<Vec<LaneShape>>,
     /// Index in `moving_bodies` of the body whose contact ended the last batch.
@@ -37,6 +41,19 @@ impl Checker {
             sphere_batch: vec![0; n],
             batch: 1,
             world: self.world.iter().map(LaneShape::new).collect(),
+            world_boxes: self
+                .world
+                .iter()
+                .map(|w| (w.aabb.mins.into(), w.aabb.maxs.into()))
+                .collect(),
+            pair_reach: self
+                .moving_pairs
+                .iter()
+                .map(|&(a, b)| {
+                    let reach = self.bodies[a].bound.1 + self.bodies[b].bound.1 + 2.0 * PAD;
+                    reach * reach
+                })
+                .collect(),
             prims: self
                 .bodies
                 .iter()
@@ -113,8 +130,8 @@ impl Checker {
             // for all lanes with one scalar test.
             let (lo, hi) = lane_box(&self.lanes.bounds[k], self.bodies[k].bound.1 + PAD);
             for wi in 0..self.world.len() {
-                let aabb = &self.world[wi].aabb;
-                if (0..3).any(|a| hi[a] < aabb.mins[a] || lo[a] > aabb.maxs[a]) {
+                let (mins, maxs) = &self.lanes.world_boxes[wi];
+                if (0..3).any(|a| hi[a] < mins[a] || lo[a] > maxs[a]) {
                     continue;
                 }
                 tests += 1;
@@ -153,9 +170,8 @@ impl Checker {
         for i in 0..self.moving_pairs.len() {
             let (a, b) = self.moving_pairs[i];
             tests += 1;
-            let reach = self.bodies[a].bound.1 + self.bodies[b].bound.1 + 2.0 * PAD;
             let near = distance_squared(&self.lanes.bounds[a], &self.lanes.bounds[b])
-                .cmp_le(f32x8::splat(reach * reach))
+                .cmp_le(f32x8::splat(self.lanes.pair_reach[i]))
                 & open;
             if !near.any() {
                 continue;

@@ -18,8 +18,14 @@ const MAX_REJECTIONS: usize = 64;
 pub struct RrtOptions {
     /// Largest step of one extension (joint-space Euclidean norm).
     pub range: f64,
-    /// Largest joint step between collision checks along an edge.
+    /// Largest joint step between collision checks along an edge of the returned path.
     pub resolution: f64,
+    /// Largest joint step between collision checks while the trees grow. When coarser
+    /// than `resolution`, a path the trees find is checked again at `resolution`, edge by
+    /// edge, before it is returned; an edge that fails there is cut from its tree with
+    /// everything beyond it, and the search goes on (lazy checking: most edges are tried
+    /// and refused, and a refusal rarely needs the fine grid).
+    pub search_resolution: f64,
     /// Largest joint step of the independent re-check (finer).
     pub recheck_resolution: f64,
     /// Tree nodes before giving up.
@@ -68,6 +74,7 @@ impl Default for RrtOptions {
         RrtOptions {
             range: 1.0,
             resolution: 0.01,
+            search_resolution: 0.03,
             recheck_resolution: 0.01,
             max_samples: 100_000,
             max_iterations: 100_000_000,
@@ -119,6 +126,8 @@ struct Tree {
     parents: Vec<u32>,
     /// Dynamic-domain radius per node (infinite until an extension from it fails).
     radii: Vec<f64>,
+    /// Nodes cut from the tree (an edge on their way to the root failed the fine check).
+    cut: Vec<bool>,
     /// The nodes again in f32, eight to a block and coordinate-major within it
     /// (`blocks[b * dof + d]` holds coordinate `d` of nodes `8b..8b + 8`), so the
     /// nearest-neighbour scan measures eight nodes per instruction. Unused lanes are
@@ -135,6 +144,7 @@ impl Tree {
             nodes: Vec::new(),
             parents: Vec::new(),
             radii: Vec::new(),
+            cut: Vec::new(),
             blocks: Vec::new(),
             query: Vec::new(),
         }
@@ -153,6 +163,7 @@ impl Tree {
         self.nodes.extend_from_slice(q);
         self.parents.push(parent);
         self.radii.push(f64::INFINITY);
+        self.cut.push(false);
         i as u32
     }
 
@@ -200,13 +211,42 @@ impl Tree {
         (first as u32, f64::from(min.sqrt()))
     }
 
-    fn path_to_root(&self, mut i: u32) -> Vec<Vec<f64>> {
-        let mut out = vec![self.get(i).to_vec()];
+    /// Node `i`, its parent, and so on to a root.
+    fn path_to_root(&self, mut i: u32) -> Vec<u32> {
+        let mut out = vec![i];
         while self.parents[i as usize] != u32::MAX {
             i = self.parents[i as usize];
-            out.push(self.get(i).to_vec());
+            out.push(i);
         }
         out
+    }
+
+    /// Cuts node `i` and every node below it: the scan never returns them again.
+    fn cut_below(&mut self, i: u32) {
+        self.cut[i as usize] = true;
+        // Parents come before their children, so one pass in index order finds them all.
+        for k in i as usize + 1..self.len() {
+            let p = self.parents[k];
+            if p != u32::MAX && self.cut[p as usize] {
+                self.cut[k] = true;
+            }
+        }
+        for k in i as usize..self.len() {
+            if self.cut[k] {
+                let (block, lane) = (k / NODES_PER_BLOCK, k % NODES_PER_BLOCK);
+                for d in 0..self.dof {
+                    self.blocks[block * self.dof + d].as_array_mut()[lane] = f32::INFINITY;
+                }
+            }
+        }
+    }
+
+    /// The first node on `path` (node, parent, ..., root) whose edge to its parent fails
+    /// at `resolution`.
+    fn first_bad_edge(&self, checker: &mut Checker, path: &[u32], resolution: f64) -> Option<u32> {
+        path.windows(2)
+            .find(|e| !checker.segment_valid(self.get(e[1]), self.get(e[0]), resolution))
+            .map(|e| e[0])
     }
 }
 
@@ -311,7 +351,7 @@ pub fn rrt_connect(
         }
         rejected = 0;
         steer(a.get(near), &sample, o.range, &mut q_new);
-        if !checker.segment_valid(a.get(near), &q_new, o.resolution) {
+        if !checker.segment_valid(a.get(near), &q_new, o.search_resolution) {
             if let Some(dd) = &o.dynamic_domain {
                 a.radii[near as usize] = if radius.is_finite() {
                     (radius * (1.0 - dd.alpha)).max(dd.min_radius)
@@ -331,19 +371,29 @@ pub fn rrt_connect(
         let (mut cur, _) = b.nearest(&q_new);
         loop {
             let reached = steer(b.get(cur), &q_new, o.range, &mut q_step);
-            if !checker.segment_valid(b.get(cur), &q_step, o.resolution) {
+            if !checker.segment_valid(b.get(cur), &q_step, o.search_resolution) {
                 break;
             }
             cur = b.add(&q_step, cur);
             if reached {
-                let mut from_a = a.path_to_root(new_a);
-                from_a.reverse();
-                let to_b = b.path_to_root(cur);
-                from_a.extend(to_b.into_iter().skip(1));
-                if !a_is_start {
-                    from_a.reverse();
+                let (in_a, in_b) = (a.path_to_root(new_a), b.path_to_root(cur));
+                if o.search_resolution > o.resolution {
+                    if let Some(bad) = a.first_bad_edge(checker, &in_a, o.resolution) {
+                        a.cut_below(bad);
+                        break;
+                    }
+                    if let Some(bad) = b.first_bad_edge(checker, &in_b, o.resolution) {
+                        b.cut_below(bad);
+                        break;
+                    }
                 }
-                return Ok((from_a, a.len() + b.len(), false));
+                let mut path: Vec<Vec<f64>> =
+                    in_a.iter().rev().map(|&i| a.get(i).to_vec()).collect();
+                path.extend(in_b.iter().skip(1).map(|&i| b.get(i).to_vec()));
+                if !a_is_start {
+                    path.reverse();
+                }
+                return Ok((path, a.len() + b.len(), false));
             }
         }
     }
