@@ -237,21 +237,25 @@ fn folded_arm_self_collision_is_found_and_agreed() {
     assert!(c.is_valid(&c.start()));
 }
 
-#[test]
-fn segment_check_finds_a_thin_obstacle() {
-    let robot = Robot::fetch().unwrap();
-    let (q, g) = reach_pose(&robot);
-    // Swing the shoulder pan from -0.6 to 0.6: the gripper sweeps through x-z plane y = 0.
-    let mut a = q.clone();
-    a[1] = -0.6;
-    let mut b = q.clone();
-    b[1] = 0.6;
+/// A shoulder-pan swing from -0.6 to 0.6 with the gripper out in front, and a scene with a
+/// 2 mm sheet in the plane y = 0 that the gripper sweeps through.
+fn swing_through_a_sheet(robot: &Robot) -> (Vec<f64>, Vec<f64>, Scene) {
+    let (q, g) = reach_pose(robot);
+    let (mut a, mut b) = (q.clone(), q);
+    (a[1], b[1]) = (-0.6, 0.6);
     let mut scene = empty_scene();
     scene.obstacles.push(boxed(
         "sheet",
         [0.2, 0.001, 0.2],
         Point3::new(g.translation.x, 0.0, g.translation.z),
     ));
+    (a, b, scene)
+}
+
+#[test]
+fn segment_check_finds_a_thin_obstacle() {
+    let robot = Robot::fetch().unwrap();
+    let (a, b, scene) = swing_through_a_sheet(&robot);
     let mut c = Checker::new(&robot, &scene, "arm_with_torso").unwrap();
     assert!(
         c.is_valid(&a) && c.is_valid(&b),
@@ -266,15 +270,7 @@ fn segment_check_finds_a_thin_obstacle() {
 #[test]
 fn lazy_search_cuts_edges_the_fine_check_refuses() {
     let robot = Robot::fetch().unwrap();
-    let (q, g) = reach_pose(&robot);
-    let (mut a, mut b) = (q.clone(), q.clone());
-    (a[1], b[1]) = (-0.6, 0.6);
-    let mut scene = empty_scene();
-    scene.obstacles.push(boxed(
-        "sheet",
-        [0.2, 0.001, 0.2],
-        Point3::new(g.translation.x, 0.0, g.translation.z),
-    ));
+    let (a, b, scene) = swing_through_a_sheet(&robot);
     let mut re = Rechecker::new(&robot, &scene, "arm_with_torso").unwrap();
     let coarse = RrtOptions {
         resolution: 0.4,
