@@ -146,6 +146,8 @@ pub struct Checker {
     lanes: batch::LaneState,
     /// Interpolated configurations of the segment being checked.
     segment: Vec<f64>,
+    /// Grid indices of the segment being checked.
+    segment_grid: Vec<usize>,
     world: Vec<WorldShape>,
     self_pairs: Vec<(usize, usize)>,
     static_contact: Option<Contact>,
@@ -158,6 +160,28 @@ pub struct Checker {
     stamp: u64,
     /// Work counters.
     pub stats: CheckStats,
+}
+
+/// Which points of a segment's grid (`i / n` for `i` in `1..=n`) a check visits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GridPoints {
+    /// Every point.
+    All,
+    /// Every `m`-th point and the end: a grid `m` times coarser, nested in the fine one.
+    EveryNth(usize),
+    /// The points `EveryNth(m)` leaves out.
+    OthersThanEveryNth(usize),
+}
+
+impl GridPoints {
+    /// Whether point `i` of a grid of `n` steps is visited.
+    fn holds(self, i: usize, n: usize) -> bool {
+        match self {
+            GridPoints::All => true,
+            GridPoints::EveryNth(m) => i % m.max(1) == 0 || i == n,
+            GridPoints::OthersThanEveryNth(m) => !(i % m.max(1) == 0 || i == n),
+        }
+    }
 }
 
 /// The planar pose of a robot root: (x, y, yaw) at a height.
@@ -321,6 +345,7 @@ impl Checker {
             moving_pairs,
             lanes: batch::LaneState::default(),
             segment: Vec::new(),
+            segment_grid: Vec::new(),
             bodies,
             world,
             self_pairs,
@@ -397,12 +422,14 @@ impl Checker {
 
     /// Whether the configuration is within limits and free of collisions.
     pub fn is_valid(&mut self, q: &[f64]) -> bool {
-        if self.static_contact.is_some() || !self.within_limits(q) {
-            return false;
-        }
+        self.static_contact.is_none() && self.within_limits(q) && !self.moving_collide(q)
+    }
+
+    /// Whether a moving body touches something at `q` (no description is built).
+    fn moving_collide(&mut self, q: &[f64]) -> bool {
         self.stats.configurations += 1;
         self.place(q);
-        self.moving_hit().is_none()
+        self.moving_hit().is_some()
     }
 
     /// Whether every variable is within its limits.
@@ -421,35 +448,67 @@ impl Checker {
     /// show early. `a` is assumed valid; `b` is checked. Configurations go through the sphere pass
     /// [`LANES`](lanes::LANES) at a time; those it cannot prove free, through [`Checker::contact`].
     pub fn segment_valid(&mut self, a: &[f64], b: &[f64], resolution: f64) -> bool {
+        self.segment_points_valid(a, b, resolution, GridPoints::All)
+    }
+
+    /// Whether `points` of the segment's grid at `resolution` are valid (the grid of
+    /// [`Checker::segment_valid`]). Checking every `m`-th point first and the others later
+    /// checks the same grid in two passes: see [`GridPoints`].
+    pub fn segment_points_valid(
+        &mut self,
+        a: &[f64],
+        b: &[f64],
+        resolution: f64,
+        points: GridPoints,
+    ) -> bool {
+        if self.static_contact.is_some() || !self.within_limits(b) {
+            return false;
+        }
         let span = a
             .iter()
             .zip(b)
             .map(|(x, y)| (x - y).abs())
             .fold(0.0, f64::max);
         let n = (span / resolution).ceil().max(1.0) as usize;
-        if self.static_contact.is_some() || !self.within_limits(b) {
-            return false;
-        }
-        let dof = a.len();
-        let mut points = std::mem::take(&mut self.segment);
+        let mut grid = std::mem::take(&mut self.segment_grid);
+        grid.clear();
+        grid.extend((1..=n).filter(|&i| points.holds(i, n)));
         // The first batch rakes the whole segment, the end included, at eight evenly
         // spaced points: most extensions fail, and a collision anywhere along the
         // segment then costs one batch. The rest go in order, so each later batch spans a
         // short stretch and its bodies' boxes miss most obstacles.
-        let mut coarse = [0usize; lanes::LANES];
+        let k = grid.len();
+        let mut rake = [0usize; lanes::LANES];
         let mut spread = 0;
         for j in (1..=lanes::LANES).rev() {
-            let i = (n * j).div_ceil(lanes::LANES);
-            if spread == 0 || coarse[spread - 1] != i {
-                coarse[spread] = i;
+            let at = (k * j).div_ceil(lanes::LANES);
+            if at > 0 && (spread == 0 || rake[spread - 1] != at - 1) {
+                rake[spread] = at - 1;
                 spread += 1;
             }
         }
-        let coarse = &coarse[..spread];
-        let mut order = coarse
+        let rake = &rake[..spread];
+        let order = rake
             .iter()
             .copied()
-            .chain((1..=n).filter(|i| !coarse.contains(i)));
+            .chain((0..k).filter(|p| !rake.contains(p)))
+            .map(|p| grid[p]);
+        let valid = self.grid_valid(a, b, n, order);
+        self.segment_grid = grid;
+        valid
+    }
+
+    /// Whether the points `i / n` of the segment, for `i` from `order`, are valid, checked
+    /// a batch at a time in that order.
+    fn grid_valid(
+        &mut self,
+        a: &[f64],
+        b: &[f64],
+        n: usize,
+        mut order: impl Iterator<Item = usize>,
+    ) -> bool {
+        let dof = a.len();
+        let mut points = std::mem::take(&mut self.segment);
         let mut valid = true;
         // Points are made a batch at a time: most segments fail in the first.
         'chunks: loop {
@@ -476,10 +535,10 @@ impl Checker {
                 break 'chunks;
             }
             let maybe = maybe & in_use;
-            // Lanes proved free count here; the others count in `contact`.
+            // Lanes proved free count here; the others count in `moving_collide`.
             self.stats.configurations += (used - maybe.count_ones() as usize) as u64;
             for (l, q) in qs.iter().enumerate().take(used) {
-                if maybe & (1 << l) != 0 && self.contact(q).is_some() {
+                if maybe & (1 << l) != 0 && self.moving_collide(q) {
                     valid = false;
                     break 'chunks;
                 }

@@ -1,6 +1,7 @@
 //! Collision answers on hand-built cases, segment checks, planning determinism.
 
 use migu_robots::Robot;
+use migu_tamp::collision::GridPoints;
 use migu_tamp::geometry::CLEARANCE;
 use migu_tamp::motion::{RrtOptions, plan_motion, rrt_connect};
 use migu_tamp::recheck::Rechecker;
@@ -274,7 +275,7 @@ fn lazy_search_cuts_edges_the_fine_check_refuses() {
     let mut re = Rechecker::new(&robot, &scene, "arm_with_torso").unwrap();
     let coarse = RrtOptions {
         resolution: 0.4,
-        search_resolution: 0.4,
+        search_stride: 1,
         seed: 1,
         ..RrtOptions::default()
     };
@@ -286,6 +287,7 @@ fn lazy_search_cuts_edges_the_fine_check_refuses() {
     );
     let lazy = RrtOptions {
         resolution: 0.01,
+        search_stride: 40,
         ..coarse
     };
     let (path, _, direct) = rrt_connect(&mut c, &a, std::slice::from_ref(&b), &lazy).unwrap();
@@ -430,6 +432,11 @@ fn segments_agree_with_single_checks(scene: &Scene, group: &str, length: f64, se
             "{:?} to {b:?}",
             w[0]
         );
+        // The grid in two passes: every third point, then the others.
+        let (every, others) = (GridPoints::EveryNth(3), GridPoints::OthersThanEveryNth(3));
+        let two_passes = c.segment_points_valid(&w[0], &b, 0.01, every)
+            && c.segment_points_valid(&w[0], &b, 0.01, others);
+        assert_eq!(two_passes, one_by_one);
         if one_by_one {
             free += 1;
         } else {

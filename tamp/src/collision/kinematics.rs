@@ -310,7 +310,13 @@ impl GroupKinematics {
         // The configurations transposed once: a vector per group variable.
         let mut vars = std::mem::take(&mut self.lane_vars);
         vars.clear();
-        vars.extend((0..qs[0].len()).map(|k| f32x8::new(qs.map(|q| q[k] as Real))));
+        vars.extend((0..qs[0].len()).map(|k| {
+            let mut v = [0.0; LANES];
+            for (x, q) in v.iter_mut().zip(qs) {
+                *x = q[k] as Real;
+            }
+            f32x8::new(v)
+        }));
         if let Some([x, y, yaw]) = self.base {
             let r = self.root_pose;
             let (x0, y0, yaw0) = (

@@ -1,7 +1,7 @@
 //! RRT-Connect (Kuffner and LaValle): two trees, one from the start and one from the goals,
 //! each extending toward random samples and then greedily connecting to the other.
 
-use crate::collision::Checker;
+use crate::collision::{Checker, GridPoints};
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use std::time::{Duration, Instant};
@@ -20,12 +20,13 @@ pub struct RrtOptions {
     pub range: f64,
     /// Largest joint step between collision checks along an edge of the returned path.
     pub resolution: f64,
-    /// Largest joint step between collision checks while the trees grow. When coarser
-    /// than `resolution`, a path the trees find is checked again at `resolution`, edge by
-    /// edge, before it is returned; an edge that fails there is cut from its tree with
-    /// everything beyond it, and the search goes on (lazy checking: most edges are tried
-    /// and refused, and a refusal rarely needs the fine grid).
-    pub search_resolution: f64,
+    /// While the trees grow, an edge is checked only at every `search_stride`-th point of
+    /// its grid at `resolution` (and its end). A path the trees find then has the other
+    /// points of its edges checked before it is returned; an edge that fails there is cut
+    /// from its tree with everything below it, and the search goes on. Lazy checking: most
+    /// edges are tried and refused, and a refusal rarely needs the fine grid. 1 checks
+    /// every point at once.
+    pub search_stride: usize,
     /// Largest joint step of the independent re-check (finer).
     pub recheck_resolution: f64,
     /// Tree nodes before giving up.
@@ -74,7 +75,7 @@ impl Default for RrtOptions {
         RrtOptions {
             range: 1.0,
             resolution: 0.01,
-            search_resolution: 0.03,
+            search_stride: 3,
             recheck_resolution: 0.01,
             max_samples: 100_000,
             max_iterations: 100_000_000,
@@ -241,11 +242,15 @@ impl Tree {
         }
     }
 
-    /// The first node on `path` (node, parent, ..., root) whose edge to its parent fails
-    /// at `resolution`.
-    fn first_bad_edge(&self, checker: &mut Checker, path: &[u32], resolution: f64) -> Option<u32> {
+    /// The first node on `path` (node, parent, ..., root) whose edge from its parent,
+    /// valid at the search stride, fails at the points between.
+    fn first_bad_edge(&self, checker: &mut Checker, path: &[u32], o: &RrtOptions) -> Option<u32> {
         path.windows(2)
-            .find(|e| !checker.segment_valid(self.get(e[1]), self.get(e[0]), resolution))
+            .find(|e| {
+                let (parent, child) = (self.get(e[1]), self.get(e[0]));
+                let rest = GridPoints::OthersThanEveryNth(o.search_stride);
+                !checker.segment_points_valid(parent, child, o.resolution, rest)
+            })
             .map(|e| e[0])
     }
 }
@@ -326,6 +331,7 @@ pub fn rrt_connect(
         Vec::with_capacity(dof),
     );
     let mut rejected = 0;
+    let search = GridPoints::EveryNth(o.search_stride);
     for n in 0..o.max_iterations {
         if n % 64 == 0 && o.time_limit.is_some_and(|t| t0.elapsed() > t)
             || a.len() + b.len() >= o.max_samples
@@ -351,7 +357,7 @@ pub fn rrt_connect(
         }
         rejected = 0;
         steer(a.get(near), &sample, o.range, &mut q_new);
-        if !checker.segment_valid(a.get(near), &q_new, o.search_resolution) {
+        if !checker.segment_points_valid(a.get(near), &q_new, o.resolution, search) {
             if let Some(dd) = &o.dynamic_domain {
                 a.radii[near as usize] = if radius.is_finite() {
                     (radius * (1.0 - dd.alpha)).max(dd.min_radius)
@@ -371,18 +377,18 @@ pub fn rrt_connect(
         let (mut cur, _) = b.nearest(&q_new);
         loop {
             let reached = steer(b.get(cur), &q_new, o.range, &mut q_step);
-            if !checker.segment_valid(b.get(cur), &q_step, o.search_resolution) {
+            if !checker.segment_points_valid(b.get(cur), &q_step, o.resolution, search) {
                 break;
             }
             cur = b.add(&q_step, cur);
             if reached {
                 let (in_a, in_b) = (a.path_to_root(new_a), b.path_to_root(cur));
-                if o.search_resolution > o.resolution {
-                    if let Some(bad) = a.first_bad_edge(checker, &in_a, o.resolution) {
+                if o.search_stride > 1 {
+                    if let Some(bad) = a.first_bad_edge(checker, &in_a, o) {
                         a.cut_below(bad);
                         break;
                     }
-                    if let Some(bad) = b.first_bad_edge(checker, &in_b, o.resolution) {
+                    if let Some(bad) = b.first_bad_edge(checker, &in_b, o) {
                         b.cut_below(bad);
                         break;
                     }
