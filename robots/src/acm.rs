@@ -71,9 +71,8 @@ pub fn shapes_touch(
 }
 
 /// Whether two placed shapes are at most `margin` apart (touching counts). Without a
-/// margin the answer is exact, as in [`shapes_touch`]; with one the caller wants a
-/// conservative answer, so a yes of the intersection test stands and only a no is checked
-/// against the distance.
+/// margin the answer is exact, as in [`shapes_touch`]; with one it is the distance query
+/// alone (zero for shapes that overlap), one query whatever the answer.
 pub fn shapes_within(
     pa: &Isometry<Real>,
     a: &dyn parry3d::shape::Shape,
@@ -82,10 +81,10 @@ pub fn shapes_within(
     margin: Real,
 ) -> bool {
     let close = || parry3d::query::distance(pa, a, pb, b).map_or(true, |d| d <= margin);
-    if parry3d::query::intersection_test(pa, a, pb, b).unwrap_or(true) {
-        margin > 0.0 || close()
+    if margin > 0.0 {
+        close()
     } else {
-        margin > 0.0 && close()
+        parry3d::query::intersection_test(pa, a, pb, b).unwrap_or(true) && close()
     }
 }
 
