@@ -144,8 +144,10 @@ pub struct Checker {
     moving_bodies: Vec<usize>,
     moving_pairs: Vec<(usize, usize)>,
     lanes: batch::LaneState,
-    /// Interpolated configurations of the segment being checked.
+    /// A configuration of the segment being checked, for the scalar pass.
     segment: Vec<f64>,
+    /// The segment's configurations in lanes, one vector per variable.
+    segment_lanes: Vec<wide::f32x8>,
     /// Grid indices of the segment being checked.
     segment_grid: Vec<usize>,
     world: Vec<WorldShape>,
@@ -345,6 +347,7 @@ impl Checker {
             moving_pairs,
             lanes: batch::LaneState::default(),
             segment: Vec::new(),
+            segment_lanes: Vec::new(),
             segment_grid: Vec::new(),
             bodies,
             world,
@@ -507,44 +510,57 @@ impl Checker {
         n: usize,
         mut order: impl Iterator<Item = usize>,
     ) -> bool {
-        let dof = a.len();
-        let mut points = std::mem::take(&mut self.segment);
+        let mut vars = std::mem::take(&mut self.segment_lanes);
+        let mut q = std::mem::take(&mut self.segment);
         let mut valid = true;
-        // Points are made a batch at a time: most segments fail in the first.
-        'chunks: loop {
-            points.clear();
+        // Points are made a batch at a time, straight into lanes: most segments fail in
+        // the first batch.
+        loop {
+            let mut t = [0.0; lanes::LANES];
             let mut used = 0;
             for i in order.by_ref().take(lanes::LANES) {
-                let t = i as f64 / n as f64;
-                points.extend(a.iter().zip(b).map(|(x, y)| x + (y - x) * t));
+                t[used] = i as f64 / n as f64;
                 used += 1;
             }
             if used == 0 {
                 break;
             }
-            let lane = |l: usize| {
-                let k = l.min(used - 1);
-                &points[k * dof..(k + 1) * dof]
-            };
-            let qs: [&[f64]; lanes::LANES] = std::array::from_fn(lane);
-            let (maybe, proved) = self.lanes_to_check(&qs);
+            // Unused lanes repeat the last point.
+            for l in used..lanes::LANES {
+                t[l] = t[used - 1];
+            }
+            // Each lane value is the f64 point rounded, as the scalar pass rounds it.
+            vars.clear();
+            vars.extend(a.iter().zip(b).map(|(x, y)| {
+                let d = y - x;
+                wide::f32x8::new(t.map(|t| (x + d * t) as f32))
+            }));
+            let (maybe, proved) = self.lanes_to_check(&vars);
             let in_use = (1 << used) - 1;
             if proved & in_use != 0 {
                 self.stats.inner_contacts += 1;
                 valid = false;
-                break 'chunks;
+                break;
             }
             let maybe = maybe & in_use;
             // Lanes proved free count here; the others count in `moving_collide`.
             self.stats.configurations += (used - maybe.count_ones() as usize) as u64;
-            for (l, q) in qs.iter().enumerate().take(used) {
-                if maybe & (1 << l) != 0 && self.moving_collide(q) {
+            let mut bits = maybe;
+            while bits != 0 {
+                let l = bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                q.clear();
+                q.extend(a.iter().zip(b).map(|(x, y)| x + (y - x) * t[l]));
+                if self.moving_collide(&q) {
                     valid = false;
-                    break 'chunks;
+                    break;
                 }
             }
+            if !valid {
+                break;
+            }
         }
-        self.segment = points;
+        (self.segment, self.segment_lanes) = (q, vars);
         valid
     }
 

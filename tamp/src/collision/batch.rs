@@ -102,11 +102,12 @@ impl Checker {
         );
     }
 
-    /// For one configuration per lane (within limits; the static bodies known free): the
+    /// For one configuration per lane, transposed (`vars[k]`: variable `k` in every lane;
+    /// within limits; the static bodies known free): the
     /// lanes (bits) the sphere pass cannot prove free, and among them those whose contact
     /// inscribed spheres prove.
-    pub(super) fn lanes_to_check(&mut self, qs: &[&[f64]; LANES]) -> (u32, u32) {
-        self.kinematics.place_lanes(qs);
+    pub(super) fn lanes_to_check(&mut self, vars: &[f32x8]) -> (u32, u32) {
+        self.kinematics.place_lanes(vars);
         self.lanes.batch += 1;
         for i in 0..self.moving_bodies.len() {
             let k = self.moving_bodies[i];

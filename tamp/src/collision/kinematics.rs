@@ -112,8 +112,6 @@ pub(crate) struct GroupKinematics {
     /// Scratch of `place`: half angles, then their sines and cosines.
     halves: Vec<Real>,
     trig: Vec<(Real, Real)>,
-    /// Scratch of `place_lanes`: the group variables, one vector each.
-    lane_vars: Vec<f32x8>,
 }
 
 impl GroupKinematics {
@@ -240,7 +238,6 @@ impl GroupKinematics {
             lane_poses,
             halves: Vec::new(),
             trig: Vec::new(),
-            lane_vars: Vec::new(),
         }
     }
 
@@ -305,18 +302,9 @@ impl GroupKinematics {
         (self.halves, self.trig) = (halves, trig);
     }
 
-    /// Updates `lane_poses` of the moving links for one configuration per lane.
-    pub fn place_lanes(&mut self, qs: &[&[f64]; LANES]) {
-        // The configurations transposed once: a vector per group variable.
-        let mut vars = std::mem::take(&mut self.lane_vars);
-        vars.clear();
-        vars.extend((0..qs[0].len()).map(|k| {
-            let mut v = [0.0; LANES];
-            for (x, q) in v.iter_mut().zip(qs) {
-                *x = q[k] as Real;
-            }
-            f32x8::new(v)
-        }));
+    /// Updates `lane_poses` of the moving links for one configuration per lane, given
+    /// transposed: `vars[k]` holds group variable `k` in every lane.
+    pub fn place_lanes(&mut self, vars: &[f32x8]) {
         if let Some([x, y, yaw]) = self.base {
             let r = self.root_pose;
             let (x0, y0, yaw0) = (
@@ -337,18 +325,17 @@ impl GroupKinematics {
             match s.motion {
                 Motion::Fixed => {}
                 Motion::Rotation { axis, coordinate } => {
-                    let (sin, cos) = s.source.lane_value(&vars).sin_cos();
+                    let (sin, cos) = s.source.lane_value(vars).sin_cos();
                     match coordinate {
                         Some((k, flip)) => out.rotate_axis_in_place(k, flip, cos, sin),
                         None => *out = out.then_rotation(&axis.into_inner().into(), cos, sin),
                     }
                 }
                 Motion::Translation(axis) => {
-                    out.translate_in_place(&axis.into(), s.source.lane_value(&vars))
+                    out.translate_in_place(&axis.into(), s.source.lane_value(vars))
                 }
             }
         }
-        self.lane_vars = vars;
     }
 }
 
@@ -386,8 +373,10 @@ mod tests {
             let wanted = vec![true; model.links.len()];
             let mut k = GroupKinematics::new(model, &group, &template, root, &moved, &wanted);
             let qs: Vec<Vec<f64>> = (0..LANES).map(|_| group.sample(&mut rng)).collect();
-            let refs: [&[f64]; LANES] = std::array::from_fn(|l| qs[l].as_slice());
-            k.place_lanes(&refs);
+            let vars: Vec<f32x8> = (0..qs[0].len())
+                .map(|v| f32x8::new(std::array::from_fn(|l| qs[l][v] as Real)))
+                .collect();
+            k.place_lanes(&vars);
             let lanes = k.lane_poses.clone();
             for (l, q) in qs.iter().enumerate() {
                 k.place(q);
