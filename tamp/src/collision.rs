@@ -148,8 +148,6 @@ pub struct Checker {
     segment: Vec<f64>,
     /// The segment's configurations in lanes, one vector per variable.
     segment_lanes: Vec<wide::f32x8>,
-    /// Grid indices of the segment being checked.
-    segment_grid: Vec<usize>,
     world: Vec<WorldShape>,
     self_pairs: Vec<(usize, usize)>,
     static_contact: Option<Contact>,
@@ -176,12 +174,26 @@ pub enum GridPoints {
 }
 
 impl GridPoints {
-    /// Whether point `i` of a grid of `n` steps is visited.
-    fn holds(self, i: usize, n: usize) -> bool {
+    /// How many points of a grid of `n` steps are visited.
+    fn count(self, n: usize) -> usize {
         match self {
-            GridPoints::All => true,
-            GridPoints::EveryNth(m) => i % m.max(1) == 0 || i == n,
-            GridPoints::OthersThanEveryNth(m) => !(i % m.max(1) == 0 || i == n),
+            GridPoints::All => n,
+            GridPoints::EveryNth(m) => n / m.max(1) + usize::from(n % m.max(1) != 0),
+            GridPoints::OthersThanEveryNth(m) => n - GridPoints::EveryNth(m).count(n),
+        }
+    }
+
+    /// The grid index of the `p`-th visited point (from 0), in order along the segment.
+    fn index(self, p: usize, n: usize) -> usize {
+        match self {
+            GridPoints::All => p + 1,
+            GridPoints::EveryNth(m) => ((p + 1) * m.max(1)).min(n),
+            // The points between multiples of `m`, `m - 1` of them per stretch (none is
+            // left when `m` is 1).
+            GridPoints::OthersThanEveryNth(m) => {
+                let m = m.max(2);
+                p / (m - 1) * m + p % (m - 1) + 1
+            }
         }
     }
 }
@@ -348,7 +360,6 @@ impl Checker {
             lanes: batch::LaneState::default(),
             segment: Vec::new(),
             segment_lanes: Vec::new(),
-            segment_grid: Vec::new(),
             bodies,
             world,
             self_pairs,
@@ -473,14 +484,11 @@ impl Checker {
             .map(|(x, y)| (x - y).abs())
             .fold(0.0, f64::max);
         let n = (span / resolution).ceil().max(1.0) as usize;
-        let mut grid = std::mem::take(&mut self.segment_grid);
-        grid.clear();
-        grid.extend((1..=n).filter(|&i| points.holds(i, n)));
         // The first batch rakes the whole segment, the end included, at eight evenly
         // spaced points: most extensions fail, and a collision anywhere along the
         // segment then costs one batch. The rest go in order, so each later batch spans a
         // short stretch and its bodies' boxes miss most obstacles.
-        let k = grid.len();
+        let k = points.count(n);
         let mut rake = [0usize; lanes::LANES];
         let mut spread = 0;
         for j in (1..=lanes::LANES).rev() {
@@ -495,10 +503,8 @@ impl Checker {
             .iter()
             .copied()
             .chain((0..k).filter(|p| !rake.contains(p)))
-            .map(|p| grid[p]);
-        let valid = self.grid_valid(a, b, n, order);
-        self.segment_grid = grid;
-        valid
+            .map(|p| points.index(p, n));
+        self.grid_valid(a, b, n, order)
     }
 
     /// Whether the points `i / n` of the segment, for `i` from `order`, are valid, checked
@@ -590,4 +596,32 @@ impl Checker {
 fn held_shapes(s: &Shape) -> LinkShapes {
     let w = WorldShape::new("held", s, &Isometry3::identity());
     vec![(w.shape_pose, w.shape)]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::GridPoints;
+
+    /// Counted and indexed, each part of a grid is exactly the set it names, in order
+    /// along the segment; a stride's two parts split the grid.
+    #[test]
+    fn grid_points_enumerate_the_sets_they_name() {
+        for n in 1..200 {
+            for m in 1..12 {
+                let list = |g: GridPoints| -> Vec<usize> {
+                    (0..g.count(n)).map(|p| g.index(p, n)).collect()
+                };
+                let on_stride = |i: &usize| i % m == 0 || *i == n;
+                let every: Vec<usize> = (1..=n).filter(on_stride).collect();
+                let others: Vec<usize> = (1..=n).filter(|i| !on_stride(i)).collect();
+                assert_eq!(list(GridPoints::EveryNth(m)), every, "n {n}, m {m}");
+                assert_eq!(
+                    list(GridPoints::OthersThanEveryNth(m)),
+                    others,
+                    "n {n}, m {m}"
+                );
+                assert_eq!(list(GridPoints::All), (1..=n).collect::<Vec<_>>());
+            }
+        }
+    }
 }

@@ -321,19 +321,24 @@ impl GroupKinematics {
         }
         for s in &self.lane_steps {
             let (parent, out) = pair_mut(&mut self.lane_poses, s.parent, s.child);
-            parent.compose_into(&s.origin, out);
             match s.motion {
-                Motion::Fixed => {}
-                Motion::Rotation { axis, coordinate } => {
+                Motion::Rotation {
+                    coordinate: Some(axis),
+                    ..
+                } => {
                     let (sin, cos) = s.source.lane_value(vars).sin_cos();
-                    match coordinate {
-                        Some((k, flip)) => out.rotate_axis_in_place(k, flip, cos, sin),
-                        None => *out = out.then_rotation(&axis.into_inner().into(), cos, sin),
-                    }
+                    parent.compose_rotated_into(&s.origin, axis, cos, sin, out);
+                }
+                Motion::Rotation { axis, .. } => {
+                    let (sin, cos) = s.source.lane_value(vars).sin_cos();
+                    parent.compose_into(&s.origin, out);
+                    *out = out.then_rotation(&axis.into_inner().into(), cos, sin);
                 }
                 Motion::Translation(axis) => {
+                    parent.compose_into(&s.origin, out);
                     out.translate_in_place(&axis.into(), s.source.lane_value(vars))
                 }
+                Motion::Fixed => parent.compose_into(&s.origin, out),
             }
         }
     }

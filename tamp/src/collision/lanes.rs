@@ -113,6 +113,32 @@ impl LaneFrame {
         }
     }
 
+    /// Writes `self * f` followed by a rotation about coordinate axis `k` (negative when
+    /// `flip`) into `out`: a revolute joint on a coordinate axis in one pass, with no
+    /// copy of the unrotated frame when `f` is a pure translation.
+    #[inline(always)]
+    pub fn compose_rotated_into(
+        &self,
+        f: &Frame,
+        (k, flip): (usize, bool),
+        c: f32x8,
+        s: f32x8,
+        out: &mut LaneFrame,
+    ) {
+        if !f.pure_translation {
+            self.compose_into(f, out);
+            out.rotate_axis_in_place(k, flip, c, s);
+            return;
+        }
+        out.t = self.point_const(&f.t);
+        let s = if flip { -s } else { s };
+        let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+        let (u, v) = (&self.r[i], &self.r[j]);
+        out.r[k] = self.r[k];
+        out.r[i] = [0, 1, 2].map(|r| v[r].mul_add(s, u[r] * c));
+        out.r[j] = [0, 1, 2].map(|r| u[r].mul_neg_add(s, v[r] * c));
+    }
+
     /// A rotation about coordinate axis `k` (negative when `flip`) applied in place: only
     /// two columns change.
     #[inline(always)]
