@@ -6,7 +6,7 @@
 use super::lanes::{LANES, LaneFrame, LanePoint, distance_squared};
 use super::{Checker, MAX_SPHERES};
 use crate::geometry::LaneShape;
-use wide::{CmpLe, f32x8};
+use wide::{CmpGe, CmpLe, f32x8};
 
 /// Added to every radius in the lane pass, so that f32 rounding in its kinematics (a
 /// different evaluation order from the scalar pass) cannot prove free what is not.
@@ -21,8 +21,9 @@ pub(super) struct LaneState {
     sphere_batch: Vec<u64>,
     batch: u64,
     world: Vec<LaneShape>,
-    /// The world shapes' bounding boxes, packed for the cull.
-    world_boxes: Vec<([f32; 3], [f32; 3])>,
+    /// The world shapes' bounding boxes, eight shapes to a block (minima x, y, z, then
+    /// maxima), for culling them eight at a time. Unused lanes hold empty boxes.
+    world_boxes: Vec<[f32x8; 6]>,
     /// Per moving pair, the squared distance within which their bounds may touch.
     pair_reach: Vec<f32>,
     /// Per body, its primitives (bodies with many spheres).
@@ -43,8 +44,18 @@ impl Checker {
             world: self.world.iter().map(LaneShape::new).collect(),
             world_boxes: self
                 .world
-                .iter()
-                .map(|w| (w.aabb.mins.into(), w.aabb.maxs.into()))
+                .chunks(LANES)
+                .map(|block| {
+                    std::array::from_fn(|c| {
+                        let (axis, max) = (c % 3, c >= 3);
+                        f32x8::new(std::array::from_fn(|l| match (block.get(l), max) {
+                            (Some(w), false) => w.aabb.mins[axis],
+                            (Some(w), true) => w.aabb.maxs[axis],
+                            (None, false) => f32::INFINITY,
+                            (None, true) => f32::NEG_INFINITY,
+                        }))
+                    })
+                })
                 .collect(),
             pair_reach: self
                 .moving_pairs
@@ -130,41 +141,50 @@ impl Checker {
             // The box around the body's bound in every lane: shapes it misses are skipped
             // for all lanes with one scalar test.
             let (lo, hi) = lane_box(&self.lanes.bounds[k], self.bodies[k].bound.1 + PAD);
-            for wi in 0..self.world.len() {
-                let (mins, maxs) = &self.lanes.world_boxes[wi];
-                if (0..3).any(|a| hi[a] < mins[a] || lo[a] > maxs[a]) {
-                    continue;
-                }
-                tests += 1;
-                let w = &self.lanes.world[wi];
-                let bound = &self.lanes.bounds[k];
-                let mut near = w.near(bound, radius) & open;
-                if !near.any() {
-                    continue;
-                }
-                near &= w.touches(bound, radius);
-                if !near.any() {
-                    continue;
-                }
-                let hit = if self.bodies[k].spheres.len() > MAX_SPHERES {
-                    near
-                } else {
-                    let (w, b, frame) =
-                        (&self.lanes.world[wi], &self.bodies[k], self.body_frame(k));
-                    let hit = w.balls_touch(frame, &b.spheres, PAD, near, false);
-                    tests += b.spheres.len() as u64;
-                    if hit.any() {
-                        proved |= w.balls_touch(frame, &b.inner, -PAD, hit, true);
+            let (lo, hi) = (lo.map(f32x8::splat), hi.map(f32x8::splat));
+            for block in 0..self.lanes.world_boxes.len() {
+                let m = &self.lanes.world_boxes[block];
+                let overlap = hi[0].cmp_ge(m[0])
+                    & hi[1].cmp_ge(m[1])
+                    & hi[2].cmp_ge(m[2])
+                    & lo[0].cmp_le(m[3])
+                    & lo[1].cmp_le(m[4])
+                    & lo[2].cmp_le(m[5]);
+                let mut shapes = overlap.move_mask() as u32;
+                while shapes != 0 {
+                    let wi = block * LANES + shapes.trailing_zeros() as usize;
+                    shapes &= shapes - 1;
+                    tests += 1;
+                    let w = &self.lanes.world[wi];
+                    let bound = &self.lanes.bounds[k];
+                    let mut near = w.near(bound, radius) & open;
+                    if !near.any() {
+                        continue;
                     }
-                    hit
-                };
-                open &= !hit;
-                if open.move_mask() == 0 || proved.any() {
-                    if proved.any() {
-                        self.lanes.last_contact = i;
+                    near &= w.touches(bound, radius);
+                    if !near.any() {
+                        continue;
                     }
-                    self.stats.sphere_tests += tests * LANES as u64;
-                    return (!(open.move_mask() as u32) & full, proved.move_mask() as u32);
+                    let hit = if self.bodies[k].spheres.len() > MAX_SPHERES {
+                        near
+                    } else {
+                        let (w, b, frame) =
+                            (&self.lanes.world[wi], &self.bodies[k], self.body_frame(k));
+                        let hit = w.balls_touch(frame, &b.spheres, PAD, near, false);
+                        tests += b.spheres.len() as u64;
+                        if hit.any() {
+                            proved |= w.balls_touch(frame, &b.inner, -PAD, hit, true);
+                        }
+                        hit
+                    };
+                    open &= !hit;
+                    if open.move_mask() == 0 || proved.any() {
+                        if proved.any() {
+                            self.lanes.last_contact = i;
+                        }
+                        self.stats.sphere_tests += tests * LANES as u64;
+                        return (!(open.move_mask() as u32) & full, proved.move_mask() as u32);
+                    }
                 }
             }
         }
