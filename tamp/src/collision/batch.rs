@@ -3,7 +3,7 @@
 //! scalar check, which decides them with the exact queries. So the batch changes how fast
 //! an answer comes, never the answer.
 
-use super::lanes::{LANES, LaneFrame, LanePoint, distance_squared};
+use super::lanes::{LANES, LaneFrame, LanePoint, distance_squared, lane_max, lane_min};
 use super::{Checker, MAX_SPHERES};
 use crate::geometry::LaneShape;
 use wide::{CmpGe, CmpLe, f32x8};
@@ -250,20 +250,7 @@ impl Checker {
 /// The box holding a ball of radius `r` around the point of every lane.
 #[inline]
 fn lane_box(c: &LanePoint, r: f32) -> ([f32; 3], [f32; 3]) {
-    // A tree of plain comparisons (the lanes hold finite numbers, so no NaN handling),
-    // which the compiler turns into a few vector min and max instructions.
-    #[inline(always)]
-    fn fold(v: [f32; 8], pick: impl Fn(f32, f32) -> f32) -> f32 {
-        let a = [
-            pick(v[0], v[4]),
-            pick(v[1], v[5]),
-            pick(v[2], v[6]),
-            pick(v[3], v[7]),
-        ];
-        let b = [pick(a[0], a[2]), pick(a[1], a[3])];
-        pick(b[0], b[1])
-    }
-    let lo = |a: usize| fold(c[a].to_array(), |x, y| if x < y { x } else { y }) - r;
-    let hi = |a: usize| fold(c[a].to_array(), |x, y| if x > y { x } else { y }) + r;
+    let lo = |a: usize| lane_min(c[a]) - r;
+    let hi = |a: usize| lane_max(c[a]) + r;
     ([lo(0), lo(1), lo(2)], [hi(0), hi(1), hi(2)])
 }

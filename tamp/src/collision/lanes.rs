@@ -177,6 +177,32 @@ impl LaneFrame {
     }
 }
 
+/// The smallest lane of `v` (lanes hold no NaN).
+#[inline(always)]
+pub(crate) fn lane_min(v: f32x8) -> f32 {
+    fold(v.to_array(), |x, y| if x < y { x } else { y })
+}
+
+/// The largest lane of `v` (lanes hold no NaN).
+#[inline(always)]
+pub(crate) fn lane_max(v: f32x8) -> f32 {
+    fold(v.to_array(), |x, y| if x > y { x } else { y })
+}
+
+/// A tree of plain comparisons over the lanes: three levels deep, so the compiler makes
+/// a few vector min or max instructions of it (no NaN handling: the lanes are numbers).
+#[inline(always)]
+fn fold(v: [f32; 8], pick: impl Fn(f32, f32) -> f32) -> f32 {
+    let a = [
+        pick(v[0], v[4]),
+        pick(v[1], v[5]),
+        pick(v[2], v[6]),
+        pick(v[3], v[7]),
+    ];
+    let b = [pick(a[0], a[2]), pick(a[1], a[3])];
+    pick(b[0], b[1])
+}
+
 /// Squared distance between two points, per lane.
 #[inline]
 pub(crate) fn distance_squared(a: &LanePoint, b: &LanePoint) -> f32x8 {

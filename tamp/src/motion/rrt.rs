@@ -1,6 +1,7 @@
 //! RRT-Connect (Kuffner and LaValle): two trees, one from the start and one from the goals,
 //! each extending toward random samples and then greedily connecting to the other.
 
+use crate::collision::lanes::lane_min;
 use crate::collision::{Checker, GridPoints};
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -200,15 +201,9 @@ impl Tree {
         }
         self.query = query;
         // The smallest distance, then the first node among the lanes that hold it.
-        let d = best.to_array();
-        let min = d
-            .into_iter()
-            .fold(f32::INFINITY, |a, b| if b < a { b } else { a });
+        let min = lane_min(best);
         let tied = best.cmp_eq(f32x8::splat(min));
-        let i = tied.blend(best_i, f32x8::splat(f32::INFINITY)).to_array();
-        let first = i
-            .into_iter()
-            .fold(f32::INFINITY, |a, b| if b < a { b } else { a });
+        let first = lane_min(tied.blend(best_i, f32x8::splat(f32::INFINITY)));
         (first as u32, f64::from(min.sqrt()))
     }
 
