@@ -85,3 +85,82 @@ fn explains_failures() {
             .contains("no goal configuration is valid: torso_lift_link touches wrist_roll_link")
     );
 }
+
+/// A two-problem MotionBenchMaker file: a swing of the arm past a box, and a problem whose
+/// goal is inside the box (flagged valid by the file, refused by our model).
+fn mbm_file(start_len: usize) -> String {
+    let start: Vec<f64> = [0.1, 1.32, 1.4, -0.2, 1.72, 0.0, 1.66, 0.0][..start_len].to_vec();
+    let problem = |goal: [f64; 8]| {
+        serde_json::json!({
+            "box": [{"name": "shelf", "half_extents": [0.2, 0.2, 0.02],
+                     "position": [0.75, 0.0, 0.45], "orientation_quat_xyzw": [0.0, 0.0, 0.0, 1.0]}],
+            "start": start, "goals": [goal], "valid": true
+        })
+    };
+    serde_json::json!({
+        "robot": "fetch",
+        "joints": ["torso_lift_joint", "shoulder_pan_joint", "shoulder_lift_joint",
+                   "upperarm_roll_joint", "elbow_flex_joint", "forearm_roll_joint",
+                   "wrist_flex_joint", "wrist_roll_joint"],
+        "problems": {"tiny": [
+            problem([0.2, -0.6, 0.3, 0.0, 1.2, 0.0, 1.2, 0.0]),
+            problem([0.1, 0.0, 0.5, 0.0, 0.0, 0.0, 0.0, 0.0]),
+        ]}
+    })
+    .to_string()
+}
+
+#[test]
+fn benchmarks_a_motionbenchmaker_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let (file, out) = (dir.path().join("p.json"), dir.path().join("r.json"));
+    std::fs::write(&file, mbm_file(8)).unwrap();
+    let o = migu(&[
+        "bench",
+        "mbm",
+        file.to_str().unwrap(),
+        "--search-stride",
+        "2",
+        "--json",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let tiny = &v["sets"]["tiny"];
+    assert_eq!(tiny["problems"], 2);
+    assert_eq!(
+        tiny["valid"], 1,
+        "the goal inside the shelf is refused: {v}"
+    );
+    assert_eq!(tiny["solved"], 1);
+    assert_eq!(tiny["recheck_failures"], 0);
+    let rows = v["problems"].as_array().unwrap();
+    assert_eq!(
+        (rows[0]["valid"].as_bool(), rows[0]["solved"].as_bool()),
+        (Some(true), Some(true))
+    );
+    assert_eq!(rows[1]["valid"].as_bool(), Some(false));
+    // A start with too few values is refused with the problem it is in.
+    std::fs::write(&file, mbm_file(7)).unwrap();
+    let o = migu(&[
+        "bench",
+        "mbm",
+        file.to_str().unwrap(),
+        "--search-stride",
+        "0",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = migu(&["bench", "mbm", file.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("problems.tiny[0]") && err.contains("one per joint"),
+        "{err}"
+    );
+}

@@ -108,6 +108,11 @@ pub struct MbmArgs {
     /// Time limit per problem (s).
     #[arg(long, default_value_t = 1.0)]
     time_limit: f64,
+    /// While the trees grow, check every N-th point of an edge's grid (and its end); the
+    /// rest of a found path's points after. 1 checks every point at once.
+    #[arg(long, default_value_t = RrtOptions::default().search_stride,
+          value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
+    search_stride: usize,
     /// Write the results as JSON.
     #[arg(long)]
     json: Option<PathBuf>,
@@ -170,6 +175,7 @@ pub fn bench_mbm(a: &MbmArgs) -> Result<ExitCode, CliError> {
     let opts = RrtOptions {
         seed: a.seed,
         time_limit: Some(Duration::from_secs_f64(a.time_limit)),
+        search_stride: a.search_stride,
         ..RrtOptions::default()
     };
     let group = "arm_with_torso";
