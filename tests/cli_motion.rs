@@ -10,6 +10,17 @@ fn migu(args: &[&str]) -> std::process::Output {
         .unwrap()
 }
 
+/// The JSON a successful run wrote to `out` (the run's stderr shown if it failed).
+fn succeeded_with_json(o: &std::process::Output, out: &std::path::Path) -> serde_json::Value {
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    serde_json::from_str(&std::fs::read_to_string(out).unwrap()).unwrap()
+}
+
 const SCENE: &str = "domains/scenes/table_box.json";
 const GOAL: &str = r#"{"torso_lift_joint": 0.3, "shoulder_pan_joint": 0.2, "shoulder_lift_joint": 0.3, "elbow_flex_joint": 1.2, "wrist_flex_joint": 1.2, "upperarm_roll_joint": 0.0}"#;
 
@@ -30,14 +41,7 @@ fn plans_a_timed_trajectory() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let v = succeeded_with_json(&o, &out);
     assert_eq!(v["trajectory"]["joints"].as_array().unwrap().len(), 8);
     assert!(v["duration_s"].as_f64().unwrap() > 0.0);
     let last = v["path"]
@@ -124,14 +128,7 @@ fn benchmarks_a_motionbenchmaker_file() {
         "--json",
         out.to_str().unwrap(),
     ]);
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let v = succeeded_with_json(&o, &out);
     let tiny = &v["sets"]["tiny"];
     assert_eq!(tiny["problems"], 2);
     assert_eq!(
