@@ -2,9 +2,9 @@
 //! objects, against itself (allowed pairs skipped), and a held object moving with the
 //! gripper. One configuration goes through the scalar pass (`scalar`): bounding sphere,
 //! sphere model, inscribed spheres, and an exact parry query only where those cannot tell.
-//! A segment's configurations go eight at a time through the lane pass (`batch`, on the
-//! lane kinematics of `kinematics` and `lanes`), which proves lanes free or in contact and
-//! leaves the rest to the scalar pass.
+//! A segment's configurations (`segment`) go eight at a time through the lane pass
+//! (`batch`, on the lane kinematics of `kinematics` and `lanes`), which proves lanes free or
+//! in contact and leaves the rest to the scalar pass.
 
 use crate::errors::{Result, TampError};
 use crate::geometry::{CLEARANCE, WorldShape, link_distance};
@@ -20,7 +20,9 @@ mod batch;
 mod kinematics;
 pub(crate) mod lanes;
 mod scalar;
+mod segment;
 use kinematics::GroupKinematics;
+pub use segment::GridPoints;
 
 /// Links with more spheres than this go straight to exact tests (big static primitives).
 const MAX_SPHERES: usize = 24;
@@ -160,42 +162,6 @@ pub struct Checker {
     stamp: u64,
     /// Work counters.
     pub stats: CheckStats,
-}
-
-/// Which points of a segment's grid (`i / n` for `i` in `1..=n`) a check visits.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum GridPoints {
-    /// Every point.
-    All,
-    /// Every `m`-th point and the end: a grid `m` times coarser, nested in the fine one.
-    EveryNth(usize),
-    /// The points `EveryNth(m)` leaves out.
-    OthersThanEveryNth(usize),
-}
-
-impl GridPoints {
-    /// How many points of a grid of `n` steps are visited.
-    fn count(self, n: usize) -> usize {
-        match self {
-            GridPoints::All => n,
-            GridPoints::EveryNth(m) => n / m.max(1) + usize::from(n % m.max(1) != 0),
-            GridPoints::OthersThanEveryNth(m) => n - GridPoints::EveryNth(m).count(n),
-        }
-    }
-
-    /// The grid index of the `p`-th visited point (from 0), in order along the segment.
-    fn index(self, p: usize, n: usize) -> usize {
-        match self {
-            GridPoints::All => p + 1,
-            GridPoints::EveryNth(m) => ((p + 1) * m.max(1)).min(n),
-            // The points between multiples of `m`, `m - 1` of them per stretch (none is
-            // left when `m` is 1).
-            GridPoints::OthersThanEveryNth(m) => {
-                let m = m.max(2);
-                p / (m - 1) * m + p % (m - 1) + 1
-            }
-        }
-    }
 }
 
 /// The planar pose of a robot root: (x, y, yaw) at a height.
@@ -457,119 +423,6 @@ impl Checker {
                 .all(|(v, x)| *x >= v.limits.lower - 1e-9 && *x <= v.limits.upper + 1e-9)
     }
 
-    /// Whether the straight segment from `a` to `b` is valid, checked at `resolution` (the
-    /// largest joint step between checks), eight evenly spread points first so collisions
-    /// show early. `a` is assumed valid; `b` is checked. Configurations go through the sphere pass
-    /// [`LANES`](lanes::LANES) at a time; those it cannot prove free, through [`Checker::contact`].
-    pub fn segment_valid(&mut self, a: &[f64], b: &[f64], resolution: f64) -> bool {
-        self.segment_points_valid(a, b, resolution, GridPoints::All)
-    }
-
-    /// Whether `points` of the segment's grid at `resolution` are valid (the grid of
-    /// [`Checker::segment_valid`]). Checking every `m`-th point first and the others later
-    /// checks the same grid in two passes: see [`GridPoints`].
-    pub fn segment_points_valid(
-        &mut self,
-        a: &[f64],
-        b: &[f64],
-        resolution: f64,
-        points: GridPoints,
-    ) -> bool {
-        if self.static_contact.is_some() || !self.within_limits(b) {
-            return false;
-        }
-        let span = a
-            .iter()
-            .zip(b)
-            .map(|(x, y)| (x - y).abs())
-            .fold(0.0, f64::max);
-        let n = (span / resolution).ceil().max(1.0) as usize;
-        // The first batch rakes the whole segment, the end included, at eight evenly
-        // spaced points: most extensions fail, and a collision anywhere along the
-        // segment then costs one batch. The rest go in order, so each later batch spans a
-        // short stretch and its bodies' boxes miss most obstacles.
-        let k = points.count(n);
-        let mut rake = [0usize; lanes::LANES];
-        let mut spread = 0;
-        for j in (1..=lanes::LANES).rev() {
-            let at = (k * j).div_ceil(lanes::LANES);
-            if at > 0 && (spread == 0 || rake[spread - 1] != at - 1) {
-                rake[spread] = at - 1;
-                spread += 1;
-            }
-        }
-        let rake = &rake[..spread];
-        let order = rake
-            .iter()
-            .copied()
-            .chain((0..k).filter(|p| !rake.contains(p)))
-            .map(|p| points.index(p, n));
-        self.grid_valid(a, b, n, order)
-    }
-
-    /// Whether the points `i / n` of the segment, for `i` from `order`, are valid, checked
-    /// a batch at a time in that order.
-    fn grid_valid(
-        &mut self,
-        a: &[f64],
-        b: &[f64],
-        n: usize,
-        mut order: impl Iterator<Item = usize>,
-    ) -> bool {
-        let mut vars = std::mem::take(&mut self.segment_lanes);
-        let mut q = std::mem::take(&mut self.segment);
-        let mut valid = true;
-        // Points are made a batch at a time, straight into lanes: most segments fail in
-        // the first batch.
-        loop {
-            let mut t = [0.0; lanes::LANES];
-            let mut used = 0;
-            for i in order.by_ref().take(lanes::LANES) {
-                t[used] = i as f64 / n as f64;
-                used += 1;
-            }
-            if used == 0 {
-                break;
-            }
-            // Unused lanes repeat the last point.
-            for l in used..lanes::LANES {
-                t[l] = t[used - 1];
-            }
-            // Each lane value is the f64 point rounded, as the scalar pass rounds it.
-            vars.clear();
-            vars.extend(a.iter().zip(b).map(|(x, y)| {
-                let d = y - x;
-                wide::f32x8::new(t.map(|t| (x + d * t) as f32))
-            }));
-            let (maybe, proved) = self.lanes_to_check(&vars);
-            let in_use = (1 << used) - 1;
-            if proved & in_use != 0 {
-                self.stats.inner_contacts += 1;
-                valid = false;
-                break;
-            }
-            let maybe = maybe & in_use;
-            // Lanes proved free count here; the others count in `moving_collide`.
-            self.stats.configurations += (used - maybe.count_ones() as usize) as u64;
-            let mut bits = maybe;
-            while bits != 0 {
-                let l = bits.trailing_zeros() as usize;
-                bits &= bits - 1;
-                q.clear();
-                q.extend(a.iter().zip(b).map(|(x, y)| x + (y - x) * t[l]));
-                if self.moving_collide(&q) {
-                    valid = false;
-                    break;
-                }
-            }
-            if !valid {
-                break;
-            }
-        }
-        (self.segment, self.segment_lanes) = (q, vars);
-        valid
-    }
-
     /// The smallest distance from the robot (and the held object) to the world (exact).
     pub fn min_distance(&mut self, q: &[f64]) -> f64 {
         self.place(q);
@@ -596,32 +449,4 @@ impl Checker {
 fn held_shapes(s: &Shape) -> LinkShapes {
     let w = WorldShape::new("held", s, &Isometry3::identity());
     vec![(w.shape_pose, w.shape)]
-}
-
-#[cfg(test)]
-mod tests {
-    use super::GridPoints;
-
-    /// Counted and indexed, each part of a grid is exactly the set it names, in order
-    /// along the segment; a stride's two parts split the grid.
-    #[test]
-    fn grid_points_enumerate_the_sets_they_name() {
-        for n in 1..200 {
-            for m in 1..12 {
-                let list = |g: GridPoints| -> Vec<usize> {
-                    (0..g.count(n)).map(|p| g.index(p, n)).collect()
-                };
-                let on_stride = |i: &usize| i % m == 0 || *i == n;
-                let every: Vec<usize> = (1..=n).filter(on_stride).collect();
-                let others: Vec<usize> = (1..=n).filter(|i| !on_stride(i)).collect();
-                assert_eq!(list(GridPoints::EveryNth(m)), every, "n {n}, m {m}");
-                assert_eq!(
-                    list(GridPoints::OthersThanEveryNth(m)),
-                    others,
-                    "n {n}, m {m}"
-                );
-                assert_eq!(list(GridPoints::All), (1..=n).collect::<Vec<_>>());
-            }
-        }
-    }
 }

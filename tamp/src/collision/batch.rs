@@ -139,18 +139,10 @@ impl Checker {
             let k = self.moving_bodies[i];
             let radius = f32x8::splat(self.bodies[k].bound.1 + PAD);
             // The box around the body's bound in every lane: shapes it misses are skipped
-            // for all lanes with one scalar test.
+            // for all lanes, eight shapes per test.
             let (lo, hi) = lane_box(&self.lanes.bounds[k], self.bodies[k].bound.1 + PAD);
-            let (lo, hi) = (lo.map(f32x8::splat), hi.map(f32x8::splat));
             for block in 0..self.lanes.world_boxes.len() {
-                let m = &self.lanes.world_boxes[block];
-                let overlap = hi[0].cmp_ge(m[0])
-                    & hi[1].cmp_ge(m[1])
-                    & hi[2].cmp_ge(m[2])
-                    & lo[0].cmp_le(m[3])
-                    & lo[1].cmp_le(m[4])
-                    & lo[2].cmp_le(m[5]);
-                let mut shapes = overlap.move_mask() as u32;
+                let mut shapes = boxes_meeting(&self.lanes.world_boxes[block], lo, hi);
                 while shapes != 0 {
                     let wi = block * LANES + shapes.trailing_zeros() as usize;
                     shapes &= shapes - 1;
@@ -245,6 +237,16 @@ impl Checker {
             _ => f32x8::splat(f32::from_bits(u32::MAX)),
         }
     }
+}
+
+/// The shapes of a block of packed boxes (bits) that meet the box from `lo` to `hi`.
+#[inline]
+fn boxes_meeting(block: &[f32x8; 6], lo: [f32; 3], hi: [f32; 3]) -> u32 {
+    let (lo, hi) = (lo.map(f32x8::splat), hi.map(f32x8::splat));
+    let meets = (0..3).fold(f32x8::splat(f32::from_bits(u32::MAX)), |m, a| {
+        m & hi[a].cmp_ge(block[a]) & lo[a].cmp_le(block[a + 3])
+    });
+    meets.move_mask() as u32
 }
 
 /// The box holding a ball of radius `r` around the point of every lane.
