@@ -143,8 +143,7 @@ fn benchmarks_a_motionbenchmaker_file() {
         (Some(true), Some(true))
     );
     assert_eq!(rows[1]["valid"].as_bool(), Some(false));
-    // A start with too few values is refused with the problem it is in.
-    std::fs::write(&file, mbm_file(7)).unwrap();
+    // A stride of 0 is refused by name.
     let o = migu(&[
         "bench",
         "mbm",
@@ -153,6 +152,9 @@ fn benchmarks_a_motionbenchmaker_file() {
         "0",
     ]);
     assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--search-stride"));
+    // A start with too few values is refused with the problem it is in.
+    std::fs::write(&file, mbm_file(7)).unwrap();
     let o = migu(&["bench", "mbm", file.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
