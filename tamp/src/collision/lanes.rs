@@ -125,29 +125,15 @@ impl LaneFrame {
         s: f32x8,
         out: &mut LaneFrame,
     ) {
-        if !f.pure_translation {
+        if f.pure_translation {
+            out.t = self.point_const(&f.t);
+            out.r[k] = self.r[k];
+            axis_rotated(&self.r, k, flip, c, s, &mut out.r);
+        } else {
             self.compose_into(f, out);
-            out.rotate_axis_in_place(k, flip, c, s);
-            return;
+            let r = out.r;
+            axis_rotated(&r, k, flip, c, s, &mut out.r);
         }
-        out.t = self.point_const(&f.t);
-        let s = if flip { -s } else { s };
-        let (i, j) = ((k + 1) % 3, (k + 2) % 3);
-        let (u, v) = (&self.r[i], &self.r[j]);
-        out.r[k] = self.r[k];
-        out.r[i] = [0, 1, 2].map(|r| v[r].mul_add(s, u[r] * c));
-        out.r[j] = [0, 1, 2].map(|r| u[r].mul_neg_add(s, v[r] * c));
-    }
-
-    /// A rotation about coordinate axis `k` (negative when `flip`) applied in place: only
-    /// two columns change.
-    #[inline(always)]
-    pub fn rotate_axis_in_place(&mut self, k: usize, flip: bool, c: f32x8, s: f32x8) {
-        let s = if flip { -s } else { s };
-        let (i, j) = ((k + 1) % 3, (k + 2) % 3);
-        let (u, v) = (self.r[i], self.r[j]);
-        self.r[i] = [0, 1, 2].map(|r| v[r].mul_add(s, u[r] * c));
-        self.r[j] = [0, 1, 2].map(|r| u[r].mul_neg_add(s, v[r] * c));
     }
 
     /// A translation `axis * d` (per lane) applied in place.
@@ -175,6 +161,25 @@ impl LaneFrame {
         let dot = |c: &[f32x8; 3]| c[2].mul_add(d[2], c[1].mul_add(d[1], c[0] * d[0]));
         [dot(&self.r[0]), dot(&self.r[1]), dot(&self.r[2])]
     }
+}
+
+/// Writes into `out` the two columns of rotation `r` after axis `k` (cyclically) once
+/// `r` is followed by a rotation about `k` with cosines `c` and sines `s` (negative when
+/// `flip`); the column of `k` is the caller's.
+#[inline(always)]
+fn axis_rotated(
+    r: &[[f32x8; 3]; 3],
+    k: usize,
+    flip: bool,
+    c: f32x8,
+    s: f32x8,
+    out: &mut [[f32x8; 3]; 3],
+) {
+    let s = if flip { -s } else { s };
+    let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+    let (u, v) = (&r[i], &r[j]);
+    out[i] = [0, 1, 2].map(|n| v[n].mul_add(s, u[n] * c));
+    out[j] = [0, 1, 2].map(|n| u[n].mul_neg_add(s, v[n] * c));
 }
 
 /// The smallest lane of `v` (lanes hold no NaN).
