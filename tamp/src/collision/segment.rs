@@ -122,10 +122,11 @@ impl Checker {
             }
             // Each lane value is the f64 point rounded, as the scalar pass rounds it.
             vars.clear();
-            vars.extend(a.iter().zip(b).map(|(x, y)| {
-                let d = y - x;
-                wide::f32x8::new(t.map(|t| (x + d * t) as f32))
-            }));
+            vars.extend(
+                a.iter()
+                    .zip(b)
+                    .map(|(x, y)| wide::f32x8::new(t.map(|t| lerp(*x, *y, t) as f32))),
+            );
             let (maybe, proved) = self.lanes_to_check(&vars);
             let in_use = (1 << used) - 1;
             if proved & in_use != 0 {
@@ -141,7 +142,7 @@ impl Checker {
                 let l = bits.trailing_zeros() as usize;
                 bits &= bits - 1;
                 q.clear();
-                q.extend(a.iter().zip(b).map(|(x, y)| x + (y - x) * t[l]));
+                q.extend(a.iter().zip(b).map(|(x, y)| lerp(*x, *y, t[l])));
                 if self.moving_collide(&q) {
                     valid = false;
                     break;
@@ -154,6 +155,13 @@ impl Checker {
         (self.segment, self.segment_lanes) = (q, vars);
         valid
     }
+}
+
+/// The point a fraction `t` of the way from `x` to `y`: one formula for the lanes and the
+/// scalar pass, so both see the same f64 points.
+#[inline(always)]
+fn lerp(x: f64, y: f64, t: f64) -> f64 {
+    x + (y - x) * t
 }
 
 #[cfg(test)]
