@@ -113,10 +113,9 @@ impl Checker {
         );
     }
 
-    /// For one configuration per lane, transposed (`vars[k]`: variable `k` in every lane;
-    /// within limits; the static bodies known free): the
-    /// lanes (bits) the sphere pass cannot prove free, and among them those whose contact
-    /// inscribed spheres prove.
+    /// For one configuration per lane, given transposed (`vars[k]`: variable `k` in every
+    /// lane), within limits, the static bodies known free: the lanes (bits) the sphere pass
+    /// cannot prove free, and among them those whose contact inscribed spheres prove.
     pub(super) fn lanes_to_check(&mut self, vars: &[f32x8]) -> (u32, u32) {
         self.kinematics.place_lanes(vars);
         self.lanes.batch += 1;
