@@ -198,35 +198,43 @@ impl LaneShape {
         }
     }
 
-    /// Lanes of `want` where some ball (centre placed by `frame` in each lane, radius
-    /// `radius + pad`) may overlap the shape, as [`LaneShape::touches`]; with `surely`,
-    /// certainly overlaps, so never for meshes. Stops once every lane of `want` is hit.
+    /// `frame` (a body's pose per lane) expressed in the shape's frame: with it each ball
+    /// centre reaches the shape's frame in one transform instead of two.
+    #[inline]
+    pub fn frame_local(&self, frame: &LaneFrame) -> LaneFrame {
+        frame.premultiplied(&self.rows, &self.offset)
+    }
+
+    /// Lanes of `want` where some ball (centre placed by `local`, a body's pose per lane
+    /// from [`LaneShape::frame_local`], radius `radius + pad`) may overlap the shape, as
+    /// [`LaneShape::touches`]; with `surely`, certainly overlaps, so never for meshes.
+    /// Stops once every lane of `want` is hit.
     #[inline]
     pub fn balls_touch(
         &self,
-        frame: &LaneFrame,
+        local: &LaneFrame,
         balls: &[(Point3<f32>, f32)],
         pad: f32,
         want: f32x8,
         surely: bool,
     ) -> f32x8 {
         match self.primitive {
-            Primitive::Cuboid(h) => self.any_ball(frame, balls, pad, want, |x, y, z, r| {
+            Primitive::Cuboid(h) => self.any_ball(local, balls, pad, want, |x, y, z, r| {
                 cuboid_touches(h, x, y, z, r)
             }),
-            Primitive::Ball(radius) => self.any_ball(frame, balls, pad, want, |x, y, z, r| {
+            Primitive::Ball(radius) => self.any_ball(local, balls, pad, want, |x, y, z, r| {
                 ball_touches(radius, x, y, z, r)
             }),
             Primitive::Cylinder {
                 radius,
                 half_length,
-            } => self.any_ball(frame, balls, pad, want, |x, y, z, r| {
+            } => self.any_ball(local, balls, pad, want, |x, y, z, r| {
                 cylinder_touches(radius, half_length, x, y, z, r)
             }),
             Primitive::Capsule {
                 radius,
                 half_length,
-            } => self.any_ball(frame, balls, pad, want, |x, y, z, r| {
+            } => self.any_ball(local, balls, pad, want, |x, y, z, r| {
                 capsule_touches(radius, half_length, x, y, z, r)
             }),
             Primitive::Mesh if surely => f32x8::ZERO,
@@ -239,7 +247,7 @@ impl LaneShape {
     #[inline(always)]
     fn any_ball(
         &self,
-        frame: &LaneFrame,
+        local: &LaneFrame,
         balls: &[(Point3<f32>, f32)],
         pad: f32,
         want: f32x8,
@@ -247,7 +255,7 @@ impl LaneShape {
     ) -> f32x8 {
         let mut hit = f32x8::ZERO;
         for (c, r) in balls {
-            let [x, y, z] = self.local(&frame.point_const(&c.coords.into()));
+            let [x, y, z] = local.point_const(&c.coords.into());
             hit |= test(x, y, z, f32x8::splat(r + pad)) & want;
             if hit.move_mask() == want.move_mask() {
                 break;

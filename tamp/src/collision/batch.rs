@@ -119,12 +119,6 @@ impl Checker {
     pub(super) fn lanes_to_check(&mut self, vars: &[f32x8]) -> (u32, u32) {
         self.kinematics.place_lanes(vars);
         self.lanes.batch += 1;
-        for i in 0..self.moving_bodies.len() {
-            let k = self.moving_bodies[i];
-            let b = &self.bodies[k];
-            let bound = self.body_frame(k).point_const(&b.bound.0.coords.into());
-            self.lanes.bounds[k] = bound;
-        }
         let full = (1u32 << LANES) - 1;
         let mut open = f32x8::splat(f32::from_bits(u32::MAX));
         let mut proved = f32x8::ZERO;
@@ -136,6 +130,11 @@ impl Checker {
             std::iter::once(first).chain((0..self.moving_bodies.len()).filter(|&i| i != first));
         for i in order {
             let k = self.moving_bodies[i];
+            // Placed here, not for every body up front: most batches end at the first
+            // body tested. The pair pass below runs only after every body was tested.
+            self.lanes.bounds[k] = self
+                .body_frame(k)
+                .point_const(&self.bodies[k].bound.0.coords.into());
             let radius = f32x8::splat(self.bodies[k].bound.1 + PAD);
             // The box around the body's bound in every lane: shapes it misses are skipped
             // for all lanes, eight shapes per test.
@@ -159,12 +158,12 @@ impl Checker {
                     let hit = if self.bodies[k].spheres.len() > MAX_SPHERES {
                         near
                     } else {
-                        let (w, b, frame) =
-                            (&self.lanes.world[wi], &self.bodies[k], self.body_frame(k));
-                        let hit = w.balls_touch(frame, &b.spheres, PAD, near, false);
+                        let (w, b) = (&self.lanes.world[wi], &self.bodies[k]);
+                        let local = w.frame_local(self.body_frame(k));
+                        let hit = w.balls_touch(&local, &b.spheres, PAD, near, false);
                         tests += b.spheres.len() as u64;
                         if hit.any() {
-                            proved |= w.balls_touch(frame, &b.inner, -PAD, hit, true);
+                            proved |= w.balls_touch(&local, &b.inner, -PAD, hit, true);
                         }
                         hit
                     };

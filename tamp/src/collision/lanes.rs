@@ -154,6 +154,26 @@ impl LaneFrame {
         [row(0), row(1), row(2)]
     }
 
+    /// The rigid transform `x -> m x + offset` (rows `m`) applied after `self`: the frame
+    /// as seen from another one, given that frame's inverse.
+    #[inline(always)]
+    pub fn premultiplied(&self, m: &[[f32x8; 3]; 3], offset: &[f32x8; 3]) -> LaneFrame {
+        let apply = |v: &[f32x8; 3], start: [f32x8; 3]| {
+            [0, 1, 2].map(|k| {
+                m[k][2].mul_add(v[2], m[k][1].mul_add(v[1], m[k][0].mul_add(v[0], start[k])))
+            })
+        };
+        let zero = [f32x8::ZERO; 3];
+        LaneFrame {
+            r: [
+                apply(&self.r[0], zero),
+                apply(&self.r[1], zero),
+                apply(&self.r[2], zero),
+            ],
+            t: apply(&self.t, *offset),
+        }
+    }
+
     /// A world point expressed in this frame (the inverse transform).
     #[inline]
     pub fn inverse_point(&self, p: &LanePoint) -> LanePoint {

@@ -63,11 +63,13 @@ impl Checker {
         if self.static_contact.is_some() || !self.within_limits(b) {
             return false;
         }
+        // A plain comparison, not `f64::max`: its NaN handling is a serial chain of fix-ups,
+        // and the coordinates are finite (within limits).
         let span = a
             .iter()
             .zip(b)
             .map(|(x, y)| (x - y).abs())
-            .fold(0.0, f64::max);
+            .fold(0.0, |m, d| if d > m { d } else { m });
         let n = (span / resolution).ceil().max(1.0) as usize;
         // The first batch rakes the whole segment, the end included, at eight evenly
         // spaced points: most extensions fail, and a collision anywhere along the
