@@ -337,11 +337,12 @@ impl Checker {
             stamp: 1,
             stats: CheckStats::default(),
         };
+        // The lane state first: the scalar pass culls the world with its packed boxes.
+        c.init_lanes();
         // Static bodies cannot change: check them once.
         let q0 = c.group_positions(&c.template.clone());
         c.place(&q0);
         c.static_contact = c.find_contact(true);
-        c.init_lanes();
         Ok(c)
     }
 

@@ -146,6 +146,33 @@ fn touching_and_one_millimetre_near_miss() {
     }
 }
 
+/// A link the group cannot move (the base) inside an obstacle makes every configuration
+/// invalid, with the contact named; the obstacle is the tenth world shape, so it sits in
+/// the second block of the world cull.
+#[test]
+fn a_static_link_in_an_obstacle_invalidates_every_configuration() {
+    let robot = Robot::fetch().unwrap();
+    let (q, _) = reach_pose(&robot);
+    let mut scene = empty_scene();
+    for i in 0..9 {
+        let far = Point3::new(5.0 + i as f64, 5.0, 0.5);
+        scene
+            .obstacles
+            .push(boxed(&format!("far{i}"), [0.1; 3], far));
+    }
+    scene
+        .obstacles
+        .push(boxed("block", [0.05; 3], Point3::new(0.0, 0.0, 0.2)));
+    let mut c = Checker::new(&robot, &scene, "arm_with_torso").unwrap();
+    assert!(!c.is_valid(&q));
+    let contact = c.contact(&q).expect("the base touches the block");
+    assert_eq!(contact.other, "block");
+    assert_eq!(contact.body, "base_link");
+    scene.obstacles.pop();
+    let mut free = Checker::new(&robot, &scene, "arm_with_torso").unwrap();
+    assert!(free.is_valid(&q), "without the block the pose is free");
+}
+
 #[test]
 fn held_object_moves_with_the_gripper() {
     let robot = Robot::fetch().unwrap();

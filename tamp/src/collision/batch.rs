@@ -32,6 +32,19 @@ pub(super) struct LaneState {
     last_contact: usize,
 }
 
+impl LaneState {
+    /// Blocks of eight world shapes in the packed boxes.
+    pub(super) fn world_blocks(&self) -> usize {
+        self.world_boxes.len()
+    }
+
+    /// The shapes of world block `block` (bits) whose boxes meet the box from `lo` to `hi`.
+    #[inline]
+    pub(super) fn shapes_meeting(&self, block: usize, lo: [f32; 3], hi: [f32; 3]) -> u32 {
+        boxes_meeting(&self.world_boxes[block], lo, hi)
+    }
+}
+
 impl Checker {
     /// Lane state for the bodies as placed now (static bodies stay as they are).
     pub(super) fn init_lanes(&mut self) {
@@ -139,8 +152,8 @@ impl Checker {
             // The box around the body's bound in every lane: shapes it misses are skipped
             // for all lanes, eight shapes per test.
             let (lo, hi) = lane_box(&self.lanes.bounds[k], self.bodies[k].bound.1 + PAD);
-            for block in 0..self.lanes.world_boxes.len() {
-                let mut shapes = boxes_meeting(&self.lanes.world_boxes[block], lo, hi);
+            for block in 0..self.lanes.world_blocks() {
+                let mut shapes = self.lanes.shapes_meeting(block, lo, hi);
                 while shapes != 0 {
                     let wi = block * LANES + shapes.trailing_zeros() as usize;
                     shapes &= shapes - 1;

@@ -3,7 +3,7 @@
 //! spheres; a hit of an inscribed sphere proves a contact, and only what remains goes to
 //! parry's exact queries.
 
-use super::{Body, Checker, Contact, Hit, MAX_SPHERES};
+use super::{Body, Checker, Contact, Hit, MAX_SPHERES, lanes};
 use crate::geometry::{link_hits, links_hit};
 use nalgebra::Point3;
 use parry3d::math::{Isometry, Real};
@@ -179,9 +179,19 @@ impl Checker {
 
     fn first_hit(&mut self, bodies: &[usize], pairs: &[(usize, usize)]) -> Option<Hit> {
         for &bi in bodies {
-            for wi in 0..self.world.len() {
-                if self.body_hits_world(bi, wi) {
-                    return Some(Hit::World(bi, wi));
+            // The world shapes whose boxes meet the bound's box, eight per test; the margin
+            // keeps every shape the bound's own test (in f32) could keep.
+            let (c, r) = (self.bound_centres[bi], self.bodies[bi].bound.1);
+            let r = r * (1.0 + 1e-6) + 1e-6;
+            let (lo, hi) = ([c.x - r, c.y - r, c.z - r], [c.x + r, c.y + r, c.z + r]);
+            for block in 0..self.lanes.world_blocks() {
+                let mut shapes = self.lanes.shapes_meeting(block, lo, hi);
+                while shapes != 0 {
+                    let wi = block * lanes::LANES + shapes.trailing_zeros() as usize;
+                    shapes &= shapes - 1;
+                    if self.body_hits_world(bi, wi) {
+                        return Some(Hit::World(bi, wi));
+                    }
                 }
             }
         }
