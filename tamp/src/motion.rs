@@ -3,8 +3,10 @@
 //! re-check of every returned path.
 
 mod rrt;
+mod sampler;
 mod smooth;
 mod timing;
+mod tree;
 
 pub use rrt::{DynamicDomain, PlanFailure, RrtOptions, rrt_connect};
 pub use smooth::shortcut;

@@ -1,15 +1,10 @@
 //! RRT-Connect (Kuffner and LaValle): two trees, one from the start and one from the goals,
 //! each extending toward random samples and then greedily connecting to the other.
 
-use crate::collision::lanes::lane_min;
+use super::sampler::BoxSampler;
+use super::tree::Tree;
 use crate::collision::{Checker, GridPoints};
-use rand::{Rng, SeedableRng};
-use rand_xoshiro::Xoshiro256PlusPlus;
 use std::time::{Duration, Instant};
-use wide::{CmpEq, CmpLt, f32x8};
-
-/// Tree nodes per block of the nearest-neighbour scan.
-const NODES_PER_BLOCK: usize = 8;
 
 /// Consecutive samples dynamic domains may reject before one is extended anyway.
 const MAX_REJECTIONS: usize = 64;
@@ -122,134 +117,6 @@ impl std::fmt::Display for PlanFailure {
     }
 }
 
-struct Tree {
-    dof: usize,
-    nodes: Vec<f64>,
-    parents: Vec<u32>,
-    /// Dynamic-domain radius per node (infinite until an extension from it fails).
-    radii: Vec<f64>,
-    /// Nodes cut from the tree (an edge on their way to the root failed the fine check).
-    cut: Vec<bool>,
-    /// The nodes again in f32, eight to a block and coordinate-major within it
-    /// (`blocks[b * dof + d]` holds coordinate `d` of nodes `8b..8b + 8`), so the
-    /// nearest-neighbour scan measures eight nodes per instruction. Unused lanes are
-    /// infinitely far.
-    blocks: Vec<f32x8>,
-    /// The query point in f32, reused between scans.
-    query: Vec<f32>,
-}
-
-impl Tree {
-    fn new(dof: usize) -> Tree {
-        Tree {
-            dof,
-            nodes: Vec::new(),
-            parents: Vec::new(),
-            radii: Vec::new(),
-            cut: Vec::new(),
-            blocks: Vec::new(),
-            query: Vec::new(),
-        }
-    }
-
-    fn add(&mut self, q: &[f64], parent: u32) -> u32 {
-        let i = self.parents.len();
-        if i % NODES_PER_BLOCK == 0 {
-            self.blocks
-                .extend(std::iter::repeat_n(f32x8::splat(f32::INFINITY), self.dof));
-        }
-        let (block, lane) = (i / NODES_PER_BLOCK, i % NODES_PER_BLOCK);
-        for (d, x) in q.iter().enumerate() {
-            self.blocks[block * self.dof + d].as_array_mut()[lane] = *x as f32;
-        }
-        self.nodes.extend_from_slice(q);
-        self.parents.push(parent);
-        self.radii.push(f64::INFINITY);
-        self.cut.push(false);
-        i as u32
-    }
-
-    fn get(&self, i: u32) -> &[f64] {
-        &self.nodes[i as usize * self.dof..(i as usize + 1) * self.dof]
-    }
-
-    fn len(&self) -> usize {
-        self.parents.len()
-    }
-
-    /// The nearest node by the f32 distance (the first of equals), and that distance.
-    fn nearest(&mut self, q: &[f64]) -> (u32, f64) {
-        let mut query = std::mem::take(&mut self.query);
-        query.clear();
-        query.extend(q.iter().map(|x| *x as f32));
-        // Per lane the best so far (a lane sees nodes in index order); one reduction at
-        // the end instead of a branch per block. Indices ride as f32, exact below 2^24
-        // nodes (the default budget is 100,000).
-        let mut best = f32x8::splat(f32::INFINITY);
-        let mut best_i = f32x8::ZERO;
-        let mut index = f32x8::from([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
-        for block in self.blocks.chunks_exact(self.dof) {
-            let mut d = f32x8::ZERO;
-            for (c, x) in block.iter().zip(&query) {
-                let e = *c - f32x8::splat(*x);
-                d = e.mul_add(e, d);
-            }
-            let closer = d.cmp_lt(best);
-            best = closer.blend(d, best);
-            best_i = closer.blend(index, best_i);
-            index += f32x8::splat(NODES_PER_BLOCK as f32);
-        }
-        self.query = query;
-        // The smallest distance, then the first node among the lanes that hold it.
-        let min = lane_min(best);
-        let tied = best.cmp_eq(f32x8::splat(min));
-        let first = lane_min(tied.blend(best_i, f32x8::splat(f32::INFINITY)));
-        (first as u32, f64::from(min.sqrt()))
-    }
-
-    /// Node `i`, its parent, and so on to a root.
-    fn path_to_root(&self, mut i: u32) -> Vec<u32> {
-        let mut out = vec![i];
-        while self.parents[i as usize] != u32::MAX {
-            i = self.parents[i as usize];
-            out.push(i);
-        }
-        out
-    }
-
-    /// Cuts node `i` and every node below it: the scan never returns them again.
-    fn cut_below(&mut self, i: u32) {
-        self.cut[i as usize] = true;
-        // Parents come before their children, so one pass in index order finds them all.
-        for k in i as usize + 1..self.len() {
-            let p = self.parents[k];
-            if p != u32::MAX && self.cut[p as usize] {
-                self.cut[k] = true;
-            }
-        }
-        for k in i as usize..self.len() {
-            if self.cut[k] {
-                let (block, lane) = (k / NODES_PER_BLOCK, k % NODES_PER_BLOCK);
-                for d in 0..self.dof {
-                    self.blocks[block * self.dof + d].as_array_mut()[lane] = f32::INFINITY;
-                }
-            }
-        }
-    }
-
-    /// The first node on `path` (node, parent, ..., root) whose edge from its parent,
-    /// valid at the search stride, fails at the points between.
-    fn first_bad_edge(&self, checker: &mut Checker, path: &[u32], o: &RrtOptions) -> Option<u32> {
-        path.windows(2)
-            .find(|e| {
-                let (parent, child) = (self.get(e[1]), self.get(e[0]));
-                let rest = GridPoints::OthersThanEveryNth(o.search_stride);
-                !checker.segment_points_valid(parent, child, o.resolution, rest)
-            })
-            .map(|e| e[0])
-    }
-}
-
 fn steer(from: &[f64], to: &[f64], range: f64, out: &mut Vec<f64>) -> bool {
     let d = from
         .iter()
@@ -310,7 +177,7 @@ pub fn rrt_connect(
         .iter()
         .map(|v| (v.limits.lower, v.limits.upper))
         .collect();
-    let mut rng = Xoshiro256PlusPlus::seed_from_u64(o.seed);
+    let mut sampler = BoxSampler::new(&limits, o.seed);
     let mut a = Tree::new(dof);
     let mut b = Tree::new(dof);
     a.add(start, u32::MAX);
@@ -339,14 +206,14 @@ pub fn rrt_connect(
             std::mem::swap(&mut a, &mut b);
             a_is_start = !a_is_start;
         }
-        for (s, (lo, hi)) in sample.iter_mut().zip(&limits) {
-            *s = lo + (hi - lo) * rng.random::<f64>();
-        }
-        let (near, distance) = a.nearest(&sample);
+        let (near, distance_squared) = a.sample_nearest(&mut sampler, &mut sample);
         let radius = a.radii[near as usize];
         // In 8 dimensions a tree whose nodes all have small domains can reject nearly every
         // sample; after a run of rejections one sample is extended as plain RRT would.
-        if o.dynamic_domain.is_some() && distance > radius && rejected < MAX_REJECTIONS {
+        if o.dynamic_domain.is_some()
+            && f64::from(distance_squared) > radius * radius
+            && rejected < MAX_REJECTIONS
+        {
             rejected += 1;
             continue;
         }
@@ -379,11 +246,15 @@ pub fn rrt_connect(
             if reached {
                 let (in_a, in_b) = (a.path_to_root(new_a), b.path_to_root(cur));
                 if o.search_stride > 1 {
-                    if let Some(bad) = a.first_bad_edge(checker, &in_a, o) {
+                    if let Some(bad) =
+                        a.first_bad_edge(checker, &in_a, o.resolution, o.search_stride)
+                    {
                         a.cut_below(bad);
                         break;
                     }
-                    if let Some(bad) = b.first_bad_edge(checker, &in_b, o) {
+                    if let Some(bad) =
+                        b.first_bad_edge(checker, &in_b, o.resolution, o.search_stride)
+                    {
                         b.cut_below(bad);
                         break;
                     }
