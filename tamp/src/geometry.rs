@@ -207,8 +207,9 @@ impl LaneShape {
 
     /// Lanes of `want` where some ball (centre placed by `local`, a body's pose per lane
     /// from [`LaneShape::frame_local`], radius `radius + pad`) may overlap the shape, as
-    /// [`LaneShape::touches`]; with `surely`, certainly overlaps, so never for meshes.
-    /// Stops once every lane of `want` is hit.
+    /// [`LaneShape::touches`]. Stops once every lane of `want` is hit. With `surely`, lanes
+    /// where a ball certainly overlaps (never for meshes), and it stops at the first ball
+    /// that proves any: one proof ends a batch.
     #[inline]
     pub fn balls_touch(
         &self,
@@ -219,22 +220,26 @@ impl LaneShape {
         surely: bool,
     ) -> f32x8 {
         match self.primitive {
-            Primitive::Cuboid(h) => self.any_ball(local, balls, pad, want, |x, y, z, r| {
-                cuboid_touches(h, x, y, z, r)
-            }),
-            Primitive::Ball(radius) => self.any_ball(local, balls, pad, want, |x, y, z, r| {
-                ball_touches(radius, x, y, z, r)
-            }),
+            Primitive::Cuboid(h) => {
+                self.any_ball(local, balls, pad, (want, surely), |x, y, z, r| {
+                    cuboid_touches(h, x, y, z, r)
+                })
+            }
+            Primitive::Ball(radius) => {
+                self.any_ball(local, balls, pad, (want, surely), |x, y, z, r| {
+                    ball_touches(radius, x, y, z, r)
+                })
+            }
             Primitive::Cylinder {
                 radius,
                 half_length,
-            } => self.any_ball(local, balls, pad, want, |x, y, z, r| {
+            } => self.any_ball(local, balls, pad, (want, surely), |x, y, z, r| {
                 cylinder_touches(radius, half_length, x, y, z, r)
             }),
             Primitive::Capsule {
                 radius,
                 half_length,
-            } => self.any_ball(local, balls, pad, want, |x, y, z, r| {
+            } => self.any_ball(local, balls, pad, (want, surely), |x, y, z, r| {
                 capsule_touches(radius, half_length, x, y, z, r)
             }),
             Primitive::Mesh if surely => f32x8::ZERO,
@@ -250,14 +255,14 @@ impl LaneShape {
         local: &LaneFrame,
         balls: &[(Point3<f32>, f32)],
         pad: f32,
-        want: f32x8,
+        (want, first): (f32x8, bool),
         test: impl Fn(f32x8, f32x8, f32x8, f32x8) -> f32x8,
     ) -> f32x8 {
         let mut hit = f32x8::ZERO;
         for (c, r) in balls {
             let [x, y, z] = local.point_const(&c.coords.into());
             hit |= test(x, y, z, f32x8::splat(r + pad)) & want;
-            if hit.move_mask() == want.move_mask() {
+            if first && hit.any() || hit.move_mask() == want.move_mask() {
                 break;
             }
         }

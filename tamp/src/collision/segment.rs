@@ -124,11 +124,14 @@ impl Checker {
             }
             // Each lane value is the f64 point rounded, as the scalar pass rounds it.
             vars.clear();
-            vars.extend(
-                a.iter()
-                    .zip(b)
-                    .map(|(x, y)| wide::f32x8::new(t.map(|t| lerp(*x, *y, t) as f32))),
-            );
+            vars.extend(a.iter().zip(b).map(|(x, y)| {
+                // A loop, not `array::map`, which the compiler leaves as a call.
+                let mut lane = [0.0; lanes::LANES];
+                for (v, t) in lane.iter_mut().zip(&t) {
+                    *v = lerp(*x, *y, *t) as f32;
+                }
+                wide::f32x8::new(lane)
+            }));
             let (maybe, proved) = self.lanes_to_check(&vars);
             let in_use = (1 << used) - 1;
             if proved & in_use != 0 {

@@ -206,7 +206,7 @@ pub fn rrt_connect(
             std::mem::swap(&mut a, &mut b);
             a_is_start = !a_is_start;
         }
-        let (near, distance_squared) = a.sample_nearest(&mut sampler, &mut sample);
+        let (near, distance_squared) = a.sample_nearest(&mut sampler);
         let radius = a.radii[near as usize];
         // In 8 dimensions a tree whose nodes all have small domains can reject nearly every
         // sample; after a run of rejections one sample is extended as plain RRT would.
@@ -218,6 +218,7 @@ pub fn rrt_connect(
             continue;
         }
         rejected = 0;
+        a.last_sample(&sampler, &mut sample);
         steer(a.get(near), &sample, o.range, &mut q_new);
         if !checker.segment_points_valid(a.get(near), &q_new, o.resolution, search) {
             if let Some(dd) = &o.dynamic_domain {

@@ -131,9 +131,9 @@ impl Tree {
         (first as u32, f64::from(min.sqrt()))
     }
 
-    /// A sample from `sampler` written to `out`, with its nearest node (the first of
-    /// equals) and the squared f32 distance to it.
-    pub fn sample_nearest(&mut self, sampler: &mut BoxSampler, out: &mut [f64]) -> (u32, f32) {
+    /// The next sample from `sampler`, its nearest node (the first of equals) and the
+    /// squared f32 distance to it; [`Tree::last_sample`] gives its coordinates.
+    pub fn sample_nearest(&mut self, sampler: &mut BoxSampler) -> (u32, f32) {
         let p = &mut self.pending;
         if p.next == LANES {
             sampler.draw(&mut p.coords);
@@ -145,8 +145,13 @@ impl Tree {
         }
         let l = p.next;
         p.next += 1;
-        sampler.lane(&p.coords, l, out);
         (p.best_i.as_array_ref()[l] as u32, p.best.as_array_ref()[l])
+    }
+
+    /// The coordinates of the sample [`Tree::sample_nearest`] returned last, written to
+    /// `out` (most samples are refused before they are needed in f64).
+    pub fn last_sample(&self, sampler: &BoxSampler, out: &mut [f64]) {
+        sampler.lane(&self.pending.coords, self.pending.next - 1, out);
     }
 
     /// Node `i`, its parent, and so on to a root.
