@@ -4,7 +4,7 @@
 //! an answer comes, never the answer.
 
 use super::lanes::{LANES, LaneFrame, LanePoint, distance_squared, lane_max, lane_min};
-use super::{Checker, MAX_SPHERES};
+use super::{Checker, Hit, MAX_SPHERES};
 use crate::geometry::LaneShape;
 use wide::{CmpGe, CmpLe, f32x8};
 
@@ -30,6 +30,10 @@ pub(super) struct LaneState {
     prims: Vec<Vec<LaneShape>>,
     /// Index in `moving_bodies` of the body whose contact ended the last batch.
     last_contact: usize,
+    /// The last batch's suspects: each body and shape, or pair of bodies, whose spheres
+    /// touch in some lanes (bits). When the batch ran to the end, a lane's suspects are
+    /// all it can collide with: the pass proved every other pair free in that lane.
+    pub(super) suspects: Vec<(u32, Hit)>,
 }
 
 impl LaneState {
@@ -84,6 +88,7 @@ impl Checker {
                 .map(|b| b.prims.iter().map(LaneShape::new).collect())
                 .collect(),
             last_contact: 0,
+            suspects: Vec::new(),
         };
         for (k, b) in self.bodies.iter().enumerate() {
             // A static body's anchor is its own link, whose lane pose never changes.
@@ -128,12 +133,15 @@ impl Checker {
 
     /// For one configuration per lane, given transposed (`vars[k]`: variable `k` in every
     /// lane), within limits, the static bodies known free: the lanes (bits) the sphere pass
-    /// cannot prove free, and among them those whose contact inscribed spheres prove.
+    /// cannot prove free, and among them those whose contact inscribed spheres prove. A
+    /// batch with no proof is tested to the end, every lane against every body and pair,
+    /// so that the suspects it leaves in the lane state are complete.
     pub(super) fn lanes_to_check(&mut self, vars: &[f32x8]) -> (u32, u32) {
         self.kinematics.place_lanes(vars);
         self.lanes.batch += 1;
+        self.lanes.suspects.clear();
         let full = (1u32 << LANES) - 1;
-        let mut open = f32x8::splat(f32::from_bits(u32::MAX));
+        let mut suspect = f32x8::ZERO;
         let mut proved = f32x8::ZERO;
         let mut tests = 0u64;
         // The body whose contact ended the last batch first (consecutive batches of a
@@ -160,7 +168,7 @@ impl Checker {
                     tests += 1;
                     let w = &self.lanes.world[wi];
                     let bound = &self.lanes.bounds[k];
-                    let mut near = w.near(bound, radius) & open;
+                    let mut near = w.near(bound, radius);
                     if !near.any() {
                         continue;
                     }
@@ -180,13 +188,18 @@ impl Checker {
                         }
                         hit
                     };
-                    open &= !hit;
-                    if open.move_mask() == 0 || proved.any() {
-                        if proved.any() {
-                            self.lanes.last_contact = i;
-                        }
+                    if proved.any() {
+                        self.lanes.last_contact = i;
                         self.stats.sphere_tests += tests * LANES as u64;
-                        return (!(open.move_mask() as u32) & full, proved.move_mask() as u32);
+                        return (
+                            (suspect | hit).move_mask() as u32,
+                            proved.move_mask() as u32,
+                        );
+                    }
+                    suspect |= hit;
+                    let bits = hit.move_mask() as u32;
+                    if bits != 0 {
+                        self.lanes.suspects.push((bits, Hit::World(k, wi)));
                     }
                 }
             }
@@ -195,19 +208,19 @@ impl Checker {
             let (a, b) = self.moving_pairs[i];
             tests += 1;
             let near = distance_squared(&self.lanes.bounds[a], &self.lanes.bounds[b])
-                .cmp_le(f32x8::splat(self.lanes.pair_reach[i]))
-                & open;
+                .cmp_le(f32x8::splat(self.lanes.pair_reach[i]));
             if !near.any() {
                 continue;
             }
             let hit = self.pair_hits_lanes(a, b, &mut tests) & near;
-            open &= !hit;
-            if open.move_mask() == 0 {
-                break;
+            suspect |= hit;
+            let bits = hit.move_mask() as u32;
+            if bits != 0 {
+                self.lanes.suspects.push((bits, Hit::Pair(a, b)));
             }
         }
         self.stats.sphere_tests += tests * LANES as u64;
-        (!(open.move_mask() as u32) & full, proved.move_mask() as u32)
+        (suspect.move_mask() as u32 & full, 0)
     }
 
     /// Lanes where two bodies' spheres may touch (all lanes where neither test applies).

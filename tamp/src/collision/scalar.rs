@@ -166,6 +166,18 @@ impl Checker {
         hit.map(|h| self.describe(h))
     }
 
+    /// Whether any of `suspects` whose lanes include `lane` collides at the current
+    /// configuration: a batch that ran to the end proved the rest free.
+    pub(super) fn suspects_hit(&mut self, suspects: &[(u32, Hit)], lane: usize) -> bool {
+        suspects
+            .iter()
+            .filter(|(lanes, _)| lanes & (1 << lane) != 0)
+            .any(|&(_, hit)| match hit {
+                Hit::World(bi, wi) => self.body_hits_world(bi, wi),
+                Hit::Pair(a, b) => self.bodies_hit(a, b),
+            })
+    }
+
     /// The first contact of the moving bodies.
     pub(super) fn moving_hit(&mut self) -> Option<Hit> {
         let (bodies, pairs) = (

@@ -140,19 +140,31 @@ impl Checker {
                 break;
             }
             let maybe = maybe & in_use;
-            // Lanes proved free count here; the others count in `moving_collide`.
+            // Lanes proved free count here; the others count as they are decided.
             self.stats.configurations += (used - maybe.count_ones() as usize) as u64;
+            // With no proof the pass ran to the end: a lane need only be checked against
+            // its suspects.
+            let complete = proved == 0;
+            let suspects = std::mem::take(&mut self.lanes.suspects);
             let mut bits = maybe;
             while bits != 0 {
                 let l = bits.trailing_zeros() as usize;
                 bits &= bits - 1;
                 q.clear();
                 q.extend(a.iter().zip(b).map(|(x, y)| lerp(*x, *y, t[l])));
-                if self.moving_collide(&q) {
+                let collides = if complete {
+                    self.stats.configurations += 1;
+                    self.place(&q);
+                    self.suspects_hit(&suspects, l)
+                } else {
+                    self.moving_collide(&q)
+                };
+                if collides {
                     valid = false;
                     break;
                 }
             }
+            self.lanes.suspects = suspects;
             if !valid {
                 break;
             }
