@@ -181,9 +181,18 @@ impl Checker {
                     } else {
                         let (w, b) = (&self.lanes.world[wi], &self.bodies[k]);
                         let local = w.frame_local(self.body_frame(k));
-                        let hit = w.balls_touch(&local, &b.spheres, PAD, near, false);
+                        // The body that ended the last batch tries a proof first: it most
+                        // likely ends this one too, and then its outer spheres are moot.
+                        if i == first {
+                            proved |= w.balls_touch(&local, &b.inner, -PAD, near, true);
+                        }
+                        let hit = if proved.any() {
+                            near
+                        } else {
+                            w.balls_touch(&local, &b.spheres, PAD, near, false)
+                        };
                         tests += b.spheres.len() as u64;
-                        if hit.any() {
+                        if i != first && hit.any() {
                             proved |= w.balls_touch(&local, &b.inner, -PAD, hit, true);
                         }
                         hit
