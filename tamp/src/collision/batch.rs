@@ -36,6 +36,25 @@ pub(super) struct LaneState {
     pub(super) suspects: Vec<(u32, Hit)>,
 }
 
+/// What a batch has found so far: lanes with suspects, lanes proved in contact, and the
+/// sphere tests done.
+struct BatchPass {
+    suspect: f32x8,
+    proved: f32x8,
+    tests: u64,
+}
+
+impl BatchPass {
+    /// The batch's answer: the lanes with suspects and those proved in contact.
+    fn finish(self, c: &mut Checker) -> (u32, u32) {
+        c.stats.sphere_tests += self.tests * LANES as u64;
+        (
+            self.suspect.move_mask() as u32,
+            self.proved.move_mask() as u32,
+        )
+    }
+}
+
 impl LaneState {
     /// Blocks of eight world shapes in the packed boxes.
     pub(super) fn world_blocks(&self) -> usize {
@@ -140,10 +159,11 @@ impl Checker {
         self.kinematics.place_lanes(vars);
         self.lanes.batch += 1;
         self.lanes.suspects.clear();
-        let full = (1u32 << LANES) - 1;
-        let mut suspect = f32x8::ZERO;
-        let mut proved = f32x8::ZERO;
-        let mut tests = 0u64;
+        let mut pass = BatchPass {
+            suspect: f32x8::ZERO,
+            proved: f32x8::ZERO,
+            tests: 0,
+        };
         // The body whose contact ended the last batch first (consecutive batches of a
         // planner tend to hit the same obstacle with the same link), then distal first.
         let first = self.lanes.last_contact;
@@ -156,7 +176,6 @@ impl Checker {
             self.lanes.bounds[k] = self
                 .body_frame(k)
                 .point_const(&self.bodies[k].bound.0.coords.into());
-            let radius = f32x8::splat(self.bodies[k].bound.1 + PAD);
             // The box around the body's bound in every lane: shapes it misses are skipped
             // for all lanes, eight shapes per test.
             let (lo, hi) = lane_box(&self.lanes.bounds[k], self.bodies[k].bound.1 + PAD);
@@ -165,71 +184,81 @@ impl Checker {
                 while shapes != 0 {
                     let wi = block * LANES + shapes.trailing_zeros() as usize;
                     shapes &= shapes - 1;
-                    tests += 1;
-                    let w = &self.lanes.world[wi];
-                    let bound = &self.lanes.bounds[k];
-                    let mut near = w.near(bound, radius);
-                    if !near.any() {
-                        continue;
-                    }
-                    near &= w.touches(bound, radius);
-                    if !near.any() {
-                        continue;
-                    }
-                    let hit = if self.bodies[k].spheres.len() > MAX_SPHERES {
-                        near
-                    } else {
-                        let (w, b) = (&self.lanes.world[wi], &self.bodies[k]);
-                        let local = w.frame_local(self.body_frame(k));
-                        // The body that ended the last batch tries a proof first: it most
-                        // likely ends this one too, and then its outer spheres are moot.
-                        if i == first {
-                            proved |= w.balls_touch(&local, &b.inner, -PAD, near, true);
-                        }
-                        let hit = if proved.any() {
-                            near
-                        } else {
-                            w.balls_touch(&local, &b.spheres, PAD, near, false)
-                        };
-                        tests += b.spheres.len() as u64;
-                        if i != first && hit.any() {
-                            proved |= w.balls_touch(&local, &b.inner, -PAD, hit, true);
-                        }
-                        hit
-                    };
-                    if proved.any() {
-                        self.lanes.last_contact = i;
-                        self.stats.sphere_tests += tests * LANES as u64;
-                        return (
-                            (suspect | hit).move_mask() as u32,
-                            proved.move_mask() as u32,
-                        );
-                    }
-                    suspect |= hit;
-                    let bits = hit.move_mask() as u32;
-                    if bits != 0 {
-                        self.lanes.suspects.push((bits, Hit::World(k, wi)));
+                    if self.body_against_shape(i, wi, &mut pass) {
+                        return pass.finish(self);
                     }
                 }
             }
         }
         for i in 0..self.moving_pairs.len() {
             let (a, b) = self.moving_pairs[i];
-            tests += 1;
+            pass.tests += 1;
             let near = distance_squared(&self.lanes.bounds[a], &self.lanes.bounds[b])
                 .cmp_le(f32x8::splat(self.lanes.pair_reach[i]));
             if !near.any() {
                 continue;
             }
-            let hit = self.pair_hits_lanes(a, b, &mut tests) & near;
-            suspect |= hit;
+            let hit = self.pair_hits_lanes(a, b, &mut pass.tests) & near;
+            pass.suspect |= hit;
             let bits = hit.move_mask() as u32;
             if bits != 0 {
                 self.lanes.suspects.push((bits, Hit::Pair(a, b)));
             }
         }
-        self.stats.sphere_tests += tests * LANES as u64;
-        (suspect.move_mask() as u32 & full, 0)
+        pass.finish(self)
+    }
+
+    /// Tests moving body `i` (an index in `moving_bodies`) against world shape `wi` in
+    /// every lane, recording its suspect lanes in `pass`. True when it proves a contact,
+    /// which ends the batch. The body that ended the last batch tries its inscribed spheres
+    /// first: it most likely ends this one too, and then its outer spheres are moot.
+    #[inline(always)]
+    fn body_against_shape(&mut self, i: usize, wi: usize, pass: &mut BatchPass) -> bool {
+        let k = self.moving_bodies[i];
+        let radius = f32x8::splat(self.bodies[k].bound.1 + PAD);
+        let (w, b, bound) = (
+            &self.lanes.world[wi],
+            &self.bodies[k],
+            &self.lanes.bounds[k],
+        );
+        pass.tests += 1;
+        let mut near = w.near(bound, radius);
+        if !near.any() {
+            return false;
+        }
+        near &= w.touches(bound, radius);
+        if !near.any() {
+            return false;
+        }
+        let hit = if b.spheres.len() > MAX_SPHERES {
+            near
+        } else {
+            let local = w.frame_local(self.body_frame(k));
+            let first = i == self.lanes.last_contact;
+            if first {
+                pass.proved |= w.balls_touch(&local, &b.inner, -PAD, near, true);
+            }
+            let hit = if pass.proved.any() {
+                near
+            } else {
+                w.balls_touch(&local, &b.spheres, PAD, near, false)
+            };
+            pass.tests += b.spheres.len() as u64;
+            if !first && hit.any() {
+                pass.proved |= w.balls_touch(&local, &b.inner, -PAD, hit, true);
+            }
+            hit
+        };
+        pass.suspect |= hit;
+        if pass.proved.any() {
+            self.lanes.last_contact = i;
+            return true;
+        }
+        let bits = hit.move_mask() as u32;
+        if bits != 0 {
+            self.lanes.suspects.push((bits, Hit::World(k, wi)));
+        }
+        false
     }
 
     /// Lanes where two bodies' spheres may touch (all lanes where neither test applies).
