@@ -403,14 +403,19 @@ impl Checker {
 
     /// Whether the configuration is within limits and free of collisions.
     pub fn is_valid(&mut self, q: &[f64]) -> bool {
-        self.static_contact.is_none() && self.within_limits(q) && !self.moving_collide(q)
+        self.static_contact.is_none() && self.within_limits(q) && !self.moving_collide(q, None)
     }
 
-    /// Whether a moving body touches something at `q` (no description is built).
-    fn moving_collide(&mut self, q: &[f64]) -> bool {
+    /// Whether a moving body touches something at `q` (no description is built): any of
+    /// lane `lane`'s `suspects`, when a batch that ran to the end recorded them (it proved
+    /// the rest free), else anything.
+    fn moving_collide(&mut self, q: &[f64], suspects: Option<(&[(u32, Hit)], usize)>) -> bool {
         self.stats.configurations += 1;
         self.place(q);
-        self.moving_hit().is_some()
+        match suspects {
+            Some((suspects, lane)) => self.suspects_hit(suspects, lane),
+            None => self.moving_hit().is_some(),
+        }
     }
 
     /// Whether every variable is within its limits.

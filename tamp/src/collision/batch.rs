@@ -1,7 +1,8 @@
 //! The conservative sphere pass for eight configurations at once. It proves lanes free, or
 //! in contact where an inscribed sphere touches; the lanes it cannot decide go through the
-//! scalar check, which decides them with the exact queries. So the batch changes how fast
-//! an answer comes, never the answer.
+//! scalar check, which decides them with the exact queries, against only the suspects the
+//! pass recorded for them when it ran to the end. So the batch changes how fast an answer
+//! comes, never the answer.
 
 use super::lanes::{LANES, LaneFrame, LanePoint, distance_squared, lane_max, lane_min};
 use super::{Checker, Hit, MAX_SPHERES};

@@ -140,7 +140,7 @@ impl Checker {
                 break;
             }
             let maybe = maybe & in_use;
-            // Lanes proved free count here; the others count as they are decided.
+            // Lanes proved free count here; the others count in `moving_collide`.
             self.stats.configurations += (used - maybe.count_ones() as usize) as u64;
             // With no proof the pass ran to the end: a lane need only be checked against
             // its suspects.
@@ -152,14 +152,7 @@ impl Checker {
                 bits &= bits - 1;
                 q.clear();
                 q.extend(a.iter().zip(b).map(|(x, y)| lerp(*x, *y, t[l])));
-                let collides = if complete {
-                    self.stats.configurations += 1;
-                    self.place(&q);
-                    self.suspects_hit(&suspects, l)
-                } else {
-                    self.moving_collide(&q)
-                };
-                if collides {
+                if self.moving_collide(&q, complete.then_some((&suspects[..], l))) {
                     valid = false;
                     break;
                 }
