@@ -123,15 +123,15 @@ impl Checker {
                 t[l] = t[used - 1];
             }
             // Each lane value is the f64 point rounded, as the scalar pass rounds it.
-            vars.clear();
-            vars.extend(a.iter().zip(b).map(|(x, y)| {
+            vars.resize(a.len(), wide::f32x8::ZERO);
+            for (v, (x, y)) in vars.iter_mut().zip(a.iter().zip(b)) {
                 // A loop, not `array::map`, which the compiler leaves as a call.
                 let mut lane = [0.0; lanes::LANES];
                 for (v, t) in lane.iter_mut().zip(&t) {
                     *v = lerp(*x, *y, *t) as f32;
                 }
-                wide::f32x8::new(lane)
-            }));
+                *v = wide::f32x8::new(lane);
+            }
             let (maybe, proved) = self.lanes_to_check(&vars);
             let in_use = (1 << used) - 1;
             if proved & in_use != 0 {
