@@ -76,15 +76,7 @@ impl Checker {
         // segment then costs one batch. The rest go in order, so each later batch spans a
         // short stretch and its bodies' boxes miss most obstacles.
         let k = points.count(n);
-        let mut rake = [0usize; lanes::LANES];
-        let mut spread = 0;
-        for j in (1..=lanes::LANES).rev() {
-            let at = (k * j).div_ceil(lanes::LANES);
-            if at > 0 && (spread == 0 || rake[spread - 1] != at - 1) {
-                rake[spread] = at - 1;
-                spread += 1;
-            }
-        }
+        let (rake, spread) = rake(k);
         let rake = &rake[..spread];
         let order = rake
             .iter()
@@ -167,6 +159,21 @@ impl Checker {
     }
 }
 
+/// The first batch of a segment with `k` points to visit: eight of them evenly spread,
+/// the last (the segment's end) first and each `ceil(k j / 8) - 1` after, or all of them
+/// when there are no more than eight; and how many that is.
+fn rake(k: usize) -> ([usize; lanes::LANES], usize) {
+    let spread = k.min(lanes::LANES);
+    let rake = std::array::from_fn(|j| {
+        if k >= lanes::LANES {
+            (k * (lanes::LANES - j)).div_ceil(lanes::LANES) - 1
+        } else {
+            k.saturating_sub(j + 1)
+        }
+    });
+    (rake, spread)
+}
+
 /// The point a fraction `t` of the way from `x` to `y`: one formula for the lanes and the
 /// scalar pass, so both see the same f64 points.
 #[inline(always)]
@@ -177,6 +184,28 @@ fn lerp(x: f64, y: f64, t: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::GridPoints;
+
+    /// The rake is eight distinct points spread evenly from the end, the end first, or
+    /// every point when there are no more than eight.
+    #[test]
+    fn the_rake_spreads_eight_distinct_points_from_the_end() {
+        for k in 0..300 {
+            let (rake, spread) = super::rake(k);
+            let rake = &rake[..spread];
+            assert_eq!(spread, k.min(8), "k {k}");
+            if k > 0 {
+                assert_eq!(rake[0], k - 1, "k {k}: the end first");
+            }
+            assert!(rake.windows(2).all(|w| w[0] > w[1]), "k {k}: {rake:?}");
+            // Gaps between raked points (and before the first) differ by at most one.
+            if k >= 8 {
+                let mut gaps: Vec<usize> = rake.windows(2).map(|w| w[0] - w[1]).collect();
+                gaps.push(rake[7] + 1);
+                let (lo, hi) = (gaps.iter().min().unwrap(), gaps.iter().max().unwrap());
+                assert!(hi - lo <= 1, "k {k}: gaps {gaps:?}");
+            }
+        }
+    }
 
     /// Counted and indexed, each part of a grid is exactly the set it names, in order
     /// along the segment; a stride's two parts split the grid.

@@ -124,13 +124,16 @@ fn steer(from: &[f64], to: &[f64], range: f64, out: &mut Vec<f64>) -> bool {
         .map(|(a, b)| (a - b) * (a - b))
         .sum::<f64>()
         .sqrt();
-    out.clear();
+    // Written in place: `out` keeps its length between calls.
+    out.resize(to.len(), 0.0);
     if d <= range {
-        out.extend_from_slice(to);
+        out.copy_from_slice(to);
         true
     } else {
         let t = range / d;
-        out.extend(from.iter().zip(to).map(|(a, b)| a + (b - a) * t));
+        for (o, (a, b)) in out.iter_mut().zip(from.iter().zip(to)) {
+            *o = a + (b - a) * t;
+        }
         false
     }
 }
