@@ -159,9 +159,9 @@ impl Checker {
     }
 }
 
-/// The first batch of a segment with `k` points to visit: eight of them evenly spread,
-/// the last (the segment's end) first and each `ceil(k j / 8) - 1` after, or all of them
-/// when there are no more than eight; and how many that is.
+/// The first batch of a segment with `k` points to visit, and how many it holds: the
+/// points `ceil(k j / 8) - 1` for `j` from 8 down to 1 (the segment's end first, then evenly
+/// spread), or all of them, last first, when there are no more than eight.
 fn rake(k: usize) -> ([usize; lanes::LANES], usize) {
     let spread = k.min(lanes::LANES);
     let rake = std::array::from_fn(|j| {
@@ -197,7 +197,7 @@ mod tests {
                 assert_eq!(rake[0], k - 1, "k {k}: the end first");
             }
             assert!(rake.windows(2).all(|w| w[0] > w[1]), "k {k}: {rake:?}");
-            // Gaps between raked points (and before the first) differ by at most one.
+            // Gaps between raked points (and below the lowest) differ by at most one.
             if k >= 8 {
                 let mut gaps: Vec<usize> = rake.windows(2).map(|w| w[0] - w[1]).collect();
                 gaps.push(rake[7] + 1);
