@@ -240,7 +240,7 @@ pub fn rrt_connect(
         }
         let new_a = a.add(&q_new, near);
         // Connect: step the other tree toward the new node until it arrives or is blocked.
-        let (mut cur, _) = b.nearest(&q_new);
+        let mut cur = b.nearest(&q_new);
         loop {
             let reached = steer(b.get(cur), &q_new, o.range, &mut q_step);
             if !checker.segment_points_valid(b.get(cur), &q_step, o.resolution, search) {

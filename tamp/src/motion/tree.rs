@@ -101,8 +101,8 @@ impl Tree {
         self.parents.len()
     }
 
-    /// The nearest node by the f32 distance (the first of equals), and that distance.
-    pub fn nearest(&mut self, q: &[f64]) -> (u32, f64) {
+    /// The nearest node to `q` by the f32 distance (the first of equals).
+    pub fn nearest(&mut self, q: &[f64]) -> u32 {
         let mut query = std::mem::take(&mut self.query);
         query.clear();
         query.extend(q.iter().map(|x| *x as f32));
@@ -128,7 +128,7 @@ impl Tree {
         let min = lane_min(best);
         let tied = best.cmp_eq(f32x8::splat(min));
         let first = lane_min(tied.blend(best_i, f32x8::splat(f32::INFINITY)));
-        (first as u32, f64::from(min.sqrt()))
+        first as u32
     }
 
     /// The next sample from `sampler`, its nearest node (the first of equals) and the
