@@ -84,10 +84,9 @@ fn explains_failures() {
         r#"{"shoulder_pan_joint": 0.2, "elbow_flex_joint": 1.2}"#,
     ]);
     assert_eq!(o.status.code(), Some(1));
-    assert!(
-        String::from_utf8_lossy(&o.stderr)
-            .contains("no goal configuration is valid: torso_lift_link touches wrist_roll_link")
-    );
+    assert!(String::from_utf8_lossy(&o.stderr).contains(
+        "no goal configuration is valid: l_gripper_finger_link touches torso_fixed_link"
+    ));
 }
 
 /// A two-problem MotionBenchMaker file: a swing of the arm past a box, and a problem whose

@@ -1,6 +1,7 @@
 //! Collision checking of a robot group in a scene: robot against obstacles and movable
 //! objects, against itself (allowed pairs skipped), and a held object moving with the
-//! gripper. One configuration goes through the scalar pass (`scalar`): bounding sphere,
+//! gripper. Static bodies made of primitives join the world as shapes that only the moving
+//! bodies paired with them are tested against. One configuration goes through the scalar pass (`scalar`): bounding sphere,
 //! sphere model, inscribed spheres, and an exact parry query only where those cannot tell.
 //! A segment's configurations (`segment`) go eight at a time through the lane pass
 //! (`batch`, on the lane kinematics of `kinematics` and `lanes`), which proves lanes free or
@@ -150,7 +151,12 @@ pub struct Checker {
     segment: Vec<f64>,
     /// The segment's configurations in lanes, one vector per variable.
     segment_lanes: Vec<wide::f32x8>,
+    /// The scene's shapes, then those of the static bodies placed in the world.
     world: Vec<WorldShape>,
+    /// How many of `world` are the scene's.
+    scene_shapes: usize,
+    /// Per world shape, the static body it belongs to (`None`: the scene's).
+    world_owner: Vec<Option<usize>>,
     self_pairs: Vec<(usize, usize)>,
     static_contact: Option<Contact>,
     body_poses: Vec<Isometry<Real>>,
@@ -217,6 +223,9 @@ impl Checker {
             GroupKinematics::new(&model, &group, &template, root_pose, &moved, &wanted);
         let spheres = sphere_model(&model);
         let mut bodies = Vec::new();
+        // Per body, its shapes as specified (in its link's frame), for placing a static
+        // body in the world.
+        let mut specs: Vec<Vec<(Shape, Isometry3<f64>)>> = Vec::new();
         for (l, link) in model.links.iter().enumerate() {
             if link.collisions.is_empty() {
                 continue;
@@ -249,6 +258,12 @@ impl Checker {
                 }
             }
             bodies.push(body);
+            specs.push(
+                link.collisions
+                    .iter()
+                    .map(|c| (c.shape.clone(), c.origin))
+                    .collect(),
+            );
         }
         let mut held_index = None;
         if let Some((h, o)) = held {
@@ -274,6 +289,7 @@ impl Checker {
                 shapes,
                 moved[tool_link],
             ));
+            specs.push(vec![(o.shape.clone(), offset)]);
         }
         let mut self_pairs = Vec::new();
         for a in 0..bodies.len() {
@@ -305,6 +321,32 @@ impl Checker {
                 world.push(WorldShape::new(&o.name, &o.shape, &o.pose.isometry()));
             }
         }
+        let scene_shapes = world.len();
+        // A static body of primitives joins the world, as one shape per primitive: the
+        // moving bodies then meet it through the world's cull (eight shapes per test) and
+        // the inscribed spheres, not as a pair tested in every batch. Meshes stay bodies,
+        // so their exact query is the one the pairs use.
+        let mut relative = Vec::new();
+        model.forward_kinematics(&template, &mut relative);
+        let mut world_owner = vec![None; scene_shapes];
+        let in_world: Vec<bool> = bodies
+            .iter()
+            .zip(&specs)
+            .map(|(b, spec)| {
+                !b.moving
+                    && !spec.is_empty()
+                    && spec.iter().all(|(s, _)| !matches!(s, Shape::Mesh { .. }))
+            })
+            .collect();
+        for (k, b) in bodies.iter().enumerate() {
+            if in_world[k] {
+                let pose = root_pose * relative[b.link];
+                for (shape, origin) in &specs[k] {
+                    world.push(WorldShape::new(&b.name, shape, &(pose * origin)));
+                    world_owner.push(Some(k));
+                }
+            }
+        }
         let n = bodies.len();
         // Distal bodies first: they are the likeliest to touch something.
         let moving_bodies = (0..bodies.len())
@@ -314,7 +356,9 @@ impl Checker {
         let moving_pairs = self_pairs
             .iter()
             .copied()
-            .filter(|&(a, b)| bodies[a].moving || bodies[b].moving)
+            .filter(|&(a, b)| {
+                (bodies[a].moving || bodies[b].moving) && !in_world[a] && !in_world[b]
+            })
             .collect();
         let mut c = Checker {
             group,
@@ -328,6 +372,8 @@ impl Checker {
             segment_lanes: Vec::new(),
             bodies,
             world,
+            scene_shapes,
+            world_owner,
             self_pairs,
             static_contact: None,
             body_poses: vec![Isometry::identity(); n],
@@ -351,9 +397,9 @@ impl Checker {
         &self.group
     }
 
-    /// The world shapes.
+    /// The scene's shapes (obstacles and objects not held).
     pub fn world(&self) -> &[WorldShape] {
-        &self.world
+        &self.world[..self.scene_shapes]
     }
 
     /// The group's positions in a full joint vector (base variables from the root pose).
@@ -434,7 +480,7 @@ impl Checker {
         self.place(q);
         let mut d = f32::INFINITY;
         for (b, pose) in self.bodies.iter().zip(&self.body_poses) {
-            for w in &self.world {
+            for w in &self.world[..self.scene_shapes] {
                 d = d.min(link_distance(&b.shapes, pose, w));
             }
         }

@@ -240,6 +240,15 @@ fn folded_arm_self_collision_is_found_and_agreed() {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
     let g = c.group().clone();
     let (mut found, mut agree) = (0, 0);
+    // Contacts with links the arm group cannot move (checked as world shapes) and with
+    // links it moves (checked as pairs).
+    let fixed = [
+        "base_link",
+        "torso_fixed_link",
+        "r_wheel_link",
+        "l_wheel_link",
+    ];
+    let (mut with_fixed, mut with_moving) = (0, 0);
     for _ in 0..3000 {
         let q: Vec<f64> = g.sample(&mut rng);
         let mine = c.contact(&q);
@@ -251,11 +260,20 @@ fn folded_arm_self_collision_is_found_and_agreed() {
                 "an empty scene has only self-collisions: {k:?}"
             );
             found += 1;
+            if fixed.contains(&k.other.as_str()) {
+                with_fixed += 1;
+            } else {
+                with_moving += 1;
+            }
         }
     }
     assert!(
         found > 100,
         "random configurations of the arm often fold into the robot ({found})"
+    );
+    assert!(
+        with_fixed > 20 && with_moving > 20,
+        "contacts with fixed links {with_fixed}, with moving ones {with_moving}"
     );
     assert_eq!(
         agree, 3000,

@@ -25,6 +25,10 @@ pub(super) struct LaneState {
     /// The world shapes' bounding boxes, eight shapes to a block (minima x, y, z, then
     /// maxima), for culling them eight at a time. Unused lanes hold empty boxes.
     world_boxes: Vec<[f32x8; 6]>,
+    /// Per body and block (`body * blocks + block`), the block's shapes the body is tested
+    /// against: every scene shape; a static body's shape only by the moving bodies that
+    /// form a checked pair with it.
+    checked: Vec<u32>,
     /// Per moving pair, the squared distance within which their bounds may touch.
     pair_reach: Vec<f32>,
     /// Per body, its primitives (bodies with many spheres).
@@ -62,10 +66,12 @@ impl LaneState {
         self.world_boxes.len()
     }
 
-    /// The shapes of world block `block` (bits) whose boxes meet the box from `lo` to `hi`.
+    /// The shapes of world block `block` (bits) that body `k` is tested against and whose
+    /// boxes meet the box from `lo` to `hi`.
     #[inline]
-    pub(super) fn shapes_meeting(&self, block: usize, lo: [f32; 3], hi: [f32; 3]) -> u32 {
+    pub(super) fn shapes_meeting(&self, k: usize, block: usize, lo: [f32; 3], hi: [f32; 3]) -> u32 {
         boxes_meeting(&self.world_boxes[block], lo, hi)
+            & self.checked[k * self.world_boxes.len() + block]
     }
 }
 
@@ -73,6 +79,17 @@ impl Checker {
     /// Lane state for the bodies as placed now (static bodies stay as they are).
     pub(super) fn init_lanes(&mut self) {
         let n = self.bodies.len();
+        let blocks = self.world.len().div_ceil(LANES);
+        let mut checked = vec![0u32; n * blocks];
+        for (k, body) in self.bodies.iter().enumerate() {
+            for (wi, owner) in self.world_owner.iter().enumerate() {
+                let tested = owner
+                    .is_none_or(|o| body.moving && self.self_pairs.contains(&(k.min(o), k.max(o))));
+                if tested {
+                    checked[k * blocks + wi / LANES] |= 1 << (wi % LANES);
+                }
+            }
+        }
         let mut s = LaneState {
             bounds: Vec::with_capacity(n),
             spheres: vec![Vec::new(); n],
@@ -94,6 +111,7 @@ impl Checker {
                     })
                 })
                 .collect(),
+            checked,
             pair_reach: self
                 .moving_pairs
                 .iter()
@@ -181,7 +199,7 @@ impl Checker {
             // for all lanes, eight shapes per test.
             let (lo, hi) = lane_box(&self.lanes.bounds[k], self.bodies[k].bound.1 + PAD);
             for block in 0..self.lanes.world_blocks() {
-                let mut shapes = self.lanes.shapes_meeting(block, lo, hi);
+                let mut shapes = self.lanes.shapes_meeting(k, block, lo, hi);
                 while shapes != 0 {
                     let wi = block * LANES + shapes.trailing_zeros() as usize;
                     shapes &= shapes - 1;

@@ -197,7 +197,7 @@ impl Checker {
             let r = r * (1.0 + 1e-6) + 1e-6;
             let (lo, hi) = ([c.x - r, c.y - r, c.z - r], [c.x + r, c.y + r, c.z + r]);
             for block in 0..self.lanes.world_blocks() {
-                let mut shapes = self.lanes.shapes_meeting(block, lo, hi);
+                let mut shapes = self.lanes.shapes_meeting(bi, block, lo, hi);
                 while shapes != 0 {
                     let wi = block * lanes::LANES + shapes.trailing_zeros() as usize;
                     shapes &= shapes - 1;
