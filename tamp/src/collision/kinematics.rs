@@ -319,39 +319,42 @@ impl GroupKinematics {
             self.lane_poses[self.root_link] =
                 LaneFrame::planar(pick(x, x0), pick(y, y0), r.translation.z as Real, c, s);
         }
+        // The frame of the last step's child stays in registers: along a chain it is the
+        // next step's parent, so the chain is not read back from memory.
+        let mut last: Option<(usize, LaneFrame)> = None;
         for s in &self.lane_steps {
-            let (parent, out) = pair_mut(&mut self.lane_poses, s.parent, s.child);
-            match s.motion {
+            let parent = match last {
+                Some((link, frame)) if link == s.parent => frame,
+                _ => self.lane_poses[s.parent],
+            };
+            let frame = match s.motion {
                 Motion::Rotation {
-                    coordinate: Some(axis),
+                    coordinate: Some((axis, flip)),
                     ..
                 } => {
                     let (sin, cos) = s.source.lane_value(vars).sin_cos();
-                    parent.compose_rotated_into(&s.origin, axis, cos, sin, out);
+                    let sin = if flip { -sin } else { sin };
+                    // One instance per axis: the columns it mixes are then fixed.
+                    match axis {
+                        0 => parent.compose_rotated::<0>(&s.origin, cos, sin),
+                        1 => parent.compose_rotated::<1>(&s.origin, cos, sin),
+                        _ => parent.compose_rotated::<2>(&s.origin, cos, sin),
+                    }
                 }
                 Motion::Rotation { axis, .. } => {
                     let (sin, cos) = s.source.lane_value(vars).sin_cos();
-                    parent.compose_into(&s.origin, out);
-                    *out = out.then_rotation(&axis.into_inner().into(), cos, sin);
+                    parent
+                        .compose(&s.origin)
+                        .then_rotation(&axis.into_inner().into(), cos, sin)
                 }
-                Motion::Translation(axis) => {
-                    parent.compose_into(&s.origin, out);
-                    out.translate_in_place(&axis.into(), s.source.lane_value(vars))
-                }
-                Motion::Fixed => parent.compose_into(&s.origin, out),
-            }
+                Motion::Translation(axis) => parent
+                    .compose(&s.origin)
+                    .translated(&axis.into(), s.source.lane_value(vars)),
+                Motion::Fixed => parent.compose(&s.origin),
+            };
+            self.lane_poses[s.child] = frame;
+            last = Some((s.child, frame));
         }
-    }
-}
-
-/// A shared and a mutable element of one slice (`i != j`).
-fn pair_mut<T>(v: &mut [T], i: usize, j: usize) -> (&T, &mut T) {
-    if i < j {
-        let (a, b) = v.split_at_mut(j);
-        (&a[i], &mut b[0])
-    } else {
-        let (a, b) = v.split_at_mut(i);
-        (&b[0], &mut a[j])
     }
 }
 
@@ -367,7 +370,34 @@ mod tests {
     #[test]
     fn lanes_match_the_scalar_kinematics() {
         let robot = Robot::fetch().unwrap();
-        let model = &robot.model;
+        lanes_match(&robot, &robot.model);
+    }
+
+    /// The same for joints Fetch does not have: origins with a rotation, negative and
+    /// oblique axes (each has its own lane code).
+    #[test]
+    fn lanes_match_for_tilted_origins_and_negative_and_oblique_axes() {
+        let robot = Robot::fetch().unwrap();
+        let mut model = robot.model.clone();
+        let tilt = UnitQuaternion::from_euler_angles(0.3, -0.2, 0.7);
+        // The arm's revolute joints, in turn: each kind twice.
+        let arm = robot.group("arm_with_torso").unwrap();
+        let revolute = arm.variables.iter().filter_map(|v| match v.variable {
+            Variable::Joint(j) if model.joints[j].kind != JointKind::Prismatic => Some(j),
+            _ => None,
+        });
+        for (n, j) in revolute.collect::<Vec<_>>().into_iter().take(6).enumerate() {
+            let j = &mut model.joints[j];
+            match n % 3 {
+                0 => j.origin.rotation = tilt * j.origin.rotation,
+                1 => j.axis = -j.axis,
+                _ => j.axis = Unit::new_normalize(Vector3::new(0.6, -0.3, 0.74)),
+            }
+        }
+        lanes_match(&robot, &model);
+    }
+
+    fn lanes_match(robot: &Robot, model: &RobotModel) {
         let mut template = robot.reference.clone();
         model.apply_mimics(&mut template);
         let root = super::super::planar(0.4, -1.2, 2.5, 0.0);

@@ -98,51 +98,44 @@ impl LaneFrame {
         }
     }
 
-    /// Writes `self * f` into `out` (no intermediate copies of the 384-byte frames).
+    /// `self * f`.
     #[inline(always)]
-    pub fn compose_into(&self, f: &Frame, out: &mut LaneFrame) {
-        out.t = self.point_const(&f.t);
-        if f.pure_translation {
-            out.r = self.r;
-        } else {
-            out.r = [
-                self.rotate_const(&f.r[0]),
-                self.rotate_const(&f.r[1]),
-                self.rotate_const(&f.r[2]),
-            ];
+    pub fn compose(&self, f: &Frame) -> LaneFrame {
+        LaneFrame {
+            r: if f.pure_translation {
+                self.r
+            } else {
+                [
+                    self.rotate_const(&f.r[0]),
+                    self.rotate_const(&f.r[1]),
+                    self.rotate_const(&f.r[2]),
+                ]
+            },
+            t: self.point_const(&f.t),
         }
     }
 
-    /// Writes `self * f` followed by a rotation about coordinate axis `k` (negative when
-    /// `flip`) into `out`: a revolute joint on a coordinate axis in one pass, with no
-    /// copy of the unrotated frame when `f` is a pure translation.
+    /// `self * f` followed by a rotation about coordinate axis `K` with cosines `c` and
+    /// sines `s`: a revolute joint on a coordinate axis in one pass. The axis is a
+    /// constant, so the columns it mixes are fixed.
     #[inline(always)]
-    pub fn compose_rotated_into(
-        &self,
-        f: &Frame,
-        (k, flip): (usize, bool),
-        c: f32x8,
-        s: f32x8,
-        out: &mut LaneFrame,
-    ) {
-        if f.pure_translation {
-            out.t = self.point_const(&f.t);
-            out.r[k] = self.r[k];
-            axis_rotated(&self.r, k, flip, c, s, &mut out.r);
-        } else {
-            self.compose_into(f, out);
-            let r = out.r;
-            axis_rotated(&r, k, flip, c, s, &mut out.r);
-        }
+    pub fn compose_rotated<const K: usize>(&self, f: &Frame, c: f32x8, s: f32x8) -> LaneFrame {
+        let mut out = self.compose(f);
+        let (i, j) = ((K + 1) % 3, (K + 2) % 3);
+        let (u, v) = (out.r[i], out.r[j]);
+        out.r[i] = [0, 1, 2].map(|n| v[n].mul_add(s, u[n] * c));
+        out.r[j] = [0, 1, 2].map(|n| u[n].mul_neg_add(s, v[n] * c));
+        out
     }
 
-    /// A translation `axis * d` (per lane) applied in place.
+    /// `self` followed by a translation `axis * d` (per lane).
     #[inline(always)]
-    pub fn translate_in_place(&mut self, axis: &[Real; 3], d: f32x8) {
+    pub fn translated(mut self, axis: &[Real; 3], d: f32x8) -> LaneFrame {
         let v = self.rotate_const(axis);
         for (t, v) in self.t.iter_mut().zip(v) {
             *t = v.mul_add(d, *t);
         }
+        self
     }
 
     /// A constant point mapped by the transform.
@@ -181,25 +174,6 @@ impl LaneFrame {
         let dot = |c: &[f32x8; 3]| c[2].mul_add(d[2], c[1].mul_add(d[1], c[0] * d[0]));
         [dot(&self.r[0]), dot(&self.r[1]), dot(&self.r[2])]
     }
-}
-
-/// Writes into `out` the two columns of rotation `r` after axis `k` (cyclically) once
-/// `r` is followed by a rotation about `k` with cosines `c` and sines `s` (negative when
-/// `flip`); the column of `k` is the caller's.
-#[inline(always)]
-fn axis_rotated(
-    r: &[[f32x8; 3]; 3],
-    k: usize,
-    flip: bool,
-    c: f32x8,
-    s: f32x8,
-    out: &mut [[f32x8; 3]; 3],
-) {
-    let s = if flip { -s } else { s };
-    let (i, j) = ((k + 1) % 3, (k + 2) % 3);
-    let (u, v) = (&r[i], &r[j]);
-    out[i] = [0, 1, 2].map(|n| v[n].mul_add(s, u[n] * c));
-    out[j] = [0, 1, 2].map(|n| u[n].mul_neg_add(s, v[n] * c));
 }
 
 /// The smallest lane of `v` (lanes hold no NaN).
