@@ -204,8 +204,8 @@ pub fn rrt_connect(
             return Err(PlanFailure::Exhausted { samples: n });
         }
         // Alternate trees, unless balancing keeps growing the much smaller one.
-        let (sa, sb) = (a.len() as f64, b.len() as f64);
-        if !o.balance || (sa - sb).abs() / sa < 1.0 {
+        // |a - b| < a, in integers: the other tree is less than twice this one's size.
+        if !o.balance || b.len() < 2 * a.len() {
             std::mem::swap(&mut a, &mut b);
             a_is_start = !a_is_start;
         }

@@ -133,19 +133,27 @@ impl Tree {
 
     /// The next sample from `sampler`, its nearest node (the first of equals) and the
     /// squared f32 distance to it; [`Tree::last_sample`] gives its coordinates.
+    #[inline]
     pub fn sample_nearest(&mut self, sampler: &mut BoxSampler) -> (u32, f32) {
-        let p = &mut self.pending;
-        if p.next == LANES {
-            sampler.draw(&mut p.coords);
-            let (mut best, mut best_i) = (f32x8::splat(f32::INFINITY), f32x8::ZERO);
-            for (i, row) in self.rows.chunks_exact(self.dof).enumerate() {
-                (best, best_i) = closer(&p.coords, row, i, best, best_i);
-            }
-            (p.best, p.best_i, p.next) = (best, best_i, 0);
+        if self.pending.next == LANES {
+            self.draw_pending(sampler);
         }
+        let p = &mut self.pending;
         let l = p.next;
         p.next += 1;
         (p.best_i.as_array_ref()[l] as u32, p.best.as_array_ref()[l])
+    }
+
+    /// Eight new samples and their nearest nodes, by one scan of the tree.
+    #[inline(never)]
+    fn draw_pending(&mut self, sampler: &mut BoxSampler) {
+        let p = &mut self.pending;
+        sampler.draw(&mut p.coords);
+        let (mut best, mut best_i) = (f32x8::splat(f32::INFINITY), f32x8::ZERO);
+        for (i, row) in self.rows.chunks_exact(self.dof).enumerate() {
+            (best, best_i) = closer(&p.coords, row, i, best, best_i);
+        }
+        (p.best, p.best_i, p.next) = (best, best_i, 0);
     }
 
     /// The coordinates of the sample [`Tree::sample_nearest`] returned last, written to
