@@ -9,8 +9,10 @@ use super::{Checker, Hit, MAX_SPHERES};
 use crate::geometry::LaneShape;
 use wide::{CmpGe, CmpLe, f32x8};
 
-/// Added to every radius in the lane pass, so that f32 rounding in its kinematics (a
-/// different evaluation order from the scalar pass) cannot prove free what is not.
+/// Added to every radius in the lane pass, so that f32 rounding in its configurations
+/// and kinematics (a few units in the last place of each joint value, and a different
+/// evaluation order from the scalar pass: together a few micrometres on Fetch) cannot prove
+/// free what is not.
 const PAD: f32 = 1e-5;
 
 /// Per-lane state of the bodies, reused between batches.

@@ -114,16 +114,17 @@ impl Checker {
             for l in used..lanes::LANES {
                 t[l] = t[used - 1];
             }
-            // Each lane value is the f64 point rounded, as the scalar pass rounds it.
-            vars.resize(a.len(), wide::f32x8::ZERO);
-            for (v, (x, y)) in vars.iter_mut().zip(a.iter().zip(b)) {
-                // A loop, not `array::map`, which the compiler leaves as a call.
-                let mut lane = [0.0; lanes::LANES];
-                for (v, t) in lane.iter_mut().zip(&t) {
-                    *v = lerp(*x, *y, *t) as f32;
-                }
-                *v = wide::f32x8::new(lane);
-            }
+            // The lanes interpolate in f32, one multiply-add per variable: within about
+            // 1e-6 rad of the f64 points the scalar pass checks, which moves a body far less
+            // than the lane pass's padding.
+            let t32 = wide::f32x8::new(t.map(|t| t as f32));
+            vars.clear();
+            vars.extend(a.iter().zip(b).map(|(x, y)| {
+                t32.mul_add(
+                    wide::f32x8::splat((y - x) as f32),
+                    wide::f32x8::splat(*x as f32),
+                )
+            }));
             let (maybe, proved) = self.lanes_to_check(&vars);
             let in_use = (1 << used) - 1;
             if proved & in_use != 0 {
@@ -174,8 +175,7 @@ fn rake(k: usize) -> ([usize; lanes::LANES], usize) {
     (rake, spread)
 }
 
-/// The point a fraction `t` of the way from `x` to `y`: one formula for the lanes and the
-/// scalar pass, so both see the same f64 points.
+/// The grid point a fraction `t` of the way from `x` to `y`, as the scalar pass checks it.
 #[inline(always)]
 fn lerp(x: f64, y: f64, t: f64) -> f64 {
     x + (y - x) * t
