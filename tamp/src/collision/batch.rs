@@ -305,6 +305,18 @@ impl Checker {
                 if self.lanes.prims[big].is_empty() {
                     return f32x8::splat(f32::from_bits(u32::MAX));
                 }
+                // The small body's bound against the primitives first: it usually misses
+                // them all, and then so does every sphere inside it.
+                let frame = self.body_frame(big);
+                let local = frame.inverse_point(&self.lanes.bounds[s]);
+                let r = f32x8::splat(self.bodies[s].bound.1 + PAD);
+                *tests += self.bodies[big].prims.len() as u64;
+                let reached = self.lanes.prims[big].iter().fold(f32x8::ZERO, |m, p| {
+                    m | (p.near(&local, r) & p.touches(&local, r))
+                });
+                if !reached.any() {
+                    return f32x8::ZERO;
+                }
                 self.lane_spheres_of(s);
                 let frame = self.body_frame(big);
                 for (c, (_, r)) in self.lanes.spheres[s].iter().zip(&self.bodies[s].spheres) {
