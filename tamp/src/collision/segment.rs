@@ -101,10 +101,11 @@ impl Checker {
         // Points are made a batch at a time, straight into lanes: most segments fail in
         // the first batch.
         loop {
-            let mut t = [0.0; lanes::LANES];
+            // Grid indices in f32 (exact below 2^24 points).
+            let mut index = [0.0f32; lanes::LANES];
             let mut used = 0;
             for i in order.by_ref().take(lanes::LANES) {
-                t[used] = i as f64 / n as f64;
+                index[used] = i as f32;
                 used += 1;
             }
             if used == 0 {
@@ -112,12 +113,12 @@ impl Checker {
             }
             // Unused lanes repeat the last point.
             for l in used..lanes::LANES {
-                t[l] = t[used - 1];
+                index[l] = index[used - 1];
             }
-            // The lanes interpolate in f32, one multiply-add per variable: within about
-            // 1e-6 rad of the f64 points the scalar pass checks, which moves a body far less
-            // than the lane pass's padding.
-            let t32 = wide::f32x8::new(t.map(|t| t as f32));
+            // The lanes interpolate in f32, one multiply-add per variable, with fractions
+            // from one vector division: within about 1e-6 rad of the f64 points the scalar
+            // pass checks, which moves a body far less than the lane pass's padding.
+            let t32 = wide::f32x8::new(index) / wide::f32x8::splat(n as f32);
             vars.clear();
             vars.extend(a.iter().zip(b).map(|(x, y)| {
                 t32.mul_add(
@@ -144,7 +145,8 @@ impl Checker {
                 let l = bits.trailing_zeros() as usize;
                 bits &= bits - 1;
                 q.clear();
-                q.extend(a.iter().zip(b).map(|(x, y)| lerp(*x, *y, t[l])));
+                let t = f64::from(index[l]) / n as f64;
+                q.extend(a.iter().zip(b).map(|(x, y)| lerp(*x, *y, t)));
                 if self.moving_collide(&q, complete.then_some((&suspects[..], l))) {
                     valid = false;
                     break;
