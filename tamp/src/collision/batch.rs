@@ -9,11 +9,11 @@ use super::{Checker, Hit, MAX_SPHERES};
 use crate::geometry::LaneShape;
 use wide::{CmpGe, CmpLe, f32x8};
 
-/// Added to every radius in the lane pass, so that f32 rounding in its configurations
-/// and kinematics (a few units in the last place of each joint value, and a different
-/// evaluation order from the scalar pass: together a few micrometres on Fetch) cannot prove
-/// free what is not.
-const PAD: f32 = 1e-5;
+/// Added to every radius in the lane pass, so that its f32 arithmetic cannot prove free
+/// what is not: configurations a few units in the last place off the f64 grid points, sines
+/// and cosines within 4e-7 (`lanes::sin_cos_within_pi`), and an evaluation order unlike the
+/// scalar pass's move Fetch's bodies by a few micrometres at most; this is ten times that.
+const PAD: f32 = 5e-5;
 
 /// Per-lane state of the bodies, reused between batches.
 #[derive(Default)]

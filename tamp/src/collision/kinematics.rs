@@ -2,7 +2,7 @@
 //! moves, in f32 (parry's precision), straight into world poses. Links the group cannot
 //! move keep the world poses computed once, in f64, from the scene's configuration.
 
-use super::lanes::{Frame, LANES, LaneFrame};
+use super::lanes::{Frame, LANES, LaneFrame, sin_cos_within_pi};
 use migu_robots::model::{JointKind, RobotModel};
 use migu_robots::robot::{Group, Variable};
 use nalgebra::{Isometry3, Quaternion, Translation3, Unit, UnitQuaternion, Vector3};
@@ -59,6 +59,9 @@ struct LaneStep {
     origin: Frame,
     motion: Motion,
     source: Source,
+    /// Whether the joint's positions lie within [-π, π], where the cheaper
+    /// [`sin_cos_within_pi`] applies.
+    within_pi: bool,
 }
 
 impl Source {
@@ -76,6 +79,28 @@ impl Source {
         }
     }
 
+    /// The positions it takes while the group stays within its limits (none for
+    /// constants, which the lane kinematics fold away).
+    fn range(&self, group: &Group) -> Option<(f64, f64)> {
+        let limits = |k: usize| &group.variables[k].limits;
+        match *self {
+            Source::Constant(_) => None,
+            Source::Variable(k) => Some((limits(k).lower, limits(k).upper)),
+            Source::Mimic {
+                variable,
+                multiplier,
+                offset,
+            } => {
+                let (m, o) = (f64::from(multiplier), f64::from(offset));
+                let (a, b) = (
+                    m * limits(variable).lower + o,
+                    m * limits(variable).upper + o,
+                );
+                Some((a.min(b), a.max(b)))
+            }
+        }
+    }
+
     /// The same per lane, from the group positions transposed (`vars[k]`: variable `k`).
     #[inline]
     fn lane_value(&self, vars: &[f32x8]) -> f32x8 {
@@ -87,6 +112,19 @@ impl Source {
                 multiplier,
                 offset,
             } => vars[variable] * f32x8::splat(multiplier) + f32x8::splat(offset),
+        }
+    }
+}
+
+impl LaneStep {
+    /// Sines and cosines of the joint's positions in every lane.
+    #[inline(always)]
+    fn sin_cos(&self, vars: &[f32x8]) -> (f32x8, f32x8) {
+        let angle = self.source.lane_value(vars);
+        if self.within_pi {
+            sin_cos_within_pi(angle)
+        } else {
+            angle.sin_cos()
         }
     }
 }
@@ -201,6 +239,9 @@ impl GroupKinematics {
                     origin: Frame::new(&(above * j.origin).cast::<Real>()),
                     motion: s.motion,
                     source: s.source,
+                    within_pi: s.source.range(group).is_some_and(|(lo, hi)| {
+                        lo >= -std::f64::consts::PI && hi <= std::f64::consts::PI
+                    }),
                 });
             }
         }
@@ -332,7 +373,7 @@ impl GroupKinematics {
                     coordinate: Some((axis, flip)),
                     ..
                 } => {
-                    let (sin, cos) = s.source.lane_value(vars).sin_cos();
+                    let (sin, cos) = s.sin_cos(vars);
                     let sin = if flip { -sin } else { sin };
                     // One instance per axis: the columns it mixes are then fixed.
                     match axis {
@@ -342,7 +383,7 @@ impl GroupKinematics {
                     }
                 }
                 Motion::Rotation { axis, .. } => {
-                    let (sin, cos) = s.source.lane_value(vars).sin_cos();
+                    let (sin, cos) = s.sin_cos(vars);
                     parent
                         .compose(&s.origin)
                         .then_rotation(&axis.into_inner().into(), cos, sin)

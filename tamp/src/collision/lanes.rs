@@ -176,6 +176,39 @@ impl LaneFrame {
     }
 }
 
+/// Sines and cosines per lane of angles within [-π, π] (a few units in the last place
+/// beyond are fine), within 4e-7: polynomials for the half angle, which lies within
+/// [-π/2, π/2] and so needs no range reduction, then the double-angle formulas. About 15
+/// operations against about 35 for `f32x8::sin_cos`, which reduces any argument.
+#[inline(always)]
+pub(crate) fn sin_cos_within_pi(x: f32x8) -> (f32x8, f32x8) {
+    // Near-minimax fits on [0, π/2] in powers of h²: sin(h) / h and cos(h), degree 4.
+    const SIN: [f32; 5] = [
+        1.0,
+        -0.166_666_57,
+        0.008_333_025,
+        -0.000_198_074_27,
+        2.601_916e-6,
+    ];
+    const COS: [f32; 5] = [
+        0.999_999_94,
+        -0.499_999_05,
+        0.041_663_587,
+        -0.001_385_371_2,
+        2.315_407e-5,
+    ];
+    let h = x * f32x8::splat(0.5);
+    let h2 = h * h;
+    let poly = |c: &[f32; 5]| {
+        c[..4]
+            .iter()
+            .rev()
+            .fold(f32x8::splat(c[4]), |p, k| p.mul_add(h2, f32x8::splat(*k)))
+    };
+    let (s, c) = (h * poly(&SIN), poly(&COS));
+    ((s + s) * c, c.mul_sub(c, s * s))
+}
+
 /// The smallest lane of `v` (lanes hold no NaN).
 #[inline(always)]
 pub(crate) fn lane_min(v: f32x8) -> f32 {
@@ -223,5 +256,31 @@ impl LaneFrame {
             self.t[2].as_array_ref()[l],
         );
         Isometry::from_parts(t, rotation)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The half-angle sines and cosines stay within 4e-7 of the f64 ones over [-π, π].
+    #[test]
+    fn sin_cos_within_pi_is_accurate_over_the_whole_range() {
+        let n = 200_000;
+        let mut worst = 0.0f64;
+        for block in 0..=n / LANES {
+            let x = f32x8::new(std::array::from_fn(|l| {
+                let i = (block * LANES + l).min(n) as f64;
+                (-std::f64::consts::PI + 2.0 * std::f64::consts::PI * i / n as f64) as f32
+            }));
+            let (s, c) = sin_cos_within_pi(x);
+            for l in 0..LANES {
+                let a = f64::from(x.as_array_ref()[l]);
+                worst = worst
+                    .max((f64::from(s.as_array_ref()[l]) - a.sin()).abs())
+                    .max((f64::from(c.as_array_ref()[l]) - a.cos()).abs());
+            }
+        }
+        assert!(worst < 4e-7, "worst error {worst}");
     }
 }
