@@ -162,6 +162,9 @@ pub struct Checker {
     body_poses: Vec<Isometry<Real>>,
     /// World centres of each body's bounding sphere, for the current configuration.
     bound_centres: Vec<Point3<f32>>,
+    /// Per body, the `stamp` its pose and bound centre are from (`u64::MAX`: a static
+    /// body, placed once).
+    body_stamp: Vec<u64>,
     /// World sphere centres per body, filled on first use for the current configuration.
     world_spheres: Vec<Vec<Point3<f32>>>,
     sphere_stamp: Vec<u64>,
@@ -378,6 +381,7 @@ impl Checker {
             static_contact: None,
             body_poses: vec![Isometry::identity(); n],
             bound_centres: vec![Point3::origin(); n],
+            body_stamp: vec![0; n],
             world_spheres: vec![Vec::new(); n],
             sphere_stamp: vec![0; n],
             stamp: 1,
@@ -421,20 +425,41 @@ impl Checker {
         self.group_positions(&self.template)
     }
 
-    /// Computes every body's world pose for group positions `q`.
+    /// Computes the links' world poses for group positions `q`; a body's own pose and
+    /// bound follow on first use ([`Checker::place_body`]): a check against a lane's
+    /// suspects needs only a few bodies.
     fn place(&mut self, q: &[f64]) {
         self.kinematics.place(q);
-        // Static bodies cannot move: after the first placement only moving ones are updated.
-        let first = self.stamp == 1;
-        for (k, b) in self.bodies.iter().enumerate() {
-            if b.moving || first {
-                let poses = &self.kinematics.poses;
-                let link = &poses[b.link];
-                self.body_poses[k] = if b.at_link { *link } else { link * b.offset };
-                self.bound_centres[k] = poses[b.sphere_link] * b.bound.0;
+        self.stamp += 1;
+        // Static bodies cannot move: they are placed once, with the first configuration.
+        if self.body_stamp.iter().all(|s| *s == 0) {
+            for k in 0..self.bodies.len() {
+                self.place_body(k);
+                if !self.bodies[k].moving {
+                    self.body_stamp[k] = u64::MAX;
+                }
             }
         }
-        self.stamp += 1;
+    }
+
+    /// Body `k`'s world pose and bound centre at the configuration placed last.
+    #[inline]
+    fn place_body(&mut self, k: usize) {
+        if self.body_stamp[k] == self.stamp || self.body_stamp[k] == u64::MAX {
+            return;
+        }
+        self.body_stamp[k] = self.stamp;
+        let (b, poses) = (&self.bodies[k], &self.kinematics.poses);
+        let link = &poses[b.link];
+        self.body_poses[k] = if b.at_link { *link } else { link * b.offset };
+        self.bound_centres[k] = poses[b.sphere_link] * b.bound.0;
+    }
+
+    /// Every body placed at the configuration placed last.
+    fn place_bodies(&mut self) {
+        for k in 0..self.bodies.len() {
+            self.place_body(k);
+        }
     }
 
     /// What the configuration collides with, if anything (including limit violations).
@@ -478,6 +503,7 @@ impl Checker {
     /// The smallest distance from the robot (and the held object) to the world (exact).
     pub fn min_distance(&mut self, q: &[f64]) -> f64 {
         self.place(q);
+        self.place_bodies();
         let mut d = f32::INFINITY;
         for (b, pose) in self.bodies.iter().zip(&self.body_poses) {
             for w in &self.world[..self.scene_shapes] {
@@ -490,6 +516,7 @@ impl Checker {
     /// World poses of every body at `q` (for replays and output).
     pub fn body_poses(&mut self, q: &[f64]) -> Vec<(String, Isometry3<f64>)> {
         self.place(q);
+        self.place_bodies();
         self.bodies
             .iter()
             .zip(&self.body_poses)

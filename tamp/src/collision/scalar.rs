@@ -27,6 +27,7 @@ impl Checker {
     }
 
     fn body_hits_world(&mut self, bi: usize, wi: usize) -> bool {
+        self.place_body(bi);
         self.stats.sphere_tests += 1;
         if !self.world[wi].ball_overlaps(&self.bound_centres[bi], self.bodies[bi].bound.1) {
             return false;
@@ -61,6 +62,8 @@ impl Checker {
     }
 
     fn bodies_hit(&mut self, a: usize, b: usize) -> bool {
+        self.place_body(a);
+        self.place_body(b);
         let (ra, rb) = (self.bodies[a].bound.1, self.bodies[b].bound.1);
         self.stats.sphere_tests += 1;
         if (self.bound_centres[a] - self.bound_centres[b]).norm_squared() > (ra + rb) * (ra + rb) {
@@ -191,6 +194,7 @@ impl Checker {
 
     fn first_hit(&mut self, bodies: &[usize], pairs: &[(usize, usize)]) -> Option<Hit> {
         for &bi in bodies {
+            self.place_body(bi);
             // The world shapes whose boxes meet the bound's box, eight per test; the margin
             // keeps every shape the bound's own test (in f32) could keep.
             let (c, r) = (self.bound_centres[bi], self.bodies[bi].bound.1);
