@@ -1,8 +1,9 @@
 //! Collision checking of a robot group in a scene: robot against obstacles and movable
 //! objects, against itself (allowed pairs skipped), and a held object moving with the
 //! gripper. Static bodies made of primitives join the world as shapes that only the moving
-//! bodies paired with them are tested against. One configuration goes through the scalar pass (`scalar`): bounding sphere,
-//! sphere model, inscribed spheres, and an exact parry query only where those cannot tell.
+//! bodies paired with them are tested against. One configuration goes through the scalar
+//! pass (`scalar`): bounding sphere, sphere model, inscribed spheres, and an exact parry
+//! query only where those cannot tell.
 //! A segment's configurations (`segment`) go eight at a time through the lane pass
 //! (`batch`, on the lane kinematics of `kinematics` and `lanes`), which proves lanes free or
 //! in contact and leaves the rest to the scalar pass.
@@ -431,8 +432,9 @@ impl Checker {
     fn place(&mut self, q: &[f64]) {
         self.kinematics.place(q);
         self.stamp += 1;
-        // Static bodies cannot move: they are placed once, with the first configuration.
-        if self.body_stamp.iter().all(|s| *s == 0) {
+        // Static bodies cannot move: they are placed once, with the first configuration
+        // (the stamp starts at 1).
+        if self.stamp == 2 {
             for k in 0..self.bodies.len() {
                 self.place_body(k);
                 if !self.bodies[k].moving {

@@ -101,11 +101,12 @@ impl Checker {
         // Points are made a batch at a time, straight into lanes: most segments fail in
         // the first batch.
         loop {
-            // Grid indices in f32 (exact below 2^24 points).
-            let mut index = [0.0f32; lanes::LANES];
+            // Grid indices, and in f32 for the lanes (exact below 2^24 points, and within
+            // the padding beyond).
+            let (mut grid, mut index) = ([0usize; lanes::LANES], [0.0f32; lanes::LANES]);
             let mut used = 0;
             for i in order.by_ref().take(lanes::LANES) {
-                index[used] = i as f32;
+                (grid[used], index[used]) = (i, i as f32);
                 used += 1;
             }
             if used == 0 {
@@ -145,7 +146,7 @@ impl Checker {
                 let l = bits.trailing_zeros() as usize;
                 bits &= bits - 1;
                 q.clear();
-                let t = f64::from(index[l]) / n as f64;
+                let t = grid[l] as f64 / n as f64;
                 q.extend(a.iter().zip(b).map(|(x, y)| lerp(*x, *y, t)));
                 if self.moving_collide(&q, complete.then_some((&suspects[..], l))) {
                     valid = false;
