@@ -438,6 +438,19 @@ mod tests {
         lanes_match(&robot, &model);
     }
 
+    /// Joints whose positions reach beyond ±π take the general sines and cosines.
+    #[test]
+    fn lanes_match_for_joints_beyond_pi() {
+        let mut robot = Robot::fetch().unwrap();
+        for g in robot.groups.values_mut() {
+            for v in g.variables.iter_mut().filter(|v| v.name.contains("roll")) {
+                (v.limits.lower, v.limits.upper) = (-6.0, 6.0);
+            }
+        }
+        let model = robot.model.clone();
+        lanes_match(&robot, &model);
+    }
+
     fn lanes_match(robot: &Robot, model: &RobotModel) {
         let mut template = robot.reference.clone();
         model.apply_mimics(&mut template);
