@@ -10,6 +10,9 @@ use parry3d::math::{Isometry, Real};
 use parry3d::shape::SharedShape;
 use wide::{CmpLe, f32x8};
 
+mod separation;
+use separation::boxes_apart;
+
 /// The analytic form of a primitive, in its own frame (cylinders and capsules along z).
 #[derive(Debug, Clone, Copy)]
 enum Primitive {
@@ -331,6 +334,7 @@ pub fn link_hits(shapes: &LinkShapes, pose: &Isometry<Real>, w: &WorldShape) -> 
     shapes.iter().any(|(o, s)| {
         let p = pose * o;
         s.compute_aabb(&p).loosened(CLEARANCE).intersects(&w.aabb)
+            && !boxes_apart(&p, &**s, &w.shape_pose, &*w.shape, CLEARANCE)
             && shapes_within(&p, &**s, &w.shape_pose, &*w.shape, CLEARANCE)
     })
 }
@@ -339,8 +343,11 @@ pub fn link_hits(shapes: &LinkShapes, pose: &Isometry<Real>, w: &WorldShape) -> 
 pub fn links_hit(a: &LinkShapes, pa: &Isometry<Real>, b: &LinkShapes, pb: &Isometry<Real>) -> bool {
     a.iter().any(|(oa, sa)| {
         let qa = pa * oa;
-        b.iter()
-            .any(|(ob, sb)| shapes_within(&qa, &**sa, &(pb * ob), &**sb, CLEARANCE))
+        b.iter().any(|(ob, sb)| {
+            let qb = pb * ob;
+            !boxes_apart(&qa, &**sa, &qb, &**sb, CLEARANCE)
+                && shapes_within(&qa, &**sa, &qb, &**sb, CLEARANCE)
+        })
     })
 }
 
