@@ -11,7 +11,7 @@ use parry3d::shape::SharedShape;
 use wide::{CmpLe, f32x8};
 
 mod separation;
-use separation::boxes_apart;
+use separation::shapes_apart;
 
 /// The analytic form of a primitive, in its own frame (cylinders and capsules along z).
 #[derive(Debug, Clone, Copy)]
@@ -334,7 +334,7 @@ pub fn link_hits(shapes: &LinkShapes, pose: &Isometry<Real>, w: &WorldShape) -> 
     shapes.iter().any(|(o, s)| {
         let p = pose * o;
         s.compute_aabb(&p).loosened(CLEARANCE).intersects(&w.aabb)
-            && !boxes_apart(&p, &**s, &w.shape_pose, &*w.shape, CLEARANCE)
+            && !shapes_apart(&p, &**s, &w.shape_pose, &*w.shape, CLEARANCE)
             && shapes_within(&p, &**s, &w.shape_pose, &*w.shape, CLEARANCE)
     })
 }
@@ -345,7 +345,7 @@ pub fn links_hit(a: &LinkShapes, pa: &Isometry<Real>, b: &LinkShapes, pb: &Isome
         let qa = pa * oa;
         b.iter().any(|(ob, sb)| {
             let qb = pb * ob;
-            !boxes_apart(&qa, &**sa, &qb, &**sb, CLEARANCE)
+            !shapes_apart(&qa, &**sa, &qb, &**sb, CLEARANCE)
                 && shapes_within(&qa, &**sa, &qb, &**sb, CLEARANCE)
         })
     })
