@@ -282,6 +282,17 @@ impl Checker {
         false
     }
 
+    /// Lanes where a ball (world centre `c` per lane, radius `r` plus the padding) may
+    /// touch a primitive of body `big`.
+    #[inline(always)]
+    fn ball_reaches_prims(&self, big: usize, c: &LanePoint, r: f32) -> f32x8 {
+        let local = self.body_frame(big).inverse_point(c);
+        let r = f32x8::splat(r + PAD);
+        self.lanes.prims[big].iter().fold(f32x8::ZERO, |m, p| {
+            m | (p.near(&local, r) & p.touches(&local, r))
+        })
+    }
+
     /// Lanes where two bodies' spheres may touch (all lanes where neither test applies).
     fn pair_hits_lanes(&mut self, a: usize, b: usize, tests: &mut u64) -> f32x8 {
         let small = |k: usize| self.bodies[k].spheres.len() <= MAX_SPHERES;
@@ -307,24 +318,14 @@ impl Checker {
                 }
                 // The small body's bound against the primitives first: it usually misses
                 // them all, and then so does every sphere inside it.
-                let frame = self.body_frame(big);
-                let local = frame.inverse_point(&self.lanes.bounds[s]);
-                let r = f32x8::splat(self.bodies[s].bound.1 + PAD);
                 *tests += self.bodies[big].prims.len() as u64;
-                let reached = self.lanes.prims[big].iter().fold(f32x8::ZERO, |m, p| {
-                    m | (p.near(&local, r) & p.touches(&local, r))
-                });
-                if !reached.any() {
+                let (bound, radius) = (&self.lanes.bounds[s], self.bodies[s].bound.1);
+                if !self.ball_reaches_prims(big, bound, radius).any() {
                     return f32x8::ZERO;
                 }
                 self.lane_spheres_of(s);
-                let frame = self.body_frame(big);
                 for (c, (_, r)) in self.lanes.spheres[s].iter().zip(&self.bodies[s].spheres) {
-                    let local = frame.inverse_point(c);
-                    let r = f32x8::splat(r + PAD);
-                    for p in &self.lanes.prims[big] {
-                        hit |= p.near(&local, r) & p.touches(&local, r);
-                    }
+                    hit |= self.ball_reaches_prims(big, c, *r);
                 }
                 *tests += (self.bodies[s].spheres.len() * self.bodies[big].prims.len()) as u64;
                 hit
