@@ -1,7 +1,6 @@
 //! Per-call cost of planning small tasks, as the TAMP solver calls the planner.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use migu_pddl::task::{CondEffect, GroundTask, Literal, Operator};
 use migu_pddl::{Algorithm, SearchConfig, parse_domain, parse_problem, solve, solve_ground};
 use std::hint::black_box;
 

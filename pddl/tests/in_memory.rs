@@ -2,7 +2,6 @@
 
 use migu_pddl::ast::{Atom, Condition, InitItem, Name, Problem, Term, Typed};
 use migu_pddl::source::Source;
-use migu_pddl::task::{CondEffect, GroundTask, Literal, Operator};
 use migu_pddl::{SearchConfig, SearchOutcome, parse_domain, solve, solve_ground};
 
 fn atom(pred: &str, args: &[&str]) -> Atom {

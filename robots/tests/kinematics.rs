@@ -3,7 +3,7 @@
 
 use migu_robots::{Chain, IkOptions, IkSolver, Robot, fk_configurations, poses_by_link};
 use nalgebra::{Isometry3, Matrix6xX, Quaternion, UnitQuaternion};
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::collections::BTreeMap;
 

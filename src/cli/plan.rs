@@ -1,12 +1,12 @@
-//! `migu plan` and `migu suite`: the TAMP solver on tabletop scenes.
+//! `migu plan` and `migu suite`: the TAMP solver on scenes of the tabletop and mobile domains.
 
 use super::CliError;
 use super::output::{emit, write_atomic};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
+use migu_tamp::manipulation::{BaseSampler, PlanningOptions, SceneOutcome, plan_scene};
 use migu_tamp::scene::Scene;
 use migu_tamp::solver::{SolverAlgorithm, SolverConfig};
-use migu_tamp::tabletop::{SceneOutcome, plan_scene};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -33,6 +33,10 @@ pub struct PlanArgs {
     /// Write the plan JSON here instead of stdout.
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Base-pose candidates in the mobile domain: `irm` (the inverse-reachability map) or
+    /// `annulus` (uniform around the object, the naive baseline).
+    #[arg(long, default_value = "irm")]
+    base_sampler: BaseSampler,
 }
 
 fn load(path: Option<&Path>) -> Result<(String, Scene), CliError> {
@@ -55,12 +59,15 @@ fn config(seed: u64, time_limit: f64, algorithm: SolverAlgorithm) -> SolverConfi
 pub fn plan(a: &PlanArgs) -> Result<ExitCode, CliError> {
     let (name, scene) = load(a.scene.as_deref())?;
     let t = Instant::now();
-    let outcome = plan_scene(&scene, &config(a.seed, a.time_limit, a.algorithm))
+    let options = PlanningOptions {
+        base_sampler: a.base_sampler,
+    };
+    let outcome = plan_scene(&scene, &config(a.seed, a.time_limit, a.algorithm), &options)
         .map_err(|e| CliError::Input(format!("{name}: {e}")))?;
     match outcome {
         SceneOutcome::Plan(p) => {
             let json = serde_json::to_string_pretty(&serde_json::json!({
-                "scene": name, "algorithm": a.algorithm, "seed": a.seed,
+                "scene": name, "domain": p.domain, "algorithm": a.algorithm, "seed": a.seed,
                 "steps": p.steps, "cost": p.cost, "statistics": p.statistics,
                 "replay": "passed",
             }))
@@ -117,11 +124,15 @@ pub struct SuiteArgs {
     /// Write the results as JSON here.
     #[arg(long)]
     json: Option<PathBuf>,
+    /// Base-pose candidates in the mobile domain: `irm` or `annulus`.
+    #[arg(long, default_value = "irm")]
+    base_sampler: BaseSampler,
 }
 
 #[derive(Debug, Clone, Serialize)]
 struct Run {
     solved: bool,
+    reason: Option<String>,
     recheck_failure: bool,
     seconds: f64,
     steps: usize,
@@ -131,6 +142,7 @@ struct Run {
 #[derive(Debug, Serialize)]
 struct SceneRow {
     path: String,
+    domain: String,
     algorithm: SolverAlgorithm,
     feasible: bool,
     runs: usize,
@@ -138,6 +150,8 @@ struct SceneRow {
     recheck_failures: usize,
     median_s: f64,
     max_s: f64,
+    /// The distinct reasons runs ended without a plan.
+    no_plan_reasons: Vec<String>,
 }
 
 fn scenes_in(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
@@ -202,12 +216,16 @@ pub fn suite(a: &SuiteArgs) -> Result<ExitCode, CliError> {
         jobs.par_iter()
             .map(|&(i, al, seed)| {
                 let t = Instant::now();
-                let out = plan_scene(&scenes[i].1, &config(seed, a.time_limit, al));
+                let options = PlanningOptions {
+                    base_sampler: a.base_sampler,
+                };
+                let out = plan_scene(&scenes[i].1, &config(seed, a.time_limit, al), &options);
                 bar.inc(1);
                 let seconds = t.elapsed().as_secs_f64();
                 out.map(|o| match o {
                     SceneOutcome::Plan(p) => Run {
                         solved: true,
+                        reason: None,
                         recheck_failure: false,
                         seconds,
                         steps: p.steps.len(),
@@ -215,13 +233,15 @@ pub fn suite(a: &SuiteArgs) -> Result<ExitCode, CliError> {
                     },
                     SceneOutcome::NoPlan(f) => Run {
                         solved: false,
+                        reason: Some(f.reason.clone()),
                         recheck_failure: false,
                         seconds,
                         steps: 0,
                         evaluations: f.statistics.evaluations.values().map(|e| e.0).sum(),
                     },
-                    SceneOutcome::ReplayFailed(_) => Run {
+                    SceneOutcome::ReplayFailed(why) => Run {
                         solved: false,
+                        reason: Some(format!("replay failed: {why}")),
                         recheck_failure: true,
                         seconds,
                         steps: 0,
@@ -262,8 +282,13 @@ pub fn suite(a: &SuiteArgs) -> Result<ExitCode, CliError> {
             let failures = mine.iter().filter(|r| r.recheck_failure).count();
             all_right &= right == mine.len();
             let times: Vec<f64> = mine.iter().map(|r| r.seconds).collect();
+            let mut reasons: Vec<String> = mine.iter().filter_map(|r| r.reason.clone()).collect();
+            reasons.sort();
+            reasons.dedup();
             let row = SceneRow {
                 path: path.display().to_string(),
+                domain: format!("{:?}", scene.domain).to_lowercase(),
+                no_plan_reasons: reasons,
                 algorithm: al,
                 feasible: scene.feasible,
                 runs: mine.len(),

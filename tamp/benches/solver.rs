@@ -3,9 +3,9 @@
 //! Compare with PDDLStream's whole-process times in the issue (0.37 s and 0.60 s).
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use migu_tamp::manipulation::{PlanningOptions, SceneOutcome, plan_scene};
 use migu_tamp::scene::Scene;
 use migu_tamp::solver::{SolverAlgorithm, solve};
-use migu_tamp::tabletop::{SceneOutcome, plan_scene};
 use migu_tamp::world2d::World2d;
 use std::hint::black_box;
 
@@ -36,7 +36,7 @@ fn bench(c: &mut Criterion) {
     group.bench_function("tabletop pick and place, adaptive", |b| {
         b.iter(|| {
             black_box(matches!(
-                plan_scene(&scene, &config).unwrap(),
+                plan_scene(&scene, &config, &PlanningOptions::default()).unwrap(),
                 SceneOutcome::Plan(_)
             ))
         })

@@ -1,10 +1,10 @@
-//! Solves a tabletop scene and prints the plan, statistics and the replay's verdict.
+//! Solves a tabletop or mobile scene and prints the plan, statistics and the replay's verdict.
 //! `cargo run --release -p migu-tamp --example tabletop_solve -- domains/tabletop/scenes/01_pick_place.json [seed] [adaptive|incremental]`
 use migu_robots::Robot;
 use migu_tamp::Checker;
+use migu_tamp::manipulation::{self, BaseSampler, DomainSpec};
 use migu_tamp::scene::Scene;
 use migu_tamp::solver::{SolverConfig, solve};
-use migu_tamp::tabletop;
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -15,11 +15,12 @@ fn main() {
     let algorithm = args.get(3).and_then(|s| s.parse().ok()).unwrap_or_default();
     let scene = Scene::load(std::path::Path::new(path)).expect("valid scene");
     let robot = Robot::named(&scene.robot.name).expect("known robot");
-    let start = Checker::new(&robot, &scene, tabletop::GROUP)
+    let spec = DomainSpec::of(&scene);
+    let start = Checker::new(&robot, &scene, spec.arm_group)
         .expect("checker")
         .start();
-    let task = tabletop::task(&scene, &start).expect("task");
-    let registry = tabletop::registry(&robot, &scene).expect("streams");
+    let task = manipulation::task(&scene, spec, &start).expect("task");
+    let registry = manipulation::registry(&robot, &scene, spec, BaseSampler::Irm).expect("streams");
     let attempts_per_search = std::env::var("K")
         .ok()
         .and_then(|k| k.parse().ok())
@@ -39,7 +40,7 @@ fn main() {
             println!("{:.3} s", t.elapsed().as_secs_f64());
             println!(
                 "replay: {:?}",
-                tabletop::replay(&robot, &scene, &start, &plan)
+                manipulation::replay(&robot, &scene, spec, &start, &plan)
             );
             println!("{:?}", plan.statistics);
         }

@@ -4,7 +4,9 @@
 pub mod collision;
 pub mod errors;
 pub mod geometry;
+pub mod manipulation;
 pub mod mbm;
+pub mod mobile;
 pub mod motion;
 pub mod recheck;
 pub mod scene;

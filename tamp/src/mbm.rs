@@ -167,6 +167,8 @@ pub fn load(path: &std::path::Path) -> Result<MbmFile> {
                 .zip(p.start.iter().copied())
                 .collect();
             let scene = Scene {
+                domain: Default::default(),
+                floor: None,
                 robot: RobotSpec {
                     name: f.robot.clone(),
                     base: Pose::default(),

@@ -207,10 +207,37 @@ pub struct GoalPoint {
     pub radius: f64,
 }
 
+/// The domain a scene is planned in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DomainName {
+    /// The base fixed where the scene puts it; torso and arm planned.
+    #[default]
+    Tabletop,
+    /// The base planned too: base poses, base motions, whole-body reach.
+    Mobile,
+}
+
+/// A rectangle of the floor, in the world frame.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Floor {
+    /// Lower corner (x, y).
+    pub min: [f64; 2],
+    /// Upper corner (x, y).
+    pub max: [f64; 2],
+}
+
 /// A scene file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scene {
+    /// The domain: `tabletop` (the default) or `mobile`.
+    #[serde(default)]
+    pub domain: DomainName,
+    /// Where the mobile base may go (by default the box around the obstacles and the robot).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub floor: Option<Floor>,
     /// The robot.
     pub robot: RobotSpec,
     /// Static obstacles.
@@ -329,6 +356,14 @@ impl Scene {
             }
             h.grasp.check("held.grasp")?;
         }
+        if let Some(f) = &self.floor
+            && !(f.min[0] < f.max[0] && f.min[1] < f.max[1])
+        {
+            return Err((
+                "floor.max".into(),
+                "expected max above min in x and y".into(),
+            ));
+        }
         for (name, v) in &self.robot.configuration {
             if !v.is_finite() {
                 return Err((
@@ -340,10 +375,40 @@ impl Scene {
         Ok(())
     }
 
+    /// The floor the base may drive on: the scene's `floor`, else the box around every
+    /// obstacle and the robot's start.
+    pub fn floor(&self) -> ([f64; 2], [f64; 2]) {
+        if let Some(f) = self.floor {
+            return (f.min, f.max);
+        }
+        let b = self.robot.base.xyz;
+        let (mut lo, mut hi) = ([b[0] - 0.5, b[1] - 0.5], [b[0] + 0.5, b[1] + 0.5]);
+        for o in &self.obstacles {
+            let r = bounding_radius(&o.shape);
+            let [x, y, _] = o.pose.xyz;
+            lo = [lo[0].min(x - r), lo[1].min(y - r)];
+            hi = [hi[0].max(x + r), hi[1].max(y + r)];
+        }
+        (lo, hi)
+    }
+
     /// Top of a surface's obstacle in the world: (world pose of the obstacle, height of its top).
     pub fn surface(&self, name: &str) -> Option<(&Surface, &Obstacle)> {
         let s = self.surfaces.iter().find(|s| s.name == name)?;
         Some((s, self.obstacles.iter().find(|o| o.name == s.on)?))
+    }
+}
+
+/// The radius of a sphere around a shape's origin that holds it.
+pub fn bounding_radius(shape: &Shape) -> f64 {
+    match shape {
+        Shape::Box { half_extents } => half_extents.norm(),
+        Shape::Cylinder { radius, length } => radius.hypot(length / 2.0),
+        Shape::Capsule { radius, length } => length / 2.0 + radius,
+        Shape::Sphere { radius } => *radius,
+        Shape::Mesh { vertices, .. } => {
+            vertices.iter().map(|v| v.coords.norm()).fold(0.0, f64::max)
+        }
     }
 }
 

@@ -167,6 +167,9 @@ pub enum SolverError {
     /// Something the solver does not support.
     #[error("{0}")]
     Unsupported(String),
+    /// A stream implementation was given an input it cannot use.
+    #[error(transparent)]
+    Stream(#[from] crate::stream::StreamError),
 }
 
 /// Prints a line of the solver's trace on stderr when `MIGU_TAMP_DEBUG` is set: each search
@@ -185,10 +188,14 @@ pub fn solve<V: Clone + 'static>(
     config: &SolverConfig,
 ) -> Result<Result<TampSolution<V>, TampFailure>, SolverError> {
     let mut session = session::Session::new(task, registry, config)?;
-    Ok(match config.algorithm {
+    let outcome = match config.algorithm {
         SolverAlgorithm::Adaptive => adaptive::run(&mut session),
         SolverAlgorithm::Incremental => incremental::run(&mut session),
-    })
+    };
+    match session.stream_error.take() {
+        Some(e) => Err(SolverError::Stream(e)),
+        None => Ok(outcome),
+    }
 }
 
 /// The objects of a solution value map as streams see them.

@@ -3,7 +3,9 @@
 //! A stream instance is a stream with its inputs bound; the solver asks it for one batch of
 //! outputs per call until it says it is exhausted. Values of the application's type `V`
 //! (poses, grasps, configurations, trajectories) live in the solver's store and reach
-//! implementations as [`Object`]s.
+//! implementations as [`Object`]s. An input of the wrong kind (a configuration where a pose
+//! was declared) is a [`StreamError`]: the solver stops with it instead of treating the
+//! instance as exhausted.
 
 use migu_pddl::stream::StreamFile;
 use std::collections::BTreeMap;
@@ -94,8 +96,83 @@ pub trait Generator<V> {
     fn next_batch(&mut self) -> Batch<V>;
 }
 
+/// A stream implementation was handed something it cannot use: a bug in the domain, the
+/// stream file or the registry, never a sampling failure.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StreamError {
+    /// An input is not of the kind the implementation reads.
+    #[error("stream `{stream}`: input {index} (`{found}`) is not {expected}")]
+    InputKind {
+        /// The stream (or test).
+        stream: String,
+        /// The input's position, from 0.
+        index: usize,
+        /// What the input is (its name or the kind of its value).
+        found: String,
+        /// What was expected, such as `a pose`.
+        expected: String,
+    },
+    /// An input names something the world does not have.
+    #[error("stream `{stream}`: {message}")]
+    Unknown {
+        /// The stream (or test).
+        stream: String,
+        /// What is unknown.
+        message: String,
+    },
+}
+
+/// Input `k` read by `read` (which returns `None` for a value of another kind); the error
+/// says what was expected.
+pub fn read_input<V: fmt::Debug, T>(
+    stream: &str,
+    inputs: &[Object<V>],
+    k: usize,
+    expected: &str,
+    read: impl FnOnce(&V) -> Option<T>,
+) -> Result<T, StreamError> {
+    let kind_error = |found: String| StreamError::InputKind {
+        stream: stream.to_string(),
+        index: k,
+        found,
+        expected: expected.to_string(),
+    };
+    match inputs.get(k) {
+        Some(Object::Value(v)) => {
+            let found = format!("{v:?}");
+            read(v).ok_or_else(|| kind_error(found.chars().take(60).collect()))
+        }
+        Some(Object::Symbol(name)) => Err(kind_error(name.clone())),
+        None => Err(kind_error("missing".into())),
+    }
+}
+
+/// Input `k` as a plain symbol (an object, a surface, a goal point's name).
+pub fn read_symbol<'a, V>(
+    stream: &str,
+    inputs: &'a [Object<V>],
+    k: usize,
+) -> Result<&'a str, StreamError> {
+    match inputs.get(k) {
+        Some(Object::Symbol(name)) => Ok(name),
+        other => Err(StreamError::InputKind {
+            stream: stream.to_string(),
+            index: k,
+            found: if other.is_some() {
+                "a value"
+            } else {
+                "missing"
+            }
+            .into(),
+            expected: "a symbol".into(),
+        }),
+    }
+}
+
 /// What a stream implementation is given when it is instantiated.
 pub struct Call<'a, V> {
+    /// The stream's name, lower-case (for errors).
+    pub stream: &'a str,
     /// The bound inputs, in declaration order.
     pub inputs: &'a [Object<V>],
     /// The fluent facts of the state where the output is used (fluent streams only).
@@ -105,10 +182,12 @@ pub struct Call<'a, V> {
     pub seed: u64,
 }
 
+/// What instantiating a stream gives: its generator, or why its inputs cannot be used.
+pub type Instantiated<V> = Result<Box<dyn Generator<V>>, StreamError>;
 /// A conditional generator: makes a [`Generator`] for given inputs.
-pub type StreamFn<V> = Box<dyn Fn(&Call<'_, V>) -> Box<dyn Generator<V>> + Send + Sync>;
-/// A boolean test of inputs.
-pub type TestFn<V> = Box<dyn Fn(&[Object<V>]) -> bool + Send + Sync>;
+pub type StreamFn<V> = Box<dyn Fn(&Call<'_, V>) -> Instantiated<V> + Send + Sync>;
+/// A boolean test of inputs (its name, for errors, and the inputs).
+pub type TestFn<V> = Box<dyn Fn(&str, &[Object<V>]) -> Result<bool, StreamError> + Send + Sync>;
 /// A numeric function of inputs (a cost).
 pub type FunctionFn<V> = Box<dyn Fn(&[Object<V>]) -> f64 + Send + Sync>;
 
@@ -202,7 +281,7 @@ impl<V> Registry<V> {
         name: &str,
         inputs: usize,
         outputs: usize,
-        make: impl Fn(&Call<'_, V>) -> Box<dyn Generator<V>> + Send + Sync + 'static,
+        make: impl Fn(&Call<'_, V>) -> Instantiated<V> + Send + Sync + 'static,
     ) -> &mut Self {
         self.entries.insert(
             name.to_lowercase(),
@@ -220,7 +299,7 @@ impl<V> Registry<V> {
         &mut self,
         name: &str,
         inputs: usize,
-        test: impl Fn(&[Object<V>]) -> bool + Send + Sync + 'static,
+        test: impl Fn(&str, &[Object<V>]) -> Result<bool, StreamError> + Send + Sync + 'static,
     ) -> &mut Self {
         self.entries.insert(
             name.to_lowercase(),

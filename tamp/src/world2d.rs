@@ -3,7 +3,7 @@
 //! problem as a JSON file, and an independent geometric replay of plans.
 
 use crate::solver::{TampProblem, TampSolution};
-use crate::stream::{Batch, FnGenerator, Object, Registry};
+use crate::stream::{Batch, FnGenerator, Object, Registry, StreamError, read_input, read_symbol};
 use migu_pddl::ast::{Atom, Condition, InitItem, Metric, Name, NumExpr, Problem, Term, Typed};
 use migu_pddl::source::Source;
 use rand::{Rng, SeedableRng};
@@ -72,10 +72,28 @@ fn yes() -> bool {
 
 fn xy(o: &Object<Value2d>) -> [f64; 2] {
     match o.value() {
-        Some(Value2d::Pose { xy } | Value2d::Conf { xy }) => *xy,
-        Some(Value2d::Grasp { offset }) => *offset,
-        _ => [f64::NAN, f64::NAN],
+        Some(v) => point_of(v).unwrap_or([f64::NAN, f64::NAN]),
+        None => [f64::NAN, f64::NAN],
     }
+}
+
+fn point_of(v: &Value2d) -> Option<[f64; 2]> {
+    match v {
+        Value2d::Pose { xy } | Value2d::Conf { xy } => Some(*xy),
+        Value2d::Grasp { offset } => Some(*offset),
+        Value2d::Traj { .. } => None,
+    }
+}
+
+/// Input `k` of a stream or test as a point (a pose, configuration or grasp offset).
+fn xy_in(stream: &str, inputs: &[Object<Value2d>], k: usize) -> Result<[f64; 2], StreamError> {
+    read_input(
+        stream,
+        inputs,
+        k,
+        "a pose, configuration or grasp",
+        point_of,
+    )
 }
 
 impl World2d {
@@ -230,12 +248,11 @@ impl World2d {
         let mut reg = Registry::new();
         let sample_regions = regions.clone();
         reg.stream("s-region", 2, 1, move |call| {
-            let region = call.inputs[1]
-                .symbol()
-                .and_then(|r| sample_regions.get(r))
+            let region = sample_regions
+                .get(read_symbol(call.stream, call.inputs, 1)?)
                 .copied();
             let mut rng = ChaCha8Rng::seed_from_u64(call.seed);
-            Box::new(FnGenerator(move || match region {
+            Ok(Box::new(FnGenerator(move || match region {
                 Some([lo, hi]) if hi - lo >= BLOCK => {
                     let x = rng.random_range(lo + BLOCK / 2.0..=hi - BLOCK / 2.0);
                     Batch::one(vec![Value2d::Pose {
@@ -243,41 +260,43 @@ impl World2d {
                     }])
                 }
                 _ => Batch::done(),
-            }))
+            })))
         });
         reg.stream("s-grasp", 1, 1, |_| {
-            Box::new(FnGenerator(|| {
+            Ok(Box::new(FnGenerator(|| {
                 Batch::last(vec![Value2d::Grasp {
                     offset: [0.0, -GRASP_OFFSET],
                 }])
-            }))
+            })))
         });
         reg.stream("s-ik", 3, 1, |call| {
-            let (p, g) = (xy(&call.inputs[1]), xy(&call.inputs[2]));
-            Box::new(FnGenerator(move || {
+            let p = xy_in(call.stream, call.inputs, 1)?;
+            let g = xy_in(call.stream, call.inputs, 2)?;
+            Ok(Box::new(FnGenerator(move || {
                 Batch::last(vec![Value2d::Conf {
                     xy: [p[0] - g[0], p[1] - g[1]],
                 }])
-            }))
+            })))
         });
         reg.stream("s-motion", 2, 1, |call| {
-            let (a, b) = (xy(&call.inputs[0]), xy(&call.inputs[1]));
-            Box::new(FnGenerator(move || {
+            let a = xy_in(call.stream, call.inputs, 0)?;
+            let b = xy_in(call.stream, call.inputs, 1)?;
+            Ok(Box::new(FnGenerator(move || {
                 let path = vec![a, [a[0], TRAVEL_HEIGHT], [b[0], TRAVEL_HEIGHT], b];
                 Batch::last(vec![Value2d::Traj { path }])
-            }))
+            })))
         });
-        reg.test("t-cfree", 4, |i| {
-            i[0] == i[2] || (xy(&i[1])[0] - xy(&i[3])[0]).abs() >= BLOCK - 1e-9
+        reg.test("t-cfree", 4, |name, i| {
+            Ok(i[0] == i[2]
+                || (xy_in(name, i, 1)?[0] - xy_in(name, i, 3)?[0]).abs() >= BLOCK - 1e-9)
         });
         let contain_regions = regions;
-        reg.test("t-region", 3, move |i| {
-            let x = xy(&i[1])[0];
-            i[2].symbol()
-                .and_then(|r| contain_regions.get(r))
-                .is_some_and(|[lo, hi]| {
-                    lo - 1e-9 <= x - BLOCK / 2.0 && x + BLOCK / 2.0 <= hi + 1e-9
-                })
+        reg.test("t-region", 3, move |name, i| {
+            let x = xy_in(name, i, 1)?[0];
+            let region = contain_regions.get(read_symbol(name, i, 2)?);
+            Ok(region.is_some_and(|[lo, hi]| {
+                lo - 1e-9 <= x - BLOCK / 2.0 && x + BLOCK / 2.0 <= hi + 1e-9
+            }))
         });
         reg.function("dist", 2, |i| {
             let (a, b) = (xy(&i[0]), xy(&i[1]));

@@ -12,6 +12,8 @@ use rand::SeedableRng;
 
 fn empty_scene() -> Scene {
     Scene {
+        domain: Default::default(),
+        floor: None,
         robot: RobotSpec {
             name: "fetch".into(),
             base: Pose::default(),

@@ -16,9 +16,9 @@ fn file() -> migu_pddl::stream::StreamFile {
 fn a_complete_registry_binds() {
     let mut r: Registry<f64> = Registry::new();
     r.stream("sample-pose", 1, 1, |_| {
-        Box::new(FnGenerator(|| Batch::one(vec![1.0])))
+        Ok(Box::new(FnGenerator(|| Batch::one(vec![1.0]))))
     });
-    r.test("test-free", 4, |_| true);
+    r.test("test-free", 4, |_, _| Ok(true));
     r.function("dist", 2, |_| 1.0);
     assert!(r.check(&file()).is_ok());
 }
@@ -26,7 +26,9 @@ fn a_complete_registry_binds() {
 #[test]
 fn missing_and_mismatched_implementations_are_reported_with_their_line() {
     let mut r: Registry<f64> = Registry::new();
-    r.stream("sample-pose", 1, 2, |_| Box::new(FnGenerator(Batch::done)));
+    r.stream("sample-pose", 1, 2, |_| {
+        Ok(Box::new(FnGenerator(Batch::done)))
+    });
     r.function("dist", 2, |_| 1.0);
     let errors = r.check(&file()).unwrap_err();
     assert_eq!(errors.len(), 2, "{errors:?}");

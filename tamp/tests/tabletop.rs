@@ -1,9 +1,9 @@
 //! The fixed tabletop scenes: plans that pass the independent replay (symbolic and
 //! geometric, goal included), determinism under a seed, and a clear "no plan".
 
+use migu_tamp::manipulation::{PlanningOptions, SceneOutcome, plan_scene};
 use migu_tamp::scene::Scene;
 use migu_tamp::solver::SolverConfig;
-use migu_tamp::tabletop::{SceneOutcome, plan_scene};
 use std::time::Duration;
 
 fn scene(name: &str) -> Scene {
@@ -22,8 +22,8 @@ fn config(seed: u64) -> SolverConfig {
     }
 }
 
-fn solved(name: &str, seed: u64) -> migu_tamp::tabletop::ScenePlan {
-    match plan_scene(&scene(name), &config(seed)).unwrap() {
+fn solved(name: &str, seed: u64) -> migu_tamp::manipulation::ScenePlan {
+    match plan_scene(&scene(name), &config(seed), &PlanningOptions::default()).unwrap() {
         SceneOutcome::Plan(p) => p,
         SceneOutcome::NoPlan(f) => panic!("{name}: no plan: {}", f.reason),
         SceneOutcome::ReplayFailed(why) => panic!("{name}: replay failed: {why}"),
@@ -101,7 +101,7 @@ fn the_same_seed_gives_the_same_plan() {
 fn the_infeasible_scene_ends_with_no_plan_and_its_reason() {
     let s = scene("09_infeasible");
     assert!(!s.feasible);
-    match plan_scene(&s, &config(0)).unwrap() {
+    match plan_scene(&s, &config(0), &PlanningOptions::default()).unwrap() {
         SceneOutcome::NoPlan(f) => {
             assert!(f.reason.contains("no symbolic plan"), "{}", f.reason);
             assert!(f.reason.contains("sample-place"), "{}", f.reason);
@@ -114,6 +114,6 @@ fn the_infeasible_scene_ends_with_no_plan_and_its_reason() {
 fn a_goal_on_an_unknown_object_is_refused() {
     let mut s = scene("01_pick_place");
     s.goal = vec!["(on teapot left)".into()];
-    let e = plan_scene(&s, &config(0)).unwrap_err();
-    assert!(e.contains("teapot"), "{e}");
+    let e = plan_scene(&s, &config(0), &PlanningOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("teapot"), "{e}");
 }

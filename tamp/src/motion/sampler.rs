@@ -121,7 +121,7 @@ mod tests {
         let limits = [
             (-1.2217304763960306, 1.5184364492350666),
             (0.0, 0.386),
-            (-3.14, 3.14),
+            (-3.0, 3.0),
         ];
         let mut sampler = BoxSampler::new(&limits, 3);
         let mut coords = vec![wide::f32x8::ZERO; 3];

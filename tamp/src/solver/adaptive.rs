@@ -407,6 +407,13 @@ fn attempt<V: Clone + 'static>(s: &mut Session<'_, V>, sk: &mut Skeleton) -> Att
                         super::trace(|| format!("   item {k} failed for good"));
                         return Attempt::Failed { dead: true };
                     }
+                    None if inst.exhausted
+                        && fluents.is_empty()
+                        && exhausted_for_every_input(s, sk, *stream, inputs) =>
+                    {
+                        super::trace(|| format!("   item {k} failed for every input it can get"));
+                        return Attempt::Failed { dead: true };
+                    }
                     None => local_terms(inputs),
                 }
             }
@@ -578,11 +585,79 @@ const RESAMPLES: usize = 3;
 fn bound_term(t: &Term, bound: &[Option<Obj>]) -> Option<Obj> {
     match *t {
         Term::Real(o) => Some(o),
-        Term::Local(l) => bound[l],
+        Term::Local(l) => bound.get(l).copied().flatten(),
     }
 }
 
 /// The objects of `ts` under `bound`, or `None` if one is an unbound placeholder.
+/// Whether a generator item can never produce: each placeholder it reads comes from an item
+/// over real inputs whose instance is exhausted, and the item's instance for every
+/// combination of their outputs is exhausted without output (an object no grasp of which
+/// admits a base pose, say). Deeper chains are left to the time limit.
+fn exhausted_for_every_input<V: Clone + 'static>(
+    s: &Session<'_, V>,
+    sk: &Skeleton,
+    stream: usize,
+    inputs: &[Term],
+) -> bool {
+    // For each input: the values it may take.
+    let mut choices: Vec<Vec<Obj>> = Vec::with_capacity(inputs.len());
+    for t in inputs {
+        match t {
+            Term::Real(o) => choices.push(vec![*o]),
+            Term::Local(l) => {
+                let Some((producer, slot)) = sk.items.iter().find_map(|it| match it {
+                    Item::Generate {
+                        stream,
+                        inputs,
+                        outputs,
+                        fluents,
+                    } if fluents.is_empty() => outputs
+                        .iter()
+                        .position(|o| o == l)
+                        .map(|slot| ((*stream, inputs), slot)),
+                    _ => None,
+                }) else {
+                    return false;
+                };
+                let Some(real) = bind(producer.1, &[]) else {
+                    return false; // its producer reads placeholders too
+                };
+                let Some(i) = s.existing(producer.0, &real) else {
+                    return false;
+                };
+                let inst = &s.instances[i];
+                if !inst.exhausted {
+                    return false;
+                }
+                choices.push(inst.produced.iter().map(|t| t[slot]).collect());
+            }
+        }
+    }
+    let combinations: usize = choices.iter().map(Vec::len).product();
+    if combinations > 4096 {
+        return false;
+    }
+    let mut pick = vec![0usize; choices.len()];
+    for _ in 0..combinations {
+        let real: Vec<Obj> = pick.iter().zip(&choices).map(|(&k, c)| c[k]).collect();
+        let dead = s
+            .existing(stream, &real)
+            .is_some_and(|i| s.instances[i].exhausted && s.instances[i].produced.is_empty());
+        if !dead {
+            return false;
+        }
+        for (k, c) in pick.iter_mut().zip(&choices) {
+            *k += 1;
+            if *k < c.len() {
+                break;
+            }
+            *k = 0;
+        }
+    }
+    true
+}
+
 fn bind(ts: &[Term], bound: &[Option<Obj>]) -> Option<Vec<Obj>> {
     ts.iter().map(|t| bound_term(t, bound)).collect()
 }

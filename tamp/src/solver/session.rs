@@ -92,6 +92,8 @@ pub struct Session<'a, V> {
     counter: usize,
     /// Static facts over objects of the initial state only.
     start_facts: FactBase,
+    /// The first input a stream implementation could not use: the run ends with it.
+    pub stream_error: Option<crate::stream::StreamError>,
 }
 
 fn failed_name(p: &str) -> String {
@@ -308,6 +310,7 @@ impl<'a, V: Clone + 'static> Session<'a, V> {
             stats: SolverStatistics::default(),
             counter: 0,
             start_facts: FactBase::default(),
+            stream_error: None,
         };
         for item in &problem.init {
             let InitItem::Fact(a) = item else { continue };
@@ -351,7 +354,7 @@ impl<'a, V: Clone + 'static> Session<'a, V> {
     }
 
     pub fn out_of_time(&self) -> bool {
-        self.start.elapsed() >= self.config.time_limit
+        self.stream_error.is_some() || self.start.elapsed() >= self.config.time_limit
     }
 
     /// The fluent facts of `state` a stream reads.

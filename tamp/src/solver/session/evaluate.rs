@@ -157,24 +157,30 @@ impl<V: Clone + 'static> Session<'_, V> {
                 &self.instances[i].inputs,
                 &self.instances[i].fluents,
             );
-            let generator: Box<dyn Generator<V>> = match self.registry.get(&name) {
+            let made: Result<Box<dyn Generator<V>>, _> = match self.registry.get(&name) {
                 Some(Implementation::Stream { make, .. }) => make(&Call {
+                    stream: &name,
                     inputs: &inputs,
                     fluents: &fluents,
                     seed,
                 }),
-                Some(Implementation::Test { test, .. }) => {
-                    let pass = test(&inputs);
+                Some(Implementation::Test { test, .. }) => test(&name, &inputs).map(|pass| {
                     Box::new(crate::stream::FnGenerator(move || {
                         if pass {
                             crate::stream::Batch::last(Vec::new())
                         } else {
                             crate::stream::Batch::done()
                         }
-                    }))
-                }
-                _ => Box::new(crate::stream::FnGenerator(crate::stream::Batch::done)),
+                    })) as Box<dyn Generator<V>>
+                }),
+                _ => Ok(Box::new(crate::stream::FnGenerator(
+                    crate::stream::Batch::done,
+                ))),
             };
+            let generator = made.unwrap_or_else(|e| {
+                self.stream_error.get_or_insert(e);
+                Box::new(crate::stream::FnGenerator(crate::stream::Batch::done))
+            });
             self.instances[i].generator = Some(generator);
         }
         let batch = self.instances[i]
@@ -265,7 +271,10 @@ impl<V: Clone + 'static> Session<'_, V> {
             && match self.registry.get(&name) {
                 Some(Implementation::Test { test, .. }) => {
                     let objs: Vec<Object<V>> = inputs.iter().map(|&o| self.to_object(o)).collect();
-                    test(&objs)
+                    test(&name, &objs).unwrap_or_else(|e| {
+                        self.stream_error.get_or_insert(e);
+                        false
+                    })
                 }
                 _ => false,
             };

@@ -1,0 +1,99 @@
+//! Pick-and-place for Fetch over one set of typed streams: grasps, placements on surfaces, on
+//! other objects and near goal points, inverse kinematics with a straight approach, base poses
+//! from the inverse-reachability map, arm and base motions, collision tests, and an independent
+//! replay of plans. The tabletop domain ([`crate::tabletop`], the base fixed) and the mobile
+//! domain ([`crate::mobile`], the base a planning variable) are two [`DomainSpec`]s over it.
+
+mod base;
+mod grasps;
+mod placement;
+mod plan;
+mod replay;
+mod streams;
+mod task;
+mod value;
+mod world;
+
+pub use base::{BasePoseCandidate, BaseSampler, rank_base_poses};
+pub use grasps::{grasps, pre_grasp};
+pub use plan::{PlanStepOut, PlanningOptions, SceneOutcome, ScenePlan, plan_scene};
+pub use replay::{REPLAY_RESOLUTION, replay};
+pub use streams::registry;
+pub use task::task;
+pub use value::Value;
+
+use crate::scene::{Scene, half_height};
+use migu_robots::model::Shape;
+use nalgebra::Isometry3;
+
+/// A domain of this module: its PDDL files and how the robot moves in it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct DomainSpec {
+    /// The scene file's name for it (`"domain"` field).
+    pub name: &'static str,
+    /// The PDDL domain's text.
+    pub domain: &'static str,
+    /// The stream declarations' text.
+    pub streams: &'static str,
+    /// The group that manipulates (torso and arm).
+    pub arm_group: &'static str,
+    /// Whether the base is a planning variable (base poses and base motions).
+    pub mobile: bool,
+}
+
+impl DomainSpec {
+    /// The domain a scene names.
+    pub fn of(scene: &Scene) -> DomainSpec {
+        match scene.domain {
+            crate::scene::DomainName::Tabletop => crate::tabletop::DOMAIN,
+            crate::scene::DomainName::Mobile => crate::mobile::DOMAIN,
+        }
+    }
+}
+
+/// Where an object rests: on a surface (its name) or on another object.
+pub fn support_of(scene: &Scene, shape: &Shape, pose: &Isometry3<f64>) -> Option<String> {
+    let hh = half_height(shape);
+    let z = pose.translation.z - hh;
+    for s in &scene.surfaces {
+        let Some((surf, obstacle)) = scene.surface(&s.name) else {
+            continue;
+        };
+        let top = obstacle.pose.isometry();
+        let local = top.inverse() * nalgebra::Point3::from(pose.translation.vector);
+        let top_z = top.translation.z + half_height(&obstacle.shape);
+        let inside = (surf.min[0]..=surf.max[0]).contains(&(local.x))
+            && (surf.min[1]..=surf.max[1]).contains(&(local.y));
+        if inside && (z - top_z).abs() < 2e-3 {
+            return Some(s.name.clone());
+        }
+    }
+    None
+}
+
+/// Whether an object at `p` rests on another at `below` (centred within 2 cm, its bottom at
+/// most 2 mm above the other's top).
+pub fn rests_on(
+    shape: &Shape,
+    p: &Isometry3<f64>,
+    below_shape: &Shape,
+    below: &Isometry3<f64>,
+) -> bool {
+    let gap = p.translation.z - half_height(shape) - below.translation.z - half_height(below_shape);
+    let dxy = (p.translation.vector - below.translation.vector)
+        .xy()
+        .norm();
+    (-1e-4..=2e-3).contains(&gap) && dxy < 0.02
+}
+
+/// How far toward the grasp an approach is collision-checked with the carried object: the
+/// instant of contact with the support is not a collision.
+pub const SHORT_OF_CONTACT: f64 = 0.85;
+
+/// The configuration [`SHORT_OF_CONTACT`] of the way from the pre-grasp to the grasp.
+pub fn short_of_contact(pre: &[f64], grasp: &[f64]) -> Vec<f64> {
+    pre.iter()
+        .zip(grasp)
+        .map(|(a, b)| a + SHORT_OF_CONTACT * (b - a))
+        .collect()
+}

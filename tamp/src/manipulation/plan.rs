@@ -1,0 +1,98 @@
+//! Planning a scene end to end: the scene's domain, its task and streams, the solver, then
+//! the independent replay; the plan as it is written out.
+
+use super::value::Value;
+use super::{BaseSampler, DomainSpec, registry, replay, task};
+use crate::errors::{Result, TampError};
+use crate::scene::Scene;
+use crate::solver::{SolverConfig, SolverStatistics, TampFailure, solve};
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// Choices of the manipulation streams that are not the solver's.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct PlanningOptions {
+    /// How the mobile domain draws base-pose candidates.
+    pub base_sampler: BaseSampler,
+}
+
+/// What [`plan_scene`] returns when a plan was found and replayed.
+#[derive(Debug, Clone, Serialize)]
+pub struct ScenePlan {
+    /// The domain planned in (`tabletop` or `mobile`).
+    pub domain: &'static str,
+    /// The plan with every argument's value.
+    pub steps: Vec<PlanStepOut>,
+    /// The plan's cost (its length: the domains have unit costs).
+    pub cost: f64,
+    /// Solver statistics.
+    pub statistics: SolverStatistics,
+}
+
+/// One step of a written plan.
+#[derive(Debug, Clone, Serialize)]
+pub struct PlanStepOut {
+    /// The action.
+    pub action: String,
+    /// Its arguments.
+    pub args: Vec<String>,
+    /// The continuous value of each argument that has one.
+    pub values: BTreeMap<String, Value>,
+}
+
+/// How a scene's planning ended.
+#[derive(Debug, Clone)]
+pub enum SceneOutcome {
+    /// A plan that passed the symbolic and geometric replay.
+    Plan(ScenePlan),
+    /// No plan, with the reason.
+    NoPlan(TampFailure),
+    /// A plan was found but the independent replay rejected it (a bug to report).
+    ReplayFailed(String),
+}
+
+/// Plans a scene in the domain it names: the task, the streams, the solver, then the
+/// geometric replay. `Err` is a scene that cannot be planned as given (its start in
+/// collision, a goal the domain cannot express, a stream given a value of the wrong kind).
+pub fn plan_scene(
+    scene: &Scene,
+    config: &SolverConfig,
+    options: &PlanningOptions,
+) -> Result<SceneOutcome> {
+    let spec = DomainSpec::of(scene);
+    let robot = migu_robots::Robot::named(&scene.robot.name)?;
+    let start = crate::Checker::new(&robot, scene, spec.arm_group)?.start();
+    let task = task(scene, spec, &start)?;
+    let reg = registry(&robot, scene, spec, options.base_sampler)?;
+    let solved = solve(&task, &reg, config).map_err(|e| TampError::Query(e.to_string()))?;
+    let plan = match solved {
+        Ok(p) => p,
+        Err(f) => return Ok(SceneOutcome::NoPlan(f)),
+    };
+    if let Err(why) = replay(&robot, scene, spec, &start, &plan) {
+        return Ok(SceneOutcome::ReplayFailed(why));
+    }
+    let value = |n: &str| {
+        plan.value(n)
+            .cloned()
+            .or_else(|| task.values.get(n).cloned())
+    };
+    Ok(SceneOutcome::Plan(ScenePlan {
+        domain: spec.name,
+        steps: plan
+            .steps
+            .iter()
+            .map(|s| PlanStepOut {
+                action: s.action.clone(),
+                args: s.args.clone(),
+                values: s
+                    .args
+                    .iter()
+                    .filter_map(|a| value(a).map(|v| (a.clone(), v)))
+                    .collect(),
+            })
+            .collect(),
+        cost: plan.cost,
+        statistics: plan.statistics,
+    }))
+}

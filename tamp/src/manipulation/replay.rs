@@ -1,0 +1,385 @@
+//! The geometric replay of a plan, independent of the streams: the scene is
+//! stepped through the plan, every path re-checked with the exact [`Rechecker`] among the
+//! objects where they stand at that step (the held object attached), grasps checked by
+//! forward kinematics, placements checked for support and overlap, and the goal evaluated
+//! on the final poses. Arm paths run at the base where the plan has put it; base paths are
+//! checked with the arm in its carry configuration and the held object along.
+//!
+//! The instant of contact is not a collision: an approach is checked up to
+//! [`super::SHORT_OF_CONTACT`] of the way to the grasp configuration with the target left out,
+//! and the object is attached from there.
+
+use super::base::same_base;
+use super::{DomainSpec, Value};
+use crate::geometry::WorldShape;
+use crate::recheck::Rechecker;
+use crate::scene::{Held, Pose, Scene};
+use crate::solver::TampSolution;
+use migu_robots::{Chain, Robot};
+use nalgebra::Isometry3;
+use std::collections::BTreeMap;
+
+/// Checks of paths: the largest joint step between checked configurations (rad).
+pub const REPLAY_RESOLUTION: f64 = 0.005;
+
+struct State<'a> {
+    robot: &'a Robot,
+    scene: &'a Scene,
+    poses: BTreeMap<String, Isometry3<f64>>,
+    held: Option<(String, Isometry3<f64>)>,
+    /// The arm group's positions.
+    q: Vec<f64>,
+    /// The base pose (mobile domain only).
+    base: Option<[f64; 3]>,
+}
+
+impl State<'_> {
+    fn scene(&self, without: Option<&str>, held: bool) -> Scene {
+        let mut s = self.scene.clone();
+        s.objects.retain(|o| {
+            let n = o.name.to_lowercase();
+            Some(n.as_str()) != without
+                && (self.poses.contains_key(&n)
+                    || (held && self.held.as_ref().is_some_and(|(h, _)| *h == n)))
+        });
+        for o in &mut s.objects {
+            if let Some(p) = self.poses.get(&o.name.to_lowercase()) {
+                o.pose = Pose::from_isometry(p);
+            }
+        }
+        s.held = if held {
+            self.held.as_ref().map(|(o, g)| Held {
+                object: s
+                    .objects
+                    .iter()
+                    .find(|x| x.name.to_lowercase() == *o)
+                    .map_or(o.clone(), |x| x.name.clone()),
+                grasp: Pose::from_isometry(g),
+            })
+        } else {
+            None
+        };
+        if let Some([x, y, yaw]) = self.base {
+            let z = s.robot.base.isometry().translation.z;
+            s.robot.base = Pose::from_isometry(&crate::collision::planar(x, y, yaw, z));
+        }
+        s
+    }
+
+    fn check(
+        &self,
+        group: &str,
+        path: &[Vec<f64>],
+        without: Option<&str>,
+        held: bool,
+    ) -> Result<(), String> {
+        let scene = self.scene(without, held);
+        let mut re = Rechecker::new(self.robot, &scene, group).map_err(|e| e.to_string())?;
+        match re.check_path(path, REPLAY_RESOLUTION) {
+            None => Ok(()),
+            Some(why) => Err(why),
+        }
+    }
+}
+
+fn same_q(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-9)
+}
+
+fn close(a: &Isometry3<f64>, b: &Isometry3<f64>, tol: f64) -> bool {
+    (a.translation.vector - b.translation.vector).norm() < tol
+        && a.rotation.angle_to(&b.rotation) < 10.0 * tol
+}
+
+/// A trajectory argument as the replay reads it.
+struct Path<'a> {
+    group: &'a str,
+    base: Option<[f64; 3]>,
+    path: &'a [Vec<f64>],
+    approach: bool,
+    attached: Option<&'a (String, Pose)>,
+}
+
+/// Replays `plan` of domain `spec` in `scene` (the arm group starting at `start`) and
+/// returns the first problem found.
+pub fn replay(
+    robot: &Robot,
+    scene: &Scene,
+    spec: DomainSpec,
+    start: &[f64],
+    plan: &TampSolution<Value>,
+) -> Result<(), String> {
+    // The base within the scene's floor, its heading continuous (as the streams plan it).
+    let bounded;
+    let robot = if spec.mobile {
+        bounded = super::world::bounded(robot, scene);
+        &bounded
+    } else {
+        robot
+    };
+    let mut template = robot.reference.clone();
+    for (name, v) in &scene.robot.configuration {
+        template[robot.model.joint(name).map_err(|e| e.to_string())?] = *v;
+    }
+    let arm = spec.arm_group;
+    let group = robot.group(arm).map_err(|e| e.to_string())?;
+    let chain = Chain::new(robot, group, true, &template);
+    let root = scene.robot.base.isometry();
+    let tool_at = |base: Option<[f64; 3]>, q: &[f64]| {
+        let b = match base {
+            Some([x, y, yaw]) => crate::collision::planar(x, y, yaw, root.translation.z),
+            None => root,
+        };
+        b * chain.forward(q)
+    };
+    let shapes: BTreeMap<String, _> = scene
+        .objects
+        .iter()
+        .map(|o| (o.name.to_lowercase(), o.shape.clone()))
+        .collect();
+    let mut st = State {
+        robot,
+        scene,
+        poses: scene
+            .objects
+            .iter()
+            .filter(|o| scene.held.as_ref().is_none_or(|h| h.object != o.name))
+            .map(|o| (o.name.to_lowercase(), o.pose.isometry()))
+            .collect(),
+        held: scene
+            .held
+            .as_ref()
+            .map(|h| (h.object.to_lowercase(), h.grasp.isometry())),
+        q: start.to_vec(),
+        base: spec
+            .mobile
+            .then(|| super::world::planar_of(&scene.robot.base)),
+    };
+    let value = |name: &str| plan.value(name);
+    let iso = |name: &str| -> Result<Isometry3<f64>, String> {
+        if let Some(v) = value(name).and_then(|v| v.isometry()) {
+            return Ok(v);
+        }
+        if let Some(o) = name.strip_prefix("p0-")
+            && let Some(m) = scene.objects.iter().find(|m| m.name.to_lowercase() == o)
+        {
+            return Ok(m.pose.isometry());
+        }
+        if let Some(o) = name.strip_prefix("g0-")
+            && let Some(h) = scene.held.as_ref().filter(|h| h.object.to_lowercase() == o)
+        {
+            return Ok(h.grasp.isometry());
+        }
+        Err(format!("`{name}` is not a pose or grasp"))
+    };
+    let traj = |name: &str| match value(name) {
+        Some(Value::Traj {
+            group,
+            base,
+            path,
+            approach,
+            attached,
+            ..
+        }) if !path.is_empty() => Ok(Path {
+            group,
+            base: *base,
+            path,
+            approach: *approach,
+            attached: attached.as_ref(),
+        }),
+        _ => Err(format!("`{name}` is not a trajectory")),
+    };
+    for (k, step) in plan.steps.iter().enumerate() {
+        let at = |m: String| {
+            format!(
+                "step {} ({} {}): {m}",
+                k + 1,
+                step.action,
+                step.args.join(" ")
+            )
+        };
+        let a = &step.args;
+        let t = traj(a.last().ok_or_else(|| at("no arguments".into()))?).map_err(at)?;
+        let (first, last) = (&t.path[0], t.path.last().expect("non-empty path"));
+        // Every configuration argument names where the trajectory starts or ends.
+        for arg in a {
+            match value(arg) {
+                Some(Value::Conf { q }) if !same_q(q, first) && !same_q(q, last) => {
+                    return Err(at(format!("`{arg}` is not an end of the trajectory")));
+                }
+                Some(Value::BaseConf { xyyaw }) => {
+                    let on_path = t.base.is_some_and(|b| same_base(&b, xyyaw))
+                        || same_base(first, xyyaw)
+                        || same_base(last, xyyaw);
+                    if !on_path {
+                        return Err(at(format!("`{arg}` is not where the trajectory runs")));
+                    }
+                }
+                _ => {}
+            }
+        }
+        if let Some(b) = t.base
+            && st.base.is_none_or(|s| !same_base(&s, &b))
+        {
+            return Err(at("the base is not where the arm's trajectory runs".into()));
+        }
+        if !t.approach {
+            // A motion of the arm or of the base, the hand as the trajectory says.
+            let holding = t.attached.is_some();
+            let hand_right = match (t.attached, &st.held) {
+                (Some((o, g)), Some((h, hg))) => o == h && close(&g.isometry(), hg, 1e-6),
+                (None, None) => true,
+                _ => false,
+            };
+            if !hand_right {
+                return Err(at("the hand is not as the action assumes".into()));
+            }
+            if t.group == arm {
+                if !same_q(&st.q, first) {
+                    return Err(at("the path does not start where the arm is".into()));
+                }
+                st.check(arm, t.path, None, holding)
+                    .map_err(|w| at(format!("collision: {w}")))?;
+                st.q = last.clone();
+            } else {
+                let here = st
+                    .base
+                    .ok_or_else(|| at("the base cannot move here".into()))?;
+                if !same_base(&here, first) || !same_q(&st.q, start) {
+                    return Err(at(
+                        "the base path does not start where the base is, the arm in its carry configuration".into(),
+                    ));
+                }
+                let mut moving = st.scene(None, holding);
+                moving.robot.base = scene.robot.base.clone();
+                let mut re =
+                    Rechecker::new(robot, &moving, t.group).map_err(|e| at(e.to_string()))?;
+                if let Some(w) = re.check_path(t.path, REPLAY_RESOLUTION) {
+                    return Err(at(format!("collision: {w}")));
+                }
+                st.base = Some([last[0], last[1], last[2]]);
+            }
+            continue;
+        }
+        if !matches!(step.action.as_str(), "pick" | "place") {
+            return Err(at(format!("unknown action `{}`", step.action)));
+        }
+        let o = a[0].clone();
+        let (p, g) = (iso(&a[1]).map_err(at)?, iso(&a[2]).map_err(at)?);
+        if !same_q(&st.q, first) {
+            return Err(at("the arm is not where the trajectory starts".into()));
+        }
+        if !close(&tool_at(st.base, last), &(p * g.inverse()), 2e-3) {
+            return Err(at("the gripper does not reach the grasp".into()));
+        }
+        let n = t.path.len();
+        let motion = &t.path[..n - 1];
+        let q = t.path[n - 2].clone();
+        let near = super::short_of_contact(&q, last);
+        let back: Vec<Vec<f64>> = motion.iter().rev().cloned().collect();
+        if step.action == "pick" {
+            if st.held.is_some() || st.poses.get(&o).is_none_or(|x| !close(x, &p, 1e-6)) {
+                return Err(at(format!(
+                    "`{o}` is not there to pick, or the hand is full"
+                )));
+            }
+            st.check(arm, motion, None, false)
+                .map_err(|w| at(format!("the reach collides: {w}")))?;
+            st.check(arm, &[q.clone(), near.clone()], Some(&o), false)
+                .map_err(|w| at(format!("approach collides: {w}")))?;
+            st.poses.remove(&o);
+            st.held = Some((o, g));
+            st.check(arm, &[near, q.clone()], None, true)
+                .map_err(|w| at(format!("retreat collides: {w}")))?;
+            st.check(arm, &back, None, true)
+                .map_err(|w| at(format!("the way back collides: {w}")))?;
+        } else {
+            if st
+                .held
+                .as_ref()
+                .is_none_or(|(h, hg)| *h != o || !close(hg, &g, 1e-6))
+            {
+                return Err(at(format!("`{o}` is not held with that grasp")));
+            }
+            st.check(arm, motion, None, true)
+                .map_err(|w| at(format!("the reach collides: {w}")))?;
+            st.check(arm, &[q.clone(), near.clone()], None, true)
+                .map_err(|w| at(format!("approach collides: {w}")))?;
+            let shape = shapes
+                .get(&o)
+                .ok_or_else(|| at(format!("unknown object `{o}`")))?;
+            let placed = WorldShape::new(&o, shape, &p);
+            for (other, pose) in &st.poses {
+                let s2 = &shapes[other];
+                let w2 = WorldShape::new(other, s2, pose);
+                let d = parry3d::query::distance(
+                    &placed.shape_pose,
+                    placed.shape.as_ref(),
+                    &w2.shape_pose,
+                    w2.shape.as_ref(),
+                )
+                .unwrap_or(0.0);
+                if d < 0.0 || (d == 0.0 && !super::rests_on(shape, &p, s2, pose)) {
+                    return Err(at(format!("`{o}` is placed into `{other}`")));
+                }
+            }
+            let supported = super::support_of(scene, shape, &shift_down(&p)).is_some()
+                || st
+                    .poses
+                    .iter()
+                    .any(|(other, pose)| super::rests_on(shape, &p, &shapes[other], pose));
+            if !supported {
+                return Err(at(format!("`{o}` is placed on nothing")));
+            }
+            st.held = None;
+            st.poses.insert(o.clone(), p);
+            st.check(arm, &[near, q.clone()], Some(&o), false)
+                .map_err(|w| at(format!("retreat collides: {w}")))?;
+            st.check(arm, &back, None, false)
+                .map_err(|w| at(format!("the way back collides: {w}")))?;
+        }
+        st.q = first.clone();
+    }
+    for literal in &scene.goal {
+        let words: Vec<String> = literal
+            .trim_matches(|c| c == '(' || c == ')')
+            .split_whitespace()
+            .map(|w| w.to_lowercase())
+            .collect();
+        let ok = match words.as_slice() {
+            [p, o] if p == "holding" => st.held.as_ref().is_some_and(|(h, _)| h == o),
+            [p, o, s] if p == "on" => st.poses.get(o).is_some_and(|pose| {
+                let shape = &shapes[o];
+                super::support_of(scene, shape, &shift_down(pose))
+                    .is_some_and(|x| x.to_lowercase() == *s)
+                    || st
+                        .poses
+                        .get(s)
+                        .is_some_and(|below| super::rests_on(shape, pose, &shapes[s], below))
+            }),
+            [p, o, r] if p == "near" => {
+                let point = scene.points.iter().find(|(n, _)| n.to_lowercase() == *r);
+                st.poses.get(o).zip(point).is_some_and(|(pose, (_, pt))| {
+                    (pose.translation.x - pt.xyz[0]).hypot(pose.translation.y - pt.xyz[1])
+                        <= pt.radius + 1e-9
+                })
+            }
+            _ => {
+                return Err(format!(
+                    "the replay cannot evaluate the goal literal {literal}"
+                ));
+            }
+        };
+        if !ok {
+            return Err(format!("the goal {literal} does not hold after the plan"));
+        }
+    }
+    Ok(())
+}
+
+/// The pose lowered by the placement clearance (to test it against its support).
+fn shift_down(p: &Isometry3<f64>) -> Isometry3<f64> {
+    let mut q = *p;
+    q.translation.z -= super::placement::CLEARANCE;
+    q
+}

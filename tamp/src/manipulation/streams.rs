@@ -1,0 +1,531 @@
+//! The streams of the manipulation domains, each a function of the shared [`World`]: grasps;
+//! placements on surfaces, on other objects and near goal points; inverse kinematics with a
+//! straight approach (tabletop) or a base pose for a grasp with the arm motion to it
+//! (mobile); arm, holding and base motions among the objects where they stand; collision
+//! tests. A domain registers the ones its stream file declares.
+
+use super::base::{self, BaseSampler};
+use super::placement::{CLEARANCE, Placements, footprint, yawed};
+use super::value::{Inputs, Value};
+use super::world::{RESOLUTION, World};
+use super::{DomainSpec, grasps};
+use crate::collision::Checker;
+use crate::geometry::WorldShape;
+use crate::motion::{RrtOptions, plan_with, time_parameterize};
+use crate::recheck::Rechecker;
+use crate::scene::{Pose, Scene, half_height};
+use crate::stream::{Batch, Call, FluentFact, FnGenerator, Generator, Instantiated, Registry};
+use migu_robots::Robot;
+use nalgebra::Vector3;
+use rand::seq::SliceRandom;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::collections::BTreeMap;
+use std::sync::Arc;
+
+/// RRT-Connect samples per motion-stream call.
+const MOTION_SAMPLES: usize = 8000;
+/// IK restarts per call of the inverse-kinematics stream.
+const IK_RESTARTS: u64 = 4;
+
+/// The streams of `spec` for a scene.
+pub fn registry(
+    robot: &Robot,
+    scene: &Scene,
+    spec: DomainSpec,
+    sampler: BaseSampler,
+) -> crate::Result<Registry<Value>> {
+    let world = Arc::new(World::new(robot, scene, spec)?);
+    let mut reg = Registry::new();
+    let w = world.clone();
+    reg.stream("sample-grasp", 1, 1, move |c| sample_grasp(&w, c));
+    let w = world.clone();
+    reg.stream("sample-place", 2, 1, move |c| sample_place(&w, c));
+    reg.stream("sample-stack", 3, 1, {
+        let w = world.clone();
+        move |c| sample_stack(&w, c)
+    });
+    let w = world.clone();
+    reg.stream("sample-near", 2, 1, move |c| sample_near(&w, c));
+    if spec.mobile {
+        let irm = Arc::new(migu_robots::shipped_irm(&scene.robot.name).ok());
+        let w = world.clone();
+        reg.stream("base-pose-for-grasp", 3, 2, move |c| {
+            base_pose_for_grasp(&w, irm.clone(), sampler, c)
+        });
+        for (name, holding) in [
+            ("plan-base-motion", false),
+            ("plan-base-holding-motion", true),
+        ] {
+            let w = world.clone();
+            reg.stream(name, if holding { 4 } else { 2 }, 1, move |c| {
+                motion(&w, c, holding, true)
+            });
+        }
+    } else {
+        let w = world.clone();
+        reg.stream("inverse-kinematics", 3, 2, move |c| {
+            inverse_kinematics(&w, c)
+        });
+        for (name, holding) in [("plan-free-motion", false), ("plan-holding-motion", true)] {
+            let w = world.clone();
+            reg.stream(name, if holding { 4 } else { 2 }, 1, move |c| {
+                motion(&w, c, holding, false)
+            });
+        }
+    }
+    let w = world.clone();
+    reg.test("test-cfree-pose-pose", 4, move |name, i| {
+        cfree_pose_pose(
+            &w,
+            &Inputs {
+                stream: name,
+                inputs: i,
+            },
+        )
+    });
+    let w = world;
+    reg.test("test-cfree-traj-pose", 3, move |name, i| {
+        cfree_traj_pose(
+            &w,
+            &Inputs {
+                stream: name,
+                inputs: i,
+            },
+        )
+    });
+    Ok(reg)
+}
+
+fn inputs<'a>(c: &'a Call<'a, Value>) -> Inputs<'a> {
+    Inputs {
+        stream: c.stream,
+        inputs: c.inputs,
+    }
+}
+
+/// A generator over a finite list, the last item marked as the last.
+fn listed(list: Vec<Vec<Value>>) -> Box<dyn Generator<Value>> {
+    let mut it = list.into_iter().peekable();
+    Box::new(FnGenerator(move || match it.next() {
+        Some(v) if it.peek().is_some() => Batch::one(v),
+        Some(v) => Batch::last(v),
+        None => Batch::done(),
+    }))
+}
+
+fn shape_of<'w>(
+    w: &'w World,
+    i: &Inputs<'_>,
+    k: usize,
+) -> Result<(String, &'w crate::scene::Shape), crate::stream::StreamError> {
+    let o = i.symbol(k)?;
+    match w.shapes.get(&o) {
+        Some(s) => Ok((o, s)),
+        None => Err(i.unknown(format!("`{o}` is not a movable object of the scene"))),
+    }
+}
+
+fn sample_grasp(w: &World, c: &Call<'_, Value>) -> Instantiated<Value> {
+    let (_, shape) = shape_of(w, &inputs(c), 0)?;
+    let mut list = grasps(shape);
+    list.shuffle(&mut ChaCha8Rng::seed_from_u64(c.seed));
+    Ok(listed(
+        list.into_iter()
+            .map(|(g, kind)| {
+                vec![Value::Grasp {
+                    grasp: Pose::from_isometry(&g),
+                    kind: kind.into(),
+                }]
+            })
+            .collect(),
+    ))
+}
+
+fn sample_place(w: &World, c: &Call<'_, Value>) -> Instantiated<Value> {
+    let i = inputs(c);
+    let (_, shape) = shape_of(w, &i, 0)?;
+    let s = i.symbol(1)?;
+    let (surf, ob) = w
+        .scene
+        .surfaces
+        .iter()
+        .find(|x| x.name.to_lowercase() == s)
+        .and_then(|x| w.scene.surface(&x.name))
+        .ok_or_else(|| i.unknown(format!("`{s}` is not a surface of the scene")))?;
+    // Placements start at the region's corner nearest the robot's start.
+    let b = w.base_iso(None).translation.vector;
+    let robot = nalgebra::Point3::new(w.start_base[0], w.start_base[1], b.z);
+    let mut placements = Placements::new(shape, surf, ob, &robot, c.seed);
+    Ok(Box::new(FnGenerator(move || match &mut placements {
+        Some(p) => Batch::one(vec![Value::Pose {
+            pose: p.next_pose(),
+        }]),
+        None => Batch::done(), // the region cannot hold the object
+    })))
+}
+
+fn sample_stack(w: &World, c: &Call<'_, Value>) -> Instantiated<Value> {
+    let i = inputs(c);
+    let (_, shape) = shape_of(w, &i, 0)?;
+    let (_, below) = shape_of(w, &i, 1)?;
+    let p = i.pose(2)?;
+    let at = p.translation.vector
+        + Vector3::new(
+            0.0,
+            0.0,
+            half_height(below) + half_height(shape) + CLEARANCE,
+        );
+    let yaw0 = p.rotation.euler_angles().2;
+    Ok(listed(
+        (0..4)
+            .map(|k| {
+                let yaw = yaw0 + k as f64 * std::f64::consts::FRAC_PI_2;
+                vec![Value::Pose {
+                    pose: yawed(at, yaw),
+                }]
+            })
+            .collect(),
+    ))
+}
+
+fn sample_near(w: &World, c: &Call<'_, Value>) -> Instantiated<Value> {
+    let i = inputs(c);
+    let (_, shape) = shape_of(w, &i, 0)?;
+    let shape = shape.clone();
+    let (xyz, radius) = i.point(1)?;
+    let surfaces: Vec<(crate::scene::Surface, crate::scene::Obstacle)> = w
+        .scene
+        .surfaces
+        .iter()
+        .filter_map(|s| w.scene.surface(&s.name))
+        .map(|(s, o)| (s.clone(), o.clone()))
+        .collect();
+    let mut rng = ChaCha8Rng::seed_from_u64(c.seed);
+    Ok(Box::new(FnGenerator(move || {
+        let r = footprint(&shape);
+        let mut any = false;
+        for _ in 0..50 {
+            let a = rng.random_range(0.0..std::f64::consts::TAU);
+            let d = radius * rng.random::<f64>().sqrt();
+            let (x, y) = (xyz[0] + d * a.cos(), xyz[1] + d * a.sin());
+            for (surf, ob) in &surfaces {
+                let top = ob.pose.isometry();
+                let l = top.inverse() * nalgebra::Point3::new(x, y, 0.0);
+                let inside_raw = (surf.min[0]..=surf.max[0]).contains(&l.x)
+                    && (surf.min[1]..=surf.max[1]).contains(&l.y);
+                any |= inside_raw;
+                if l.x - r >= surf.min[0]
+                    && l.x + r <= surf.max[0]
+                    && l.y - r >= surf.min[1]
+                    && l.y + r <= surf.max[1]
+                {
+                    let local = Vector3::new(
+                        l.x,
+                        l.y,
+                        half_height(&ob.shape) + half_height(&shape) + CLEARANCE,
+                    );
+                    let at = top * nalgebra::Point3::from(local);
+                    let yaw = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
+                    return Batch::one(vec![Value::Pose {
+                        pose: yawed(at.coords, yaw),
+                    }]);
+                }
+            }
+        }
+        if any { Batch::empty() } else { Batch::done() }
+    })))
+}
+
+/// A straight approach (tabletop): the pre-grasp configuration and the path to the grasp.
+fn inverse_kinematics(w: &Arc<World>, c: &Call<'_, Value>) -> Instantiated<Value> {
+    let i = inputs(c);
+    let (o, _) = shape_of(w, &i, 0)?;
+    let (p, g) = (i.pose(1)?, i.grasp(2)?);
+    let w = w.clone();
+    let mut calls = 0u64;
+    let seed = c.seed;
+    Ok(Box::new(FnGenerator(move || {
+        calls += 1;
+        if calls > 4 {
+            return Batch::done();
+        }
+        let tool = p * g.isometry().inverse();
+        // IK knows nothing of collisions: a call tries a few restarts until the approach
+        // clears the static world, so one unlucky solution does not fail the instance.
+        let found = (0..IK_RESTARTS).find_map(|r| {
+            let s = seed
+                .wrapping_add(calls.wrapping_mul(0x9e37_79b9))
+                .wrapping_add(r.wrapping_mul(0x85eb_ca6b));
+            w.approach(None, &o, &tool, &g, s, 40)
+        });
+        let Some((q_pre, q_grasp)) = found else {
+            return Batch::empty();
+        };
+        Batch::one(vec![
+            Value::Conf { q: q_pre.clone() },
+            Value::Traj {
+                group: w.spec.arm_group.into(),
+                base: None,
+                path: vec![q_pre, q_grasp],
+                approach: true,
+                // Carried on the way out after a pick, on the way in before a place.
+                attached: Some((o.clone(), g.clone())),
+                target: Some(o.clone()),
+                timed: None,
+                among: BTreeMap::new(),
+            },
+        ])
+    })))
+}
+
+/// A base pose for a grasp (mobile) and the arm's path there: from the carry configuration
+/// to the pre-grasp (planned with the object attached, and clear of the object where it
+/// stands), then the straight approach. Base poses are ranked once, tried best first.
+fn base_pose_for_grasp(
+    w: &Arc<World>,
+    irm: Arc<Option<migu_robots::irm::InverseReachability>>,
+    sampler: BaseSampler,
+    c: &Call<'_, Value>,
+) -> Instantiated<Value> {
+    let i = inputs(c);
+    let (o, _) = shape_of(w, &i, 0)?;
+    let (p, g) = (i.pose(1)?, i.grasp(2)?);
+    let w = w.clone();
+    let seed = c.seed;
+    let tool = p * g.isometry().inverse();
+    let mut ranked: Option<std::vec::IntoIter<base::BasePoseCandidate>> = None;
+    Ok(Box::new(FnGenerator(move || {
+        let list = ranked.get_or_insert_with(|| {
+            let drawn = base::draw(&w, (*irm).as_ref(), sampler, &tool, &p, seed);
+            let (ranked, stats) = base::rank_base_poses_in(&w, &drawn, &o, &tool, &g, seed);
+            crate::solver::trace(|| format!("   base poses for {o}: {stats:?}"));
+            ranked.into_iter()
+        });
+        let Some(cand) = list.next() else {
+            return Batch::done();
+        };
+        let carried = w.scene_at(Some(cand.base), &BTreeMap::new(), Some((&o, &g)));
+        let Ok(mut checker) = Checker::new(&w.robot, &carried, w.spec.arm_group) else {
+            return Batch::done();
+        };
+        let opts = motion_options(seed ^ cand.drawn as u64);
+        let Ok(m) = plan_with(
+            &mut checker,
+            &w.robot,
+            &carried,
+            &w.carry,
+            std::slice::from_ref(&cand.pre),
+            &opts,
+        ) else {
+            return Batch::empty();
+        };
+        // The empty hand goes the same way past the object where it stands.
+        let mut at = BTreeMap::new();
+        at.insert(o.clone(), Pose::from_isometry(&p));
+        let past = w.scene_at(Some(cand.base), &at, None);
+        let clear = Rechecker::new(&w.robot, &past, w.spec.arm_group)
+            .is_ok_and(|mut re| re.check_path(&m.path, RESOLUTION).is_none());
+        if !clear {
+            return Batch::empty();
+        }
+        let mut path = m.path;
+        path.push(cand.grasp.clone());
+        Batch::one(vec![
+            Value::BaseConf { xyyaw: cand.base },
+            Value::Traj {
+                group: w.spec.arm_group.into(),
+                base: Some(cand.base),
+                path,
+                approach: true,
+                attached: Some((o.clone(), g.clone())),
+                target: Some(o.clone()),
+                timed: Some(m.trajectory),
+                among: BTreeMap::new(),
+            },
+        ])
+    })))
+}
+
+fn motion_options(seed: u64) -> RrtOptions {
+    RrtOptions {
+        seed,
+        // A sample budget, not the clock: the same seed gives the same path however
+        // loaded the machine is.
+        time_limit: None,
+        max_samples: MOTION_SAMPLES,
+        resolution: RESOLUTION,
+        recheck_resolution: super::replay::REPLAY_RESOLUTION,
+        ..Default::default()
+    }
+}
+
+/// A free or holding motion of the arm (tabletop) or of the base (mobile, the arm in its
+/// carry configuration), among the objects where the fluents put them.
+fn motion(
+    w: &Arc<World>,
+    c: &Call<'_, Value>,
+    holding: bool,
+    of_base: bool,
+) -> Instantiated<Value> {
+    let i = inputs(c);
+    let poses = fluent_poses(c.fluents);
+    let (q1, q2) = if of_base {
+        (i.base(0)?.to_vec(), i.base(1)?.to_vec())
+    } else {
+        (i.conf(0)?, i.conf(1)?)
+    };
+    let held = if holding {
+        Some((shape_of(w, &i, 2)?.0, i.grasp(3)?))
+    } else {
+        None
+    };
+    let held_ref = held.as_ref().map(|(o, g)| (o.as_str(), g));
+    let scene = w.scene_with(&poses, held_ref);
+    let w = w.clone();
+    let seed = c.seed;
+    let mut calls = 0u64;
+    Ok(Box::new(FnGenerator(move || -> Batch<Value> {
+        calls += 1;
+        if calls > 2 {
+            return Batch::done();
+        }
+        let checker = if of_base {
+            base::base_checker(&w, &scene)
+        } else {
+            Checker::new(&w.robot, &scene, w.spec.arm_group)
+        };
+        let Ok(mut checker) = checker else {
+            return Batch::done();
+        };
+        let opts = motion_options(seed.wrapping_add(calls));
+        let Ok(m) = plan_with(
+            &mut checker,
+            &w.robot,
+            &scene,
+            &q1,
+            std::slice::from_ref(&q2),
+            &opts,
+        ) else {
+            return Batch::empty();
+        };
+        let (path, timed) = if of_base {
+            let path = base::turn_drive_turn(&m.path);
+            let drivable = path
+                .windows(2)
+                .all(|s| checker.segment_valid(&s[0], &s[1], RESOLUTION));
+            let rechecked = Rechecker::new(&w.robot, &scene, checker.group().name.as_str())
+                .is_ok_and(|mut re| re.check_path(&path, RESOLUTION).is_none());
+            if !drivable || !rechecked {
+                return Batch::empty();
+            }
+            let timed = time_parameterize(checker.group(), &path, opts.acceleration_scale);
+            (path, timed)
+        } else {
+            (m.path, m.trajectory)
+        };
+        Batch::one(vec![Value::Traj {
+            group: checker.group().name.clone(),
+            base: None,
+            path,
+            approach: false,
+            attached: held.clone(),
+            target: None,
+            timed: Some(timed),
+            among: poses.clone(),
+        }])
+    })))
+}
+
+fn cfree_pose_pose(w: &World, i: &Inputs<'_>) -> Result<bool, crate::stream::StreamError> {
+    let (o1, s1) = shape_of(w, i, 0)?;
+    let (o2, s2) = shape_of(w, i, 2)?;
+    if o1 == o2 {
+        return Ok(true);
+    }
+    let (a, b) = (i.pose(1)?, i.pose(3)?);
+    Ok(shapes_clear(
+        &WorldShape::new(&o1, s1, &a),
+        &WorldShape::new(&o2, s2, &b),
+    ))
+}
+
+fn cfree_traj_pose(w: &World, i: &Inputs<'_>) -> Result<bool, crate::stream::StreamError> {
+    let Value::Traj {
+        group,
+        base,
+        path,
+        approach,
+        attached,
+        target,
+        among,
+        ..
+    } = i.traj(0)?
+    else {
+        unreachable!("Inputs::traj returns trajectories only");
+    };
+    let (o2, _) = shape_of(w, i, 1)?;
+    let p2 = Pose::from_isometry(&i.pose(2)?);
+    // The target is reached for (its own approach was made clear of it), the held object
+    // moves with the hand.
+    if target.as_deref() == Some(o2.as_str()) || attached.as_ref().is_some_and(|(o, _)| *o == o2) {
+        return Ok(true);
+    }
+    if among.get(&o2) == Some(&p2) {
+        return Ok(true); // planned and re-checked among it already
+    }
+    let mut poses = BTreeMap::new();
+    poses.insert(o2, p2);
+    let check = |held: Option<(&str, &Pose)>, path: &[Vec<f64>]| {
+        let mut scene = w.scene_at(*base, &poses, held);
+        scene.obstacles.clear();
+        // Self collisions were re-checked when the path was made.
+        Rechecker::new(&w.robot, &scene, group)
+            .is_ok_and(|re| re.world_only().check_path(path, 0.02).is_none())
+    };
+    let held = attached.as_ref().map(|(o, g)| (o.as_str(), g));
+    Ok(if *approach && path.len() >= 2 {
+        // A motion to the pre-grasp (carried both ways), then an approach: the robot all the
+        // way, the carried object until just short of contact (as the replay checks it).
+        let n = path.len();
+        let near = super::short_of_contact(&path[n - 2], &path[n - 1]);
+        (n == 2 || check(held, &path[..n - 1]))
+            && check(None, &path[n - 2..])
+            && check(held, &[path[n - 2].clone(), near])
+    } else {
+        check(held, path)
+    })
+}
+
+/// Object poses from `AtPose` fluents.
+fn fluent_poses(fluents: &[FluentFact<Value>]) -> BTreeMap<String, Pose> {
+    fluents
+        .iter()
+        .filter(|f| f.predicate == "atpose" && f.args.len() == 2)
+        .filter_map(|f| match f.args[1].1.value() {
+            Some(Value::Pose { pose }) => Some((f.args[0].0.clone(), pose.clone())),
+            _ => None,
+        })
+        .collect()
+}
+
+/// Whether two placed shapes are clear of each other (touching within a millimetre allowed).
+pub fn shapes_clear(a: &WorldShape, b: &WorldShape) -> bool {
+    match parry3d::query::contact(
+        &a.shape_pose,
+        a.shape.as_ref(),
+        &b.shape_pose,
+        b.shape.as_ref(),
+        0.0,
+    ) {
+        Ok(Some(c)) => c.dist > -1e-3,
+        Ok(None) => true,
+        Err(_) => !parry3d::query::intersection_test(
+            &a.shape_pose,
+            a.shape.as_ref(),
+            &b.shape_pose,
+            b.shape.as_ref(),
+        )
+        .unwrap_or(true),
+    }
+}
