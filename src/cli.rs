@@ -1,7 +1,9 @@
 //! Argument definitions and dispatch.
 
+mod base_poses;
 mod bench;
 mod errors;
+mod generate;
 mod ground;
 mod motion;
 mod output;
@@ -36,7 +38,10 @@ enum Command {
     Bench(BenchCommand),
     /// Ground a pointing instruction: belief, execute-or-clarify, and the goal.
     Ground(ground::GroundArgs),
-    /// Task-and-motion planning of a tabletop scene (a built-in demo without one).
+    /// Randomised planning scenes.
+    #[command(subcommand)]
+    Generate(generate::GenerateCommand),
+    /// Task-and-motion planning of a scene, tabletop or mobile (a built-in demo without one).
     Plan(plan::PlanArgs),
     /// Runs every scene below a folder several times and tabulates the results.
     Suite(plan::SuiteArgs),
@@ -55,6 +60,8 @@ enum MotionCommand {
 enum BenchCommand {
     /// The MotionBenchMaker problems for Fetch.
     Mbm(motion::MbmArgs),
+    /// Base poses for grasps: the inverse-reachability map against the naive annulus.
+    BasePoses(base_poses::BasePosesArgs),
 }
 
 /// Runs a parsed command line; the exit code follows the command's contract.
@@ -64,8 +71,10 @@ pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
         Command::Robots(cmd) => robots::run(cmd),
         Command::Ground(a) => ground::run(&a),
         Command::Plan(a) => plan::plan(&a),
+        Command::Generate(cmd) => generate::run(cmd),
         Command::Suite(a) => plan::suite(&a),
         Command::Motion(MotionCommand::Plan(a)) => motion::motion_plan(&a),
         Command::Bench(BenchCommand::Mbm(a)) => motion::bench_mbm(&a),
+        Command::Bench(BenchCommand::BasePoses(a)) => base_poses::run(&a),
     }
 }

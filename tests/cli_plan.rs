@@ -73,3 +73,57 @@ fn suite_counts_an_infeasible_scene_as_right_when_it_ends_without_a_plan() {
         assert_eq!(s["recheck_failures"], 0);
     }
 }
+
+#[test]
+fn a_mobile_scene_is_planned_in_the_domain_it_names_with_its_base_trajectories() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("plan.json");
+    let scene = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/domains/mobile/scenes/07_through_the_doorway.json"
+    );
+    let run = migu()
+        .args(["plan", scene, "--base-sampler", "irm", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let plan: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(plan["domain"], "mobile");
+    assert_eq!(plan["replay"], "passed");
+    let steps = plan["steps"].as_array().unwrap();
+    let base_trajs = steps
+        .iter()
+        .flat_map(|s| s["values"].as_object().unwrap().values())
+        .filter(|v| v["type"] == "traj" && v["group"] == "base")
+        .count();
+    assert_eq!(base_trajs, 2);
+    // A wrong base sampler is refused at the command line.
+    let bad = migu()
+        .args(["plan", scene, "--base-sampler", "grid"])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+}
+
+#[test]
+fn generate_shelf_pick_writes_the_same_scenes_for_the_same_seed() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    for d in [&a, &b] {
+        let run = migu()
+            .args(["generate", "shelf-pick", "--count", "3", "--seed", "5", "--out"])
+            .arg(d)
+            .output()
+            .unwrap();
+        assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    }
+    for k in 0..3 {
+        let name = format!("shelf_pick_{k:03}.json");
+        let text = std::fs::read_to_string(a.join(&name)).unwrap();
+        assert_eq!(text, std::fs::read_to_string(b.join(&name)).unwrap());
+        let scene: serde_json::Value = serde_json::from_str(&text).unwrap();
+        assert_eq!(scene["domain"], "mobile");
+    }
+}

@@ -50,7 +50,7 @@ impl std::str::FromStr for BaseSampler {
 }
 
 /// Candidates drawn per grasp.
-pub const CANDIDATES: usize = 24;
+pub const CANDIDATES: usize = 48;
 
 /// A base pose that admits a collision-free grasp, with its arm configurations.
 #[derive(Debug, Clone, PartialEq)]
