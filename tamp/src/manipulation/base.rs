@@ -234,11 +234,13 @@ pub(crate) fn turn_drive_turn(path: &[Vec<f64>]) -> Vec<Vec<f64>> {
             out.push(vec![b[0], b[1], heading]);
             yaw = heading;
         }
-        let end = unwrap_near(b[2], yaw);
-        if (end - yaw).abs() > 1e-9 {
-            out.push(vec![b[0], b[1], end]);
+        // The segment ends exactly at the waypoint (a drive shorter than a micrometre is
+        // not made, but its end is still where the path goes).
+        let end = vec![b[0], b[1], unwrap_near(b[2], yaw)];
+        if out.last() != Some(&end) {
+            out.push(end);
         }
-        yaw = end;
+        yaw = out.last().expect("the path has its start")[2];
     }
     out
 }
@@ -294,5 +296,8 @@ mod tests {
             );
         }
         assert!(same_base(out.last().unwrap(), path.last().unwrap()));
+        // A drive shorter than a micrometre still ends exactly at its waypoint.
+        let tiny = vec![vec![0.0, 0.0, 0.5], vec![1e-7, 0.0, 0.5]];
+        assert_eq!(turn_drive_turn(&tiny).last().unwrap(), &tiny[1]);
     }
 }
