@@ -87,7 +87,11 @@ fn a_mobile_scene_is_planned_in_the_domain_it_names_with_its_base_trajectories()
         .arg(&out)
         .output()
         .unwrap();
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
     let plan: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     assert_eq!(plan["domain"], "mobile");
@@ -113,11 +117,23 @@ fn generate_shelf_pick_writes_the_same_scenes_for_the_same_seed() {
     let (a, b) = (dir.path().join("a"), dir.path().join("b"));
     for d in [&a, &b] {
         let run = migu()
-            .args(["generate", "shelf-pick", "--count", "3", "--seed", "5", "--out"])
+            .args([
+                "generate",
+                "shelf-pick",
+                "--count",
+                "3",
+                "--seed",
+                "5",
+                "--out",
+            ])
             .arg(d)
             .output()
             .unwrap();
-        assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
     }
     for k in 0..3 {
         let name = format!("shelf_pick_{k:03}.json");

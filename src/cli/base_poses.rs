@@ -53,7 +53,10 @@ pub fn run(a: &BasePosesArgs) -> Result<ExitCode, CliError> {
         .collect();
     paths.sort();
     if paths.is_empty() {
-        return Err(CliError::Input(format!("{}: no scene files (*.json)", a.dir.display())));
+        return Err(CliError::Input(format!(
+            "{}: no scene files (*.json)",
+            a.dir.display()
+        )));
     }
     let robot = migu_robots::Robot::named("fetch").map_err(migu_tamp::TampError::from)?;
     let samplers = [BaseSampler::Irm, BaseSampler::Annulus];
@@ -87,7 +90,13 @@ pub fn run(a: &BasePosesArgs) -> Result<ExitCode, CliError> {
     }
     let mut table = format!(
         "{:<8} {:>7} {:>12} {:>10} {:>13} {:>10} {:>13}\n",
-        "sampler", "grasps", "first usable", "any usable", "IK per usable", "pairs/s", "filter pass"
+        "sampler",
+        "grasps",
+        "first usable",
+        "any usable",
+        "IK per usable",
+        "pairs/s",
+        "filter pass"
     );
     for (row, s) in rows.iter().zip(&samplers) {
         let share = |n: usize, d: usize| n as f64 / d.max(1) as f64;

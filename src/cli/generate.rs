@@ -38,13 +38,18 @@ pub fn run(cmd: GenerateCommand) -> Result<ExitCode, CliError> {
     })?;
     for k in 0..a.count {
         let scene = shelf_pick(a.seed, k, &ShelfPickOptions::default())?;
-        let json = serde_json::to_string_pretty(&scene)
-            .map_err(|e| CliError::Input(e.to_string()))?;
+        let json =
+            serde_json::to_string_pretty(&scene).map_err(|e| CliError::Input(e.to_string()))?;
         write_atomic(
             &a.out.join(format!("shelf_pick_{k:03}.json")),
             format!("{json}\n").as_bytes(),
         )?;
     }
-    eprintln!("{}: {} shelf-pick scenes (seed {})", a.out.display(), a.count, a.seed);
+    eprintln!(
+        "{}: {} shelf-pick scenes (seed {})",
+        a.out.display(),
+        a.count,
+        a.seed
+    );
     Ok(ExitCode::SUCCESS)
 }

@@ -67,7 +67,10 @@ fn a_bottle_moves_between_tables_with_a_base_move_for_the_pick_and_one_for_the_p
             let (a, b) = (&w[0], &w[1]);
             let moved = (b[0] - a[0]).hypot(b[1] - a[1]);
             if moved > 1e-9 {
-                assert!((b[2] - a[2]).abs() < 1e-9, "turns while driving: {a:?} -> {b:?}");
+                assert!(
+                    (b[2] - a[2]).abs() < 1e-9,
+                    "turns while driving: {a:?} -> {b:?}"
+                );
                 let along = (b[1] - a[1]).atan2(b[0] - a[0]) - a[2];
                 let off = along.sin().abs();
                 assert!(off < 1e-6, "drives sideways: {a:?} -> {b:?}");
@@ -112,8 +115,16 @@ fn objects_no_base_pose_reaches_are_proved_unreachable_not_timed_out() {
         assert!(!s.feasible);
         match plan_scene(&s, &config(0), &PlanningOptions::default()).unwrap() {
             SceneOutcome::NoPlan(f) => {
-                assert!(f.reason.contains("no symbolic plan"), "{name}: {}", f.reason);
-                assert!(f.reason.contains("base-pose-for-grasp"), "{name}: {}", f.reason);
+                assert!(
+                    f.reason.contains("no symbolic plan"),
+                    "{name}: {}",
+                    f.reason
+                );
+                assert!(
+                    f.reason.contains("base-pose-for-grasp"),
+                    "{name}: {}",
+                    f.reason
+                );
             }
             other => panic!("{name}: expected no plan, got {other:?}"),
         }

@@ -62,17 +62,38 @@ fn cylinder(name: &str, at: [f64; 3], radius: f64, length: f64, category: &str) 
 /// Instance `index` of the set made with `seed` (the same seed and index, the same scene).
 pub fn shelf_pick(seed: u64, index: usize, options: &ShelfPickOptions) -> crate::Result<Scene> {
     let robot = migu_robots::Robot::named("fetch")?;
-    let mut rng = ChaCha8Rng::seed_from_u64(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ index as u64);
+    let mut rng =
+        ChaCha8Rng::seed_from_u64(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ index as u64);
     let (w, d) = (
         rng.random_range(options.room.0..=options.room.1),
         rng.random_range(options.room.0..=options.room.1),
     );
     let (t, h) = (0.05, 1.0);
     let mut obstacles = vec![
-        boxed("wall_south", [0.0, -d / 2.0, h / 2.0], [w / 2.0, t, h / 2.0], 0.0),
-        boxed("wall_north", [0.0, d / 2.0, h / 2.0], [w / 2.0, t, h / 2.0], 0.0),
-        boxed("wall_west", [-w / 2.0, 0.0, h / 2.0], [t, d / 2.0, h / 2.0], 0.0),
-        boxed("wall_east", [w / 2.0, 0.0, h / 2.0], [t, d / 2.0, h / 2.0], 0.0),
+        boxed(
+            "wall_south",
+            [0.0, -d / 2.0, h / 2.0],
+            [w / 2.0, t, h / 2.0],
+            0.0,
+        ),
+        boxed(
+            "wall_north",
+            [0.0, d / 2.0, h / 2.0],
+            [w / 2.0, t, h / 2.0],
+            0.0,
+        ),
+        boxed(
+            "wall_west",
+            [-w / 2.0, 0.0, h / 2.0],
+            [t, d / 2.0, h / 2.0],
+            0.0,
+        ),
+        boxed(
+            "wall_east",
+            [w / 2.0, 0.0, h / 2.0],
+            [t, d / 2.0, h / 2.0],
+            0.0,
+        ),
     ];
     let mut surfaces = Vec::new();
     let mut objects = Vec::new();
@@ -81,26 +102,57 @@ pub fn shelf_pick(seed: u64, index: usize, options: &ShelfPickOptions) -> crate:
     let (depth, half_width) = (0.2, rng.random_range(0.35..0.55));
     let along = rng.random_range(-0.5..0.5);
     let (cx, cy, yaw) = match wall {
-        0 => (w / 2.0 - t - depth, along * (d - 2.0 * half_width - 0.4), 0.0),
-        1 => (-(w / 2.0 - t - depth), along * (d - 2.0 * half_width - 0.4), PI),
-        2 => (along * (w - 2.0 * half_width - 0.4), d / 2.0 - t - depth, PI / 2.0),
-        _ => (along * (w - 2.0 * half_width - 0.4), -(d / 2.0 - t - depth), -PI / 2.0),
+        0 => (
+            w / 2.0 - t - depth,
+            along * (d - 2.0 * half_width - 0.4),
+            0.0,
+        ),
+        1 => (
+            -(w / 2.0 - t - depth),
+            along * (d - 2.0 * half_width - 0.4),
+            PI,
+        ),
+        2 => (
+            along * (w - 2.0 * half_width - 0.4),
+            d / 2.0 - t - depth,
+            PI / 2.0,
+        ),
+        _ => (
+            along * (w - 2.0 * half_width - 0.4),
+            -(d / 2.0 - t - depth),
+            -PI / 2.0,
+        ),
     };
     let (c, s) = (yaw.cos(), yaw.sin());
     let at = |lx: f64, ly: f64| (cx + c * lx - s * ly, cy + s * lx + c * ly);
     let height = rng.random_range(1.2..1.6);
     for (side, ly) in [("l", half_width), ("r", -half_width)] {
         let (x, y) = at(0.0, ly);
-        obstacles.push(boxed(&format!("shelf_side_{side}"), [x, y, height / 2.0], [depth, 0.015, height / 2.0], yaw));
+        obstacles.push(boxed(
+            &format!("shelf_side_{side}"),
+            [x, y, height / 2.0],
+            [depth, 0.015, height / 2.0],
+            yaw,
+        ));
     }
     let (x, y) = at(depth - 0.01, 0.0);
-    obstacles.push(boxed("shelf_back", [x, y, height / 2.0], [0.01, half_width, height / 2.0], yaw));
+    obstacles.push(boxed(
+        "shelf_back",
+        [x, y, height / 2.0],
+        [0.01, half_width, height / 2.0],
+        yaw,
+    ));
     // Boards from 0.3 m up, bays 0.25-0.45 m high.
     let mut z = rng.random_range(0.3..0.5);
     let mut boards = Vec::new();
     while z < height - 0.2 {
         let name = format!("shelf_board{}", boards.len());
-        obstacles.push(boxed(&name, [cx, cy, z - 0.01], [depth, half_width - 0.015, 0.01], yaw));
+        obstacles.push(boxed(
+            &name,
+            [cx, cy, z - 0.01],
+            [depth, half_width - 0.015, 0.01],
+            yaw,
+        ));
         surfaces.push(Surface {
             name: format!("{name}_top"),
             on: name.clone(),
@@ -111,14 +163,21 @@ pub fn shelf_pick(seed: u64, index: usize, options: &ShelfPickOptions) -> crate:
         z += rng.random_range(0.25..0.45);
     }
     // The target and the clutter on boards at reachable heights, apart along the board.
-    let reachable: Vec<f64> = boards.iter().copied().filter(|&z| (0.35..=1.3).contains(&z)).collect();
+    let reachable: Vec<f64> = boards
+        .iter()
+        .copied()
+        .filter(|&z| (0.35..=1.3).contains(&z))
+        .collect();
     let target_board = reachable[rng.random_range(0..reachable.len())];
     let mut spots: Vec<(f64, f64)> = Vec::new();
     let place = |rng: &mut ChaCha8Rng, board: f64, spots: &mut Vec<(f64, f64)>| {
         for _ in 0..30 {
             let ly = rng.random_range(-half_width + 0.1..half_width - 0.1);
             let lx = rng.random_range(-depth + 0.07..depth - 0.07);
-            if spots.iter().all(|&(b, o)| b != board || (o - ly).abs() > 0.15) {
+            if spots
+                .iter()
+                .all(|&(b, o)| b != board || (o - ly).abs() > 0.15)
+            {
                 spots.push((board, ly));
                 return Some(at(lx, ly));
             }
@@ -127,7 +186,13 @@ pub fn shelf_pick(seed: u64, index: usize, options: &ShelfPickOptions) -> crate:
     };
     let (r, l) = (rng.random_range(0.025..0.04), rng.random_range(0.1..0.2));
     let (x, y) = place(&mut rng, target_board, &mut spots).expect("an empty board has room");
-    objects.push(cylinder("target", [x, y, target_board + l / 2.0 + 0.001], r, l, "can"));
+    objects.push(cylinder(
+        "target",
+        [x, y, target_board + l / 2.0 + 0.001],
+        r,
+        l,
+        "can",
+    ));
     for k in 0..rng.random_range(0..=options.shelf_clutter) {
         let board = boards[rng.random_range(0..boards.len())];
         let (r, l) = (rng.random_range(0.025..0.045), rng.random_range(0.08..0.2));
@@ -135,7 +200,13 @@ pub fn shelf_pick(seed: u64, index: usize, options: &ShelfPickOptions) -> crate:
             continue;
         }
         if let Some((x, y)) = place(&mut rng, board, &mut spots) {
-            objects.push(cylinder(&format!("clutter{k}"), [x, y, board + l / 2.0 + 0.001], r, l, "clutter"));
+            objects.push(cylinder(
+                &format!("clutter{k}"),
+                [x, y, board + l / 2.0 + 0.001],
+                r,
+                l,
+                "clutter",
+            ));
         }
     }
     // A table on the opposite side of the room.
@@ -174,7 +245,11 @@ pub fn shelf_pick(seed: u64, index: usize, options: &ShelfPickOptions) -> crate:
     for k in 0..options.floor_clutter {
         for _ in 0..50 {
             let [x, y] = free_floor(&mut rng, 0.4);
-            let half = [rng.random_range(0.1..0.25), rng.random_range(0.1..0.25), rng.random_range(0.1..0.3)];
+            let half = [
+                rng.random_range(0.1..0.25),
+                rng.random_range(0.1..0.25),
+                rng.random_range(0.1..0.3),
+            ];
             // Clear of the furniture, and of the floor in front of the bookcase where the
             // robot stands to reach into it (an instance should be solvable).
             let clear = (x - front.0).hypot(y - front.1) > 1.2
@@ -183,7 +258,12 @@ pub fn shelf_pick(seed: u64, index: usize, options: &ShelfPickOptions) -> crate:
                     o.name.starts_with("wall") || (ox - x).hypot(oy - y) > 0.9
                 });
             if clear {
-                scene.obstacles.push(boxed(&format!("floor_box{k}"), [x, y, half[2]], half, rng.random_range(-PI..PI)));
+                scene.obstacles.push(boxed(
+                    &format!("floor_box{k}"),
+                    [x, y, half[2]],
+                    half,
+                    rng.random_range(-PI..PI),
+                ));
                 break;
             }
         }
@@ -197,7 +277,10 @@ pub fn shelf_pick(seed: u64, index: usize, options: &ShelfPickOptions) -> crate:
             quaternion: None,
         };
         let far = (x - cx).hypot(y - cy) > 1.5;
-        if far && Checker::new(&robot, &scene, "arm_with_torso")?.is_valid(&scene_start(&robot, &scene)?) {
+        if far
+            && Checker::new(&robot, &scene, "arm_with_torso")?
+                .is_valid(&scene_start(&robot, &scene)?)
+        {
             return Ok(scene);
         }
     }
