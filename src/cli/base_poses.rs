@@ -61,10 +61,14 @@ pub fn run(a: &BasePosesArgs) -> Result<ExitCode, CliError> {
     let robot = migu_robots::Robot::named("fetch").map_err(migu_tamp::TampError::from)?;
     let samplers = [BaseSampler::Irm, BaseSampler::Annulus];
     let mut rows: Vec<SamplerRow> = samplers.iter().map(|_| SamplerRow::default()).collect();
+    let mut pair = 0u64;
     for path in &paths {
         let scene = Scene::load(path)?;
         for o in &scene.objects {
             for (g, _) in grasps(&o.shape) {
+                // Each object-grasp pair its own draw (the same for both samplers).
+                pair += 1;
+                let seed = a.seed ^ pair.wrapping_mul(0x9e37_79b9_7f4a_7c15);
                 for (row, &sampler) in rows.iter_mut().zip(&samplers) {
                     let t = Instant::now();
                     let (ranked, stats) = rank_base_poses(
@@ -74,7 +78,7 @@ pub fn run(a: &BasePosesArgs) -> Result<ExitCode, CliError> {
                         &o.name,
                         &o.pose.isometry(),
                         &g,
-                        a.seed,
+                        seed,
                     )?;
                     row.seconds += t.elapsed().as_secs_f64();
                     row.grasps += 1;
