@@ -6,18 +6,28 @@ fn migu() -> Command {
     Command::new(env!("CARGO_BIN_EXE_migu"))
 }
 
-#[test]
-fn plan_without_a_scene_solves_the_demo_and_writes_a_replayed_plan() {
+/// Runs `migu plan ARGS --out FILE`, checks it succeeded and returns the plan written.
+fn plan_json(args: &[&str]) -> serde_json::Value {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("plan.json");
-    let run = migu().args(["plan", "--out"]).arg(&out).output().unwrap();
+    let run = migu()
+        .arg("plan")
+        .args(args)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
     assert!(
         run.status.success(),
         "{}",
         String::from_utf8_lossy(&run.stderr)
     );
-    let plan: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap()
+}
+
+#[test]
+fn plan_without_a_scene_solves_the_demo_and_writes_a_replayed_plan() {
+    let plan = plan_json(&[]);
     assert_eq!(plan["replay"], "passed");
     let steps = plan["steps"].as_array().unwrap();
     assert!(steps.iter().any(|s| s["action"] == "pick"));
@@ -76,24 +86,11 @@ fn suite_counts_an_infeasible_scene_as_right_when_it_ends_without_a_plan() {
 
 #[test]
 fn a_mobile_scene_is_planned_in_the_domain_it_names_with_its_base_trajectories() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("plan.json");
     let scene = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/domains/mobile/scenes/07_through_the_doorway.json"
     );
-    let run = migu()
-        .args(["plan", scene, "--base-sampler", "irm", "--out"])
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-    let plan: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let plan = plan_json(&[scene, "--base-sampler", "irm"]);
     assert_eq!(plan["domain"], "mobile");
     assert_eq!(plan["replay"], "passed");
     let steps = plan["steps"].as_array().unwrap();

@@ -4,7 +4,7 @@
 use super::CliError;
 use super::output::{emit, write_atomic};
 use clap::Args;
-use migu_tamp::manipulation::{BaseSampler, grasps, rank_base_poses};
+use migu_tamp::manipulation::{BasePoses, BaseSampler, grasps};
 use migu_tamp::scene::Scene;
 use serde::Serialize;
 use std::path::PathBuf;
@@ -58,12 +58,14 @@ pub fn run(a: &BasePosesArgs) -> Result<ExitCode, CliError> {
             a.dir.display()
         )));
     }
-    let robot = migu_robots::Robot::named("fetch").map_err(migu_tamp::TampError::from)?;
     let samplers = [BaseSampler::Irm, BaseSampler::Annulus];
     let mut rows: Vec<SamplerRow> = samplers.iter().map(|_| SamplerRow::default()).collect();
     let mut pair = 0u64;
     for path in &paths {
         let scene = Scene::load(path)?;
+        let robot =
+            migu_robots::Robot::named(&scene.robot.name).map_err(migu_tamp::TampError::from)?;
+        let step = BasePoses::new(&robot, &scene)?;
         for o in &scene.objects {
             for (g, _) in grasps(&o.shape) {
                 // Each object-grasp pair its own draw (the same for both samplers).
@@ -71,15 +73,7 @@ pub fn run(a: &BasePosesArgs) -> Result<ExitCode, CliError> {
                 let seed = a.seed ^ pair.wrapping_mul(0x9e37_79b9_7f4a_7c15);
                 for (row, &sampler) in rows.iter_mut().zip(&samplers) {
                     let t = Instant::now();
-                    let (ranked, stats) = rank_base_poses(
-                        &robot,
-                        &scene,
-                        sampler,
-                        &o.name,
-                        &o.pose.isometry(),
-                        &g,
-                        seed,
-                    )?;
+                    let (ranked, stats) = step.rank(sampler, &o.name, &o.pose.isometry(), &g, seed);
                     row.seconds += t.elapsed().as_secs_f64();
                     row.grasps += 1;
                     row.first_usable += usize::from(ranked.iter().any(|c| c.drawn == 0));

@@ -14,7 +14,7 @@ mod task;
 mod value;
 mod world;
 
-pub use base::{BasePoseCandidate, BaseSampler, rank_base_poses};
+pub use base::{BasePoseCandidate, BasePoses, BaseSampler, RankingStats};
 pub use grasps::{grasps, pre_grasp};
 pub use plan::{PlanStepOut, PlanningOptions, SceneOutcome, ScenePlan, plan_scene};
 pub use replay::{REPLAY_RESOLUTION, replay};

@@ -3,29 +3,19 @@
 //! proved, the generator, and typed stream inputs.
 
 use migu_tamp::manipulation::{
-    BaseSampler, DomainSpec, PlanningOptions, SceneOutcome, ScenePlan, Value, plan_scene,
-    rank_base_poses, registry,
+    BasePoses, BaseSampler, DomainSpec, PlanningOptions, SceneOutcome, ScenePlan, Value,
+    plan_scene, registry,
 };
 use migu_tamp::mobile::{ShelfPickOptions, shelf_pick};
 use migu_tamp::scene::{DomainName, Scene};
-use migu_tamp::solver::SolverConfig;
 use migu_tamp::stream::{Call, Implementation, Object, StreamError};
-use std::time::Duration;
+
+mod support;
+
+use support::config;
 
 fn scene(name: &str) -> Scene {
-    let path = format!(
-        "{}/../domains/mobile/scenes/{name}.json",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    Scene::load(std::path::Path::new(&path)).unwrap()
-}
-
-fn config(seed: u64) -> SolverConfig {
-    SolverConfig {
-        seed,
-        time_limit: Duration::from_secs(120),
-        ..Default::default()
-    }
+    support::scene("mobile", name)
 }
 
 fn solved(s: &Scene, seed: u64, sampler: BaseSampler) -> ScenePlan {
@@ -140,16 +130,13 @@ fn base_poses_from_the_map_are_ranked_and_each_reaches_the_grasp() {
         .into_iter()
         .find(|(_, kind)| *kind == "side")
         .unwrap();
-    let (ranked, stats) = rank_base_poses(
-        &robot,
-        &s,
+    let (ranked, stats) = BasePoses::new(&robot, &s).unwrap().rank(
         BaseSampler::Irm,
         &bottle.name,
         &bottle.pose.isometry(),
         &g,
         0,
-    )
-    .unwrap();
+    );
     assert!(!ranked.is_empty(), "{stats:?}");
     assert_eq!(stats.usable, ranked.len());
     for w in ranked.windows(2) {

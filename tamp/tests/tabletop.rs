@@ -3,23 +3,13 @@
 
 use migu_tamp::manipulation::{PlanningOptions, SceneOutcome, plan_scene};
 use migu_tamp::scene::Scene;
-use migu_tamp::solver::SolverConfig;
-use std::time::Duration;
+
+mod support;
+
+use support::config;
 
 fn scene(name: &str) -> Scene {
-    let path = format!(
-        "{}/../domains/tabletop/scenes/{name}.json",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    Scene::load(std::path::Path::new(&path)).unwrap()
-}
-
-fn config(seed: u64) -> SolverConfig {
-    SolverConfig {
-        seed,
-        time_limit: Duration::from_secs(120),
-        ..Default::default()
-    }
+    support::scene("tabletop", name)
 }
 
 fn solved(name: &str, seed: u64) -> migu_tamp::manipulation::ScenePlan {

@@ -17,9 +17,9 @@
 //! differential drive such as Fetch's executes exactly. The rewritten path is checked again;
 //! the holonomic path never leaves the stream.
 
-use super::world::{BASE_GROUP, World};
-use crate::collision::Checker;
+use super::world::World;
 use migu_robots::Robot;
+use migu_robots::irm::InverseReachability;
 use nalgebra::{Isometry3, Matrix6xX};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -83,9 +83,9 @@ pub struct RankingStats {
 }
 
 /// The candidate base poses for a tool pose, in the order drawn.
-pub(crate) fn draw(
+fn draw(
     world: &World,
-    irm: Option<&migu_robots::irm::InverseReachability>,
+    irm: Option<&InverseReachability>,
     sampler: BaseSampler,
     tool: &Isometry3<f64>,
     object: &Isometry3<f64>,
@@ -128,7 +128,7 @@ fn manipulability(world: &World, q: &[f64]) -> f64 {
 
 /// Solves every candidate base pose for grasping `o` (at `object`, tool pose `tool`, grasp
 /// `grasp`) and returns the usable ones, best first, with what the batch did.
-pub(crate) fn rank_base_poses_in(
+fn rank_base_poses_in(
     world: &World,
     candidates: &[[f64; 3]],
     o: &str,
@@ -151,15 +151,13 @@ pub(crate) fn rank_base_poses_in(
         stats.base_free += 1;
         // Two IK solves (pre-grasp, then grasp near it) when the first succeeds.
         let s = seed.wrapping_add((k as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15));
-        let pre_reached = world
-            .ik(Some(base), &super::pre_grasp(tool), s, None, 6)
-            .is_some();
-        stats.ik_calls += 1 + usize::from(pre_reached);
-        if !pre_reached {
+        stats.ik_calls += 1;
+        let Some(q_pre) = world.ik(Some(base), &super::pre_grasp(tool), s, None, 6) else {
             continue;
-        }
+        };
+        stats.ik_calls += 1;
         stats.reached += 1;
-        let Some((pre, q_grasp)) = world.approach(Some(base), o, tool, grasp, s, 6) else {
+        let Some((pre, q_grasp)) = world.approach_from(Some(base), o, tool, grasp, q_pre, s) else {
             continue;
         };
         stats.usable += 1;
@@ -179,31 +177,59 @@ pub(crate) fn rank_base_poses_in(
     (out, stats)
 }
 
-/// Base poses for grasping object `o` of `scene` at `object` with `grasp` (the object in the
-/// tool frame): drawn by `sampler`, solved, filtered and ranked. For benchmarks and users
-/// who want the base-pose step alone.
-pub fn rank_base_poses(
-    robot: &Robot,
-    scene: &crate::Scene,
+/// Base poses for grasping `o` (at `object`, the object at `grasp` in the tool frame):
+/// drawn by `sampler`, solved, filtered and ranked, with what the batch did.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn base_poses_for_grasp(
+    world: &World,
+    irm: Option<&InverseReachability>,
     sampler: BaseSampler,
     o: &str,
     object: &Isometry3<f64>,
-    grasp: &Isometry3<f64>,
+    grasp: &crate::scene::Pose,
     seed: u64,
-) -> crate::Result<(Vec<BasePoseCandidate>, RankingStats)> {
-    let world = World::new(robot, scene, crate::mobile::DOMAIN)?;
-    let irm = migu_robots::robot::shipped_irm(&scene.robot.name).ok();
-    let tool = object * grasp.inverse();
-    let candidates = draw(&world, irm.as_ref(), sampler, &tool, object, seed);
-    let g = crate::scene::Pose::from_isometry(grasp);
-    Ok(rank_base_poses_in(
-        &world,
-        &candidates,
-        &o.to_lowercase(),
-        &tool,
-        &g,
-        seed,
-    ))
+) -> (Vec<BasePoseCandidate>, RankingStats) {
+    let tool = object * grasp.isometry().inverse();
+    let candidates = draw(world, irm, sampler, &tool, object, seed);
+    rank_base_poses_in(world, &candidates, o, &tool, grasp, seed)
+}
+
+/// The base-pose step of a scene on its own, set up once (the robot in the room, the
+/// robot's map): for benchmarks and users who want base poses without a plan.
+pub struct BasePoses {
+    world: World,
+    irm: Option<InverseReachability>,
+}
+
+impl BasePoses {
+    /// The step for `scene` (planned as a mobile scene whatever domain it names).
+    pub fn new(robot: &Robot, scene: &crate::Scene) -> crate::Result<BasePoses> {
+        Ok(BasePoses {
+            world: World::new(robot, scene, crate::mobile::DOMAIN)?,
+            irm: migu_robots::shipped_irm(&scene.robot.name).ok(),
+        })
+    }
+
+    /// Base poses for grasping object `o` at `object` with `grasp` (the object in the tool
+    /// frame), best first, and what ranking them did.
+    pub fn rank(
+        &self,
+        sampler: BaseSampler,
+        o: &str,
+        object: &Isometry3<f64>,
+        grasp: &Isometry3<f64>,
+        seed: u64,
+    ) -> (Vec<BasePoseCandidate>, RankingStats) {
+        base_poses_for_grasp(
+            &self.world,
+            self.irm.as_ref(),
+            sampler,
+            &o.to_lowercase(),
+            object,
+            &crate::scene::Pose::from_isometry(grasp),
+            seed,
+        )
+    }
 }
 
 /// The angle `a` moved by a multiple of a turn to within half a turn of `near`.
@@ -252,11 +278,6 @@ pub fn same_base(a: &[f64], b: &[f64]) -> bool {
         && (a[0] - b[0]).abs() < 1e-9
         && (a[1] - b[1]).abs() < 1e-9
         && (unwrap_near(a[2], b[2]) - b[2]).abs() < 1e-9
-}
-
-/// A checker of the base group in `scene` (its arm in the carry configuration).
-pub(crate) fn base_checker(world: &World, scene: &crate::Scene) -> crate::Result<Checker> {
-    Checker::new(&world.robot, scene, BASE_GROUP)
 }
 
 #[cfg(test)]

@@ -92,7 +92,7 @@ fn close(a: &Isometry3<f64>, b: &Isometry3<f64>, tol: f64) -> bool {
 }
 
 /// A trajectory argument as the replay reads it.
-struct Path<'a> {
+struct TrajArg<'a> {
     group: &'a str,
     base: Option<[f64; 3]>,
     path: &'a [Vec<f64>],
@@ -180,7 +180,7 @@ pub fn replay(
             approach,
             attached,
             ..
-        }) if !path.is_empty() => Ok(Path {
+        }) if !path.is_empty() => Ok(TrajArg {
             group,
             base: *base,
             path,

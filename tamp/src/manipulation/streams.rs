@@ -7,7 +7,7 @@
 use super::base::{self, BaseSampler};
 use super::placement::{CLEARANCE, Placements, footprint, yawed};
 use super::value::{Inputs, Value};
-use super::world::{RESOLUTION, World};
+use super::world::{BASE_GROUP, RESOLUTION, World};
 use super::{DomainSpec, grasps};
 use crate::collision::Checker;
 use crate::geometry::WorldShape;
@@ -41,10 +41,8 @@ pub fn registry(
     reg.stream("sample-grasp", 1, 1, move |c| sample_grasp(&w, c));
     let w = world.clone();
     reg.stream("sample-place", 2, 1, move |c| sample_place(&w, c));
-    reg.stream("sample-stack", 3, 1, {
-        let w = world.clone();
-        move |c| sample_stack(&w, c)
-    });
+    let w = world.clone();
+    reg.stream("sample-stack", 3, 1, move |c| sample_stack(&w, c));
     let w = world.clone();
     reg.stream("sample-near", 2, 1, move |c| sample_near(&w, c));
     if spec.mobile {
@@ -293,12 +291,11 @@ fn base_pose_for_grasp(
     let (p, g) = (i.pose(1)?, i.grasp(2)?);
     let w = w.clone();
     let seed = c.seed;
-    let tool = p * g.isometry().inverse();
     let mut ranked: Option<std::vec::IntoIter<base::BasePoseCandidate>> = None;
     Ok(Box::new(FnGenerator(move || {
         let list = ranked.get_or_insert_with(|| {
-            let drawn = base::draw(&w, (*irm).as_ref(), sampler, &tool, &p, seed);
-            let (ranked, stats) = base::rank_base_poses_in(&w, &drawn, &o, &tool, &g, seed);
+            let (ranked, stats) =
+                base::base_poses_for_grasp(&w, (*irm).as_ref(), sampler, &o, &p, &g, seed);
             crate::solver::trace(|| format!("   base poses for {o}: {stats:?}"));
             ranked.into_iter()
         });
@@ -390,12 +387,12 @@ fn motion(
         if calls > 2 {
             return Batch::done();
         }
-        let checker = if of_base {
-            base::base_checker(&w, &scene)
+        let group = if of_base {
+            BASE_GROUP
         } else {
-            Checker::new(&w.robot, &scene, w.spec.arm_group)
+            w.spec.arm_group
         };
-        let Ok(mut checker) = checker else {
+        let Ok(mut checker) = Checker::new(&w.robot, &scene, group) else {
             return Batch::done();
         };
         let opts = motion_options(seed.wrapping_add(calls));

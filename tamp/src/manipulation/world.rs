@@ -162,6 +162,19 @@ impl World {
         attempts: usize,
     ) -> Option<(Vec<f64>, Vec<f64>)> {
         let q_pre = self.ik(base, &pre_grasp(tool), seed, None, attempts)?;
+        self.approach_from(base, o, tool, grasp, q_pre, seed)
+    }
+
+    /// [`approach`](Self::approach) from a pre-grasp configuration already solved.
+    pub fn approach_from(
+        &self,
+        base: Option<[f64; 3]>,
+        o: &str,
+        tool: &Isometry3<f64>,
+        grasp: &Pose,
+        q_pre: Vec<f64>,
+        seed: u64,
+    ) -> Option<(Vec<f64>, Vec<f64>)> {
         let q_grasp = self.ik(base, tool, seed ^ 1, Some(&q_pre), 4)?;
         let (_, pre) = self.checked(base, &q_pre);
         let (group, grasp_q) = self.checked(base, &q_grasp);
