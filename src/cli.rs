@@ -2,6 +2,7 @@
 
 mod base_poses;
 mod bench;
+mod e2e;
 mod errors;
 mod generate;
 mod ground;
@@ -45,6 +46,12 @@ enum Command {
     Plan(plan::PlanArgs),
     /// Runs every scene below a folder several times and tabulates the results.
     Suite(plan::SuiteArgs),
+    /// From an instruction and a pointing gesture to a validated plan: ground, clarify,
+    /// plan and replay.
+    Run(e2e::RunArgs),
+    /// Renders an observation of a scene: a person pointing at a target, depth, hand
+    /// landmarks, VLM candidates and the true goal.
+    Render(e2e::RenderArgs),
     /// Robot models: info, forward and inverse kinematics, inverse reachability.
     #[command(subcommand)]
     Robots(robots::RobotsCommand),
@@ -62,6 +69,8 @@ enum BenchCommand {
     Mbm(motion::MbmArgs),
     /// Base poses for grasps: the inverse-reachability map against the naive annulus.
     BasePoses(base_poses::BasePosesArgs),
+    /// End-to-end tasks: planning success of four grounding variants (the paper's table).
+    E2e(e2e::BenchE2eArgs),
 }
 
 /// Runs a parsed command line; the exit code follows the command's contract.
@@ -76,5 +85,8 @@ pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
         Command::Motion(MotionCommand::Plan(a)) => motion::motion_plan(&a),
         Command::Bench(BenchCommand::Mbm(a)) => motion::bench_mbm(&a),
         Command::Bench(BenchCommand::BasePoses(a)) => base_poses::run(&a),
+        Command::Bench(BenchCommand::E2e(a)) => e2e::bench_e2e(&a),
+        Command::Run(a) => e2e::run_command(&a),
+        Command::Render(a) => e2e::render_command(&a),
     }
 }

@@ -38,19 +38,34 @@ fn ambiguous_gesture_asks_and_the_answer_decides() {
     std::fs::write(&path, v.to_string()).unwrap();
     let p = path.to_str().unwrap();
     let o = migu(&["ground", p, "--json"]);
-    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert_eq!(v["decision"]["action"], "ask", "{v}");
+    // Not on a terminal and no --answer: the question is printed and the exit code says so.
     assert_eq!(
-        v["decision"]["query"]["question"],
-        "Do you mean the one on the left?"
+        o.status.code(),
+        Some(3),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
     );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let here = &v["references"][1];
+    assert_eq!(here["reference"]["phrase"], "here", "{v}");
+    assert_eq!(here["decision"]["action"], "ask", "{v}");
+    assert_eq!(v["pending"]["question"], "Do you mean the one on the left?");
     assert!(v["goal"].is_null());
+    // Compact: a belief per candidate and its best point, no masked pixels.
+    assert_eq!(here["candidates"].as_array().unwrap().len(), 2);
+    assert!(here.get("spatial").is_none());
     for (answer, label) in [("yes", "left spot"), ("no", "right spot")] {
         let o = migu(&["ground", p, "--answer", answer, "--json"]);
+        assert_eq!(o.status.code(), Some(0));
         let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-        assert_eq!(v["goal"]["label"], label, "{answer}");
+        assert_eq!(v["goal"]["destination"]["label"], label, "{answer}");
         assert_eq!(v["goal"]["literal"], "(near apple r_g)");
+        assert_eq!(v["goal"]["relation"], "near");
     }
+    // The spatial belief over every masked pixel stays available.
+    let o = migu(&["ground", p, "--answer", "yes", "--json", "--spatial"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["references"][1]["spatial"].as_array().unwrap().len() > 100);
 }
 
 #[test]

@@ -20,6 +20,7 @@ fn bench(c: &mut Criterion) {
         height: h,
         xyz: [0.0; 3],
         quaternion: [0.0, 0.0, 0.0, 1.0],
+        scene_camera: None,
     };
     // A tilted plane 1-3 m away.
     let depth: Vec<f64> = (0..w * h)

@@ -6,7 +6,7 @@ use crate::errors::{GroundingError, Result};
 use crate::generate::Truth;
 use crate::likelihood::GestureNoise;
 use crate::observation::Observation;
-use crate::pipeline::{Settings, ground};
+use crate::pipeline::{ScriptedAnswers, Settings, ground};
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -133,11 +133,13 @@ pub fn evaluate(dir: &Path, noise: &GestureNoise) -> Result<BenchResult> {
             *result.counts.entry(k.clone()).or_default() += 1;
         }
         for (name, settings) in variants(noise) {
-            let g = ground(&obs, &settings, None).map_err(|e| GroundingError::Io {
-                path: f.display().to_string(),
-                message: e.to_string(),
+            let g = ground(&obs, &settings, &mut ScriptedAnswers::default()).map_err(|e| {
+                GroundingError::Io {
+                    path: f.display().to_string(),
+                    message: e.to_string(),
+                }
             })?;
-            let b = &g.belief.hypotheses;
+            let b = &g.target().belief.hypotheses;
             let mut order: Vec<usize> = (0..b.len()).collect();
             order.sort_by(|&x, &y| b[y].total_cmp(&b[x]).then(x.cmp(&y)));
             let (accuracy, top2) = ranked_hits(b, truth.target);
@@ -157,7 +159,7 @@ pub fn evaluate(dir: &Path, noise: &GestureNoise) -> Result<BenchResult> {
                     .sum::<f64>(),
                 deviation: 0.0,
             };
-            let predicted = g.belief.best_point[order[0]]
+            let predicted = g.target().belief.best_point[order[0]]
                 .map(|i| g.points[i].coords.into())
                 .unwrap_or(truth.point);
             let (pu, pv) = project(&predicted);

@@ -314,27 +314,9 @@ pub fn generate(dir: &Path, count: usize, seed: u64, person: &Person) -> Result<
         let mut target_index = 0;
         for (ci, &k) in keep.iter().enumerate() {
             let it = &items[k];
-            let (mut x0, mut y0, mut x1, mut y1) = (WIDTH, HEIGHT, 0, 0);
-            let mut rle = Vec::new();
-            let (mut run, mut inside) = (0usize, false);
-            for u in 0..WIDTH {
-                for v in 0..HEIGHT {
-                    let here = ids[v * WIDTH + u] == k as i32;
-                    if here {
-                        x0 = x0.min(u);
-                        y0 = y0.min(v);
-                        x1 = x1.max(u + 1);
-                        y1 = y1.max(v + 1);
-                    }
-                    if here != inside {
-                        rle.push(run);
-                        run = 0;
-                        inside = here;
-                    }
-                    run += 1;
-                }
-            }
-            rle.push(run);
+            let (rle, bbox) =
+                crate::images::encode_rle(&|u, v| ids[v * WIDTH + u] == k as i32, WIDTH, HEIGHT);
+            let [x0, y0, x1, y1] = bbox.unwrap_or([0, 0, 1, 1]); // kept candidates are visible
             let base = if it.category == target_cat {
                 rng.random_range(0.55..0.9)
             } else {

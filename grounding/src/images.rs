@@ -168,6 +168,37 @@ pub fn read_mask_png(path: &Path, width: usize, height: usize) -> Result<Vec<boo
         .collect())
 }
 
+/// A row-major mask as COCO-style uncompressed RLE (column-major, zeros first) and its box
+/// `[x_min, y_min, x_max, y_max]` in pixels (`None` for an empty mask).
+pub fn encode_rle(
+    inside: &dyn Fn(usize, usize) -> bool,
+    width: usize,
+    height: usize,
+) -> (Vec<usize>, Option<[usize; 4]>) {
+    let (mut x0, mut y0, mut x1, mut y1) = (width, height, 0, 0);
+    let mut counts = Vec::new();
+    let (mut run, mut on) = (0usize, false);
+    for u in 0..width {
+        for v in 0..height {
+            let here = inside(u, v);
+            if here {
+                x0 = x0.min(u);
+                y0 = y0.min(v);
+                x1 = x1.max(u + 1);
+                y1 = y1.max(v + 1);
+            }
+            if here != on {
+                counts.push(run);
+                run = 0;
+                on = here;
+            }
+            run += 1;
+        }
+    }
+    counts.push(run);
+    (counts, (x1 > x0).then_some([x0, y0, x1, y1]))
+}
+
 /// Decodes COCO-style uncompressed RLE (column-major, zeros first) into a row-major mask.
 pub fn decode_rle(
     size: [usize; 2],

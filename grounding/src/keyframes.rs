@@ -94,6 +94,43 @@ pub fn keyframes(frames: &[FingerFrame], rules: &KeyframeRules) -> Vec<usize> {
     out
 }
 
+/// Keyframes further apart than this (s) belong to different holds.
+pub const HOLD_GAP_S: f64 = 0.25;
+/// A keyframe whose fingertip lies further than this (px) from the mean of the hold so far
+/// starts a new hold: moving from one target to a nearby one can be slow enough for every
+/// frame between to pass the speed rule, but the fingertip travels.
+pub const HOLD_SHIFT_PX: f64 = 5.0;
+
+/// The keyframes grouped into holds: a person who points at two things holds still twice.
+/// A hold ends at a gap longer than [`HOLD_GAP_S`] or when the fingertip has moved more than
+/// [`HOLD_SHIFT_PX`] from where the hold has been. Holds of a single keyframe (passing
+/// through) are dropped when longer ones exist.
+pub fn holds(frames: &[FingerFrame], keys: &[usize]) -> Vec<Vec<usize>> {
+    let tip = |k: usize| frames[k].index.map(|ix| ix[3]);
+    let mut out: Vec<Vec<usize>> = Vec::new();
+    for &k in keys {
+        let Some(t) = tip(k) else { continue };
+        let joins = out.last().is_some_and(|run| {
+            let last = run[run.len() - 1];
+            let tips: Vec<[f64; 2]> = run.iter().filter_map(|&j| tip(j)).collect();
+            let n = tips.len().max(1) as f64;
+            let mean = tips
+                .iter()
+                .fold([0.0, 0.0], |a, p| [a[0] + p[0] / n, a[1] + p[1] / n]);
+            frames[k].time - frames[last].time <= HOLD_GAP_S
+                && (t[0] - mean[0]).hypot(t[1] - mean[1]) <= HOLD_SHIFT_PX
+        });
+        match out.last_mut() {
+            Some(run) if joins => run.push(k),
+            _ => out.push(vec![k]),
+        }
+    }
+    if out.iter().any(|h| h.len() > 1) {
+        out.retain(|h| h.len() > 1);
+    }
+    out
+}
+
 /// The median of the valid (finite, positive) depths in the `(2k+1)²` window around `(u, v)`.
 pub fn median_depth(
     depth: &dyn Fn(usize, usize) -> f64,

@@ -31,6 +31,10 @@ pub struct Camera {
     /// Camera orientation in the world `[x, y, z, w]`.
     #[serde(default = "identity_quaternion")]
     pub quaternion: [f64; 4],
+    /// A camera of the planning scene whose pose this is, instead of `xyz` and `quaternion`
+    /// (the program that joins grounding and planning fills the pose in).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scene_camera: Option<String>,
 }
 
 fn identity_quaternion() -> [f64; 4] {
@@ -96,6 +100,10 @@ pub struct HandFrame {
     /// Hands detected (possibly none).
     #[serde(default)]
     pub hands: Vec<Hand>,
+    /// The depth image taken with this frame, when the stream has one per frame (the
+    /// observation's `depth` otherwise): a finger is read against the depth of its instant.
+    #[serde(default)]
+    pub depth: Option<DepthSource>,
 }
 
 /// The eye: a world position, or an offset from the back-projected index base (landmark 5).
@@ -138,10 +146,17 @@ pub enum Kind {
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CandidateSpec {
+    /// The scene object, surface or region it is (required where a scene is planned).
+    #[serde(default)]
+    pub id: Option<String>,
     /// Label.
     pub label: String,
     /// Confidence in [0, 1].
     pub confidence: f64,
+    /// Confidence per reference of a two-reference instruction (object's first), when the
+    /// VLM was asked about each phrase; `confidence` serves every reference otherwise.
+    #[serde(default)]
+    pub confidences: Option<Vec<f64>>,
     /// Object or region.
     pub kind: Kind,
     /// Box in the file's convention.
@@ -244,6 +259,14 @@ impl Observation {
                     format!("vlm.candidates[{i}].confidence"),
                     format!("expected a number in [0, 1], found {}", cand.confidence),
                 ));
+            }
+            for (k, c) in cand.confidences.iter().flatten().enumerate() {
+                if !(0.0..=1.0).contains(c) {
+                    return Err((
+                        format!("vlm.candidates[{i}].confidences[{k}]"),
+                        format!("expected a number in [0, 1], found {c}"),
+                    ));
+                }
             }
         }
         if self.vlm.candidates.is_empty() {

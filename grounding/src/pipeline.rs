@@ -2,56 +2,18 @@
 
 use crate::baselines::GestureModel;
 use crate::boxes::to_pixels;
-use crate::decision::{Decision, DecisionParams, decide, update};
+use crate::decision::{Decision, DecisionParams, Query, decide, execute_value, update};
 use crate::errors::{GroundingError, Result};
-use crate::fusion::{Belief, Candidate, Semantics, fuse};
+use crate::fusion::{Belief, Candidate, Semantics, fuse, gesture_log_score};
+use crate::goal::{GroundedGoal, goal};
 use crate::images::{Depth, decode_rle, read_depth_png, read_depth_raw, read_mask_png};
-use crate::keyframes::{FingerFrame, INDEX, KeyframeRules, fit_direction, keyframes, median_depth};
+use crate::instruction::{Instruction, Reference, Role, parse};
+use crate::keyframes::{
+    FingerFrame, INDEX, KeyframeRules, fit_direction, holds, keyframes, median_depth,
+};
 use crate::likelihood::{GestureNoise, Pointing};
 use crate::observation::{DepthSource, Eye, Kind, MaskSource, Observation};
 use nalgebra::{Matrix3, Point3};
-
-/// The goal handed to the planner.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct GroundedGoal {
-    /// The chosen candidate's index and label.
-    pub hypothesis: usize,
-    /// Its label.
-    pub label: String,
-    /// Object or region.
-    pub kind: String,
-    /// Its belief.
-    pub belief: f64,
-    /// The grounded point `r_g` for a region (world frame).
-    pub point: Option<[f64; 3]>,
-    /// The goal literal, such as `(on bottle tray)`, `(near apple r_g)` or `(holding cup)`.
-    pub literal: String,
-}
-
-/// Everything the pipeline found.
-#[derive(Debug, Clone, serde::Serialize)]
-pub struct Grounding {
-    /// Candidate labels, in order.
-    pub labels: Vec<String>,
-    /// The fused belief (before pruning).
-    pub belief: Belief,
-    /// The pruned belief the decision used.
-    pub pruned: Vec<f64>,
-    /// Execute or ask.
-    pub decision: Decision,
-    /// The goal, when executing (after an answer, if one was given).
-    pub goal: Option<GroundedGoal>,
-    /// The pointing used: fingertip (absent when no gesture could be read).
-    pub fingertip: Option<[f64; 3]>,
-    /// The observed direction.
-    pub direction: Option<[f64; 3]>,
-    /// Why no gesture was used, when none could be read: the belief is then the
-    /// instruction's alone.
-    pub gesture_unread: Option<String>,
-    /// The world point of each scene point index used.
-    #[serde(skip)]
-    pub points: Vec<Point3<f64>>,
-}
 
 /// Settings of the pipeline.
 #[derive(Debug, Clone, Copy, Default)]
@@ -66,11 +28,18 @@ pub struct Settings {
     pub rules: KeyframeRules,
     /// Decision parameters.
     pub decision: DecisionParams,
+    /// Execute the most likely candidate without ever asking (the ablation without
+    /// clarification).
+    pub never_ask: bool,
 }
 
 fn load_depth(o: &Observation) -> Result<Depth> {
+    read_depth(o, &o.depth)
+}
+
+fn read_depth(o: &Observation, source: &DepthSource) -> Result<Depth> {
     let (w, h) = (o.camera.width, o.camera.height);
-    match &o.depth {
+    match source {
         DepthSource::PngMm(p) => read_depth_png(&o.resolve(p), w, h),
         DepthSource::RawF32M(p) => read_depth_raw(&o.resolve(p), w, h),
     }
@@ -164,8 +133,93 @@ fn fit_line(points: &[Point3<f64>]) -> Option<(Point3<f64>, nalgebra::Vector3<f6
     Some((Point3::from(centre), axis.into_inner()))
 }
 
-/// The pointing of the last usable keyframe: back-projected index finger, fitted direction.
-pub fn pointing(o: &Observation, depth: &Depth, rules: &KeyframeRules) -> Result<Pointing> {
+/// The pointing of one hold: the last of its keyframes whose index finger has valid depth.
+/// The pointing of one keyframe: the back-projected index finger, its fitted direction and
+/// the eye. `None` when its depth at the finger is invalid.
+fn keyframe_pointing(
+    o: &Observation,
+    depth: &Depth,
+    index: &[[f64; 2]; 4],
+    rules: &KeyframeRules,
+) -> Option<Pointing> {
+    let depth_at = |u: usize, v: usize| depth.at(u, v);
+    let depths: Option<Vec<f64>> = index
+        .iter()
+        .map(|[u, v]| median_depth(&depth_at, depth.width, depth.height, *u, *v, 2))
+        .collect();
+    let pts = finger_points(o, index, &depths?)?;
+    let (direction, fit) = fit_direction(&pts)?;
+    let fit = with_pixel_noise(&pts, &direction, fit, o, rules.landmark_noise_px);
+    let fit_covariance = o
+        .fit_covariance
+        .map_or(fit, |m| Matrix3::from_fn(|r, c| m[r][c]));
+    let eye = match o.eye {
+        Eye::Position(p) => Point3::from(p),
+        Eye::OffsetFromHand(d) => pts[0] + nalgebra::Vector3::from(d),
+    };
+    Some(Pointing {
+        eye,
+        fingertip: pts[pts.len() - 1],
+        direction,
+        fit_covariance,
+    })
+}
+
+/// The pointing of one hold: the mean over its keyframes with valid depth at the finger
+/// (a hold is steady, so frame-to-frame differences are detector noise, which the mean
+/// reduces). The stated fit covariance stays one frame's: frames of a stream need not be
+/// independent, and a stream that repeats one detection must not look sharper for it.
+fn hold_pointing(
+    o: &Observation,
+    depth: &Depth,
+    frames: &[FingerFrame],
+    hold: &[usize],
+    rules: &KeyframeRules,
+) -> Result<Option<Pointing>> {
+    let mut own: std::collections::BTreeMap<&std::path::Path, Depth> = Default::default();
+    let mut found: Vec<Pointing> = Vec::new();
+    for &k in hold {
+        let Some(index) = frames[k].index else {
+            continue;
+        };
+        let d = match &o.hands[k].depth {
+            Some(src) => {
+                let path = match src {
+                    DepthSource::PngMm(p) | DepthSource::RawF32M(p) => p.as_path(),
+                };
+                if !own.contains_key(path) {
+                    own.insert(path, read_depth(o, src)?);
+                }
+                &own[path]
+            }
+            None => depth,
+        };
+        found.extend(keyframe_pointing(o, d, &index, rules));
+    }
+    let Some(last) = found.last().copied() else {
+        return Ok(None);
+    };
+    let n = found.len() as f64;
+    let mean = |f: &dyn Fn(&Pointing) -> nalgebra::Vector3<f64>| {
+        found
+            .iter()
+            .fold(nalgebra::Vector3::zeros(), |a, p| a + f(p))
+            / n
+    };
+    let direction = nalgebra::Unit::try_new(mean(&|p| p.direction.into_inner()), 1e-9)
+        .unwrap_or(last.direction);
+    Ok(Some(Pointing {
+        eye: Point3::from(mean(&|p| p.eye.coords)),
+        fingertip: Point3::from(mean(&|p| p.fingertip.coords)),
+        direction,
+        fit_covariance: last.fit_covariance,
+    }))
+}
+
+/// The pointing of every hold of the landmark stream, in order (a hold is a run of
+/// keyframes; see [`holds`]). Holds whose keyframes all lack depth at the finger are left
+/// out. `NoGesture` says why none could be read.
+pub fn pointings(o: &Observation, depth: &Depth, rules: &KeyframeRules) -> Result<Vec<Pointing>> {
     let (w, h) = (o.camera.width as f64, o.camera.height as f64);
     let frames: Vec<FingerFrame> = o
         .hands
@@ -186,56 +240,35 @@ pub fn pointing(o: &Observation, depth: &Depth, rules: &KeyframeRules) -> Result
             frames.len()
         )));
     }
-    let depth_at = |u: usize, v: usize| depth.at(u, v);
-    for &k in keys.iter().rev() {
-        let Some(index) = frames[k].index else {
-            continue;
-        };
-        let depths: Option<Vec<f64>> = index
-            .iter()
-            .map(|[u, v]| median_depth(&depth_at, depth.width, depth.height, *u, *v, 2))
-            .collect();
-        let Some(depths) = depths else { continue }; // invalid depth: discard this keyframe
-        let Some(pts) = finger_points(o, &index, &depths) else {
-            continue;
-        };
-        let Some((direction, fit)) = fit_direction(&pts) else {
-            continue;
-        };
-        let fit = with_pixel_noise(&pts, &direction, fit, o, rules.landmark_noise_px);
-        let fit_covariance = o
-            .fit_covariance
-            .map_or(fit, |m| Matrix3::from_fn(|r, c| m[r][c]));
-        let eye = match o.eye {
-            Eye::Position(p) => Point3::from(p),
-            Eye::OffsetFromHand(d) => pts[0] + nalgebra::Vector3::from(d),
-        };
-        return Ok(Pointing {
-            eye,
-            fingertip: pts[pts.len() - 1],
-            direction,
-            fit_covariance,
-        });
+    let mut out = Vec::new();
+    for hold in holds(&frames, &keys) {
+        out.extend(hold_pointing(o, depth, &frames, &hold, rules)?);
     }
-    Err(GroundingError::NoGesture(
-        "every keyframe has invalid depth at the index finger".into(),
-    ))
+    if out.is_empty() {
+        return Err(GroundingError::NoGesture(
+            "every keyframe has invalid depth at the index finger".into(),
+        ));
+    }
+    Ok(out)
 }
 
-/// Runs the pipeline. With `answer`, the question (if one is asked) is answered and the
-/// belief updated before the goal is chosen.
-pub fn ground(o: &Observation, s: &Settings, answer: Option<bool>) -> Result<Grounding> {
-    let depth = load_depth(o)?;
-    // Without a readable gesture the instruction alone grounds the goal, and says so.
-    let (p, gesture_unread) = match pointing(o, &depth, &s.rules) {
-        Ok(p) => (Some(p), None),
-        Err(GroundingError::NoGesture(why)) => (None, Some(why)),
-        Err(e) => return Err(e),
-    };
+/// The pointing of the last hold with a usable keyframe.
+pub fn pointing(o: &Observation, depth: &Depth, rules: &KeyframeRules) -> Result<Pointing> {
+    let mut all = pointings(o, depth, rules)?;
+    all.pop()
+        .ok_or_else(|| GroundingError::NoGesture("no usable hold".into()))
+}
+
+/// The scene points under every candidate's mask (or box), back-projected once: the points
+/// and, per candidate, the indices of its points.
+/// Back-projected scene points, and per candidate the indices of those under its mask.
+type CandidatePoints = (Vec<Point3<f64>>, Vec<Vec<usize>>);
+
+fn candidate_points(o: &Observation, depth: &Depth) -> Result<CandidatePoints> {
     let (w, h) = (o.camera.width, o.camera.height);
     let mut points: Vec<Point3<f64>> = Vec::new();
     let mut index_of = vec![u32::MAX; w * h];
-    let mut candidates = Vec::new();
+    let mut per_candidate = Vec::new();
     let pose = o.camera.pose();
     for (ci, c) in o.vlm.candidates.iter().enumerate() {
         let field = |m: String| GroundingError::Input {
@@ -276,101 +309,326 @@ pub fn ground(o: &Observation, s: &Settings, answer: Option<bool>) -> Result<Gro
                 idx.push(*k as usize);
             }
         }
-        candidates.push(Candidate {
-            label: c.label.clone(),
-            confidence: c.confidence,
-            points: idx,
-        });
+        per_candidate.push(idx);
     }
+    Ok((points, per_candidate))
+}
+
+/// One reference of the instruction, grounded.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct ReferenceGrounding {
+    /// The reference.
+    pub reference: Reference,
+    /// The object the observation names for it (`moved_object`): then nothing is grounded.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub named: Option<String>,
+    /// The fused belief over every candidate (zero for those its role excludes).
+    pub belief: Belief,
+    /// The pruned belief the decision used.
+    pub pruned: Vec<f64>,
+    /// Execute or ask.
+    pub decision: Decision,
+    /// The answer given to the question, when one was asked and answered.
+    pub answer: Option<bool>,
+    /// The chosen candidate, once decided (after the answer, if a question was asked).
+    pub chosen: Option<usize>,
+    /// Its belief when chosen.
+    pub chosen_belief: Option<f64>,
+    /// Its best point: the grounded point `r_g` of a region.
+    pub point: Option<[f64; 3]>,
+    /// The belief's spread about that point within the candidate's mask (m): the RMS
+    /// distance of its points from it, weighted by the pointing likelihood.
+    pub spread: Option<f64>,
+    /// The fingertip of the pointing used (absent without one).
+    pub fingertip: Option<[f64; 3]>,
+    /// The observed direction.
+    pub direction: Option<[f64; 3]>,
+    /// Why no gesture informed this reference, when none did.
+    pub gesture_unread: Option<String>,
+}
+
+/// Everything the pipeline found.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Grounding {
+    /// Candidate labels, in order.
+    pub labels: Vec<String>,
+    /// The instruction's references.
+    pub instruction: Instruction,
+    /// Each reference grounded, in order; a reference waiting for an answer is the last.
+    pub references: Vec<ReferenceGrounding>,
+    /// The goal, once every reference is decided and a goal can be made of them.
+    pub goal: Option<GroundedGoal>,
+    /// Why no goal could be made of the decided references.
+    pub refused: Option<String>,
+    /// The question waiting for an answer (no goal until it is answered).
+    pub pending: Option<Query>,
+    /// The world point of each scene point index used.
+    #[serde(skip)]
+    pub points: Vec<Point3<f64>>,
+}
+
+impl Grounding {
+    /// The reference a gesture targets: the last one grounded over candidates (the
+    /// destination of "put the apple near here", the object of "pick up that cup").
+    pub fn target(&self) -> &ReferenceGrounding {
+        self.references
+            .iter()
+            .rev()
+            .find(|r| r.named.is_none())
+            .unwrap_or(&self.references[self.references.len() - 1])
+    }
+}
+
+/// Answers to questions, one call per question asked: `None` when no answer is available
+/// (the grounding then stops and reports the question).
+pub trait Answerer {
+    /// The answer to `query`, asked about reference `reference`.
+    fn answer(&mut self, reference: usize, query: &Query) -> Option<bool>;
+}
+
+impl<F: FnMut(usize, &Query) -> Option<bool>> Answerer for F {
+    fn answer(&mut self, reference: usize, query: &Query) -> Option<bool> {
+        self(reference, query)
+    }
+}
+
+/// Answers taken in order from a list; `None` once it is used up.
+#[derive(Debug, Clone, Default)]
+pub struct ScriptedAnswers {
+    answers: std::collections::VecDeque<bool>,
+}
+
+impl ScriptedAnswers {
+    /// Answers in the order questions will be asked.
+    pub fn new(answers: impl IntoIterator<Item = bool>) -> Self {
+        ScriptedAnswers {
+            answers: answers.into_iter().collect(),
+        }
+    }
+}
+
+impl Answerer for ScriptedAnswers {
+    fn answer(&mut self, _: usize, _: &Query) -> Option<bool> {
+        self.answers.pop_front()
+    }
+}
+
+/// Which candidates a reference may be, and the semantic confidence of each.
+fn reference_candidates(
+    o: &Observation,
+    k: usize,
+    r: &Reference,
+    excluded: Option<usize>,
+    points: &[Vec<usize>],
+    pointed: bool,
+) -> Vec<Candidate> {
+    let words: Vec<&str> = r.noun.split_whitespace().collect();
+    let names = |c: &crate::observation::CandidateSpec| {
+        let label = c.label.to_lowercase();
+        words
+            .iter()
+            .any(|w| label.split_whitespace().any(|l| l == *w))
+    };
+    let role_allows = |i: usize, c: &crate::observation::CandidateSpec| {
+        (r.role == Role::Destination || c.kind == Kind::Object) && Some(i) != excluded
+    };
+    // Without a gesture, a noun narrows the candidates to those it names (when any).
+    let by_noun = !pointed
+        && o.vlm
+            .candidates
+            .iter()
+            .enumerate()
+            .any(|(i, c)| role_allows(i, c) && names(c));
+    o.vlm
+        .candidates
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let allowed = role_allows(i, c) && (!by_noun || names(c));
+            Candidate {
+                label: c.label.clone(),
+                confidence: c
+                    .confidences
+                    .as_ref()
+                    .and_then(|cs| cs.get(k))
+                    .copied()
+                    .unwrap_or(c.confidence),
+                points: if allowed {
+                    points[i].clone()
+                } else {
+                    Vec::new()
+                },
+            }
+        })
+        .collect()
+}
+
+/// The RMS distance of candidate points from `at`, weighted by the gesture likelihood.
+fn spread(
+    points: &[Point3<f64>],
+    idx: &[usize],
+    at: &Point3<f64>,
+    model: &GestureModel,
+    pointing: Option<&Pointing>,
+    noise: &GestureNoise,
+) -> Option<f64> {
+    let logs: Vec<f64> = idx
+        .iter()
+        .map(|&i| gesture_log_score(model, pointing, noise, &points[i]))
+        .collect();
+    let m = logs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if !m.is_finite() {
+        return None;
+    }
+    let (mut sw, mut sd) = (0.0, 0.0);
+    for (&i, l) in idx.iter().zip(&logs) {
+        let w = (l - m).exp();
+        sw += w;
+        sd += w * (points[i] - at).norm_squared();
+    }
+    Some((sd / sw).sqrt())
+}
+
+/// Runs the pipeline: the instruction's references, each grounded over the candidates its
+/// role allows with its own pointing hold (in order), a decision per reference, questions
+/// put to `answers`, and the goal once every reference is decided.
+pub fn ground(o: &Observation, s: &Settings, answers: &mut dyn Answerer) -> Result<Grounding> {
+    let depth = load_depth(o)?;
+    let (held, unread) = match pointings(o, &depth, &s.rules) {
+        Ok(p) => (p, None),
+        Err(GroundingError::NoGesture(why)) => (Vec::new(), Some(why)),
+        Err(e) => return Err(e),
+    };
+    let (points, per_candidate) = candidate_points(o, &depth)?;
+    let instruction = parse(&o.instruction);
+    let n = instruction.references.len();
+    // The reference a name resolves need not be grounded; the rest share the holds: the
+    // i-th pointed reference takes the i-th hold, the last pointed one the last hold. With
+    // no deictic word at all, the gesture informs the last reference.
+    let named: Vec<Option<String>> = instruction
+        .references
+        .iter()
+        .map(|r| {
+            (r.role == Role::Object && n > 1)
+                .then(|| o.moved_object.clone())
+                .flatten()
+        })
+        .collect();
+    let mut pointed: Vec<usize> = (0..n)
+        .filter(|&k| named[k].is_none() && instruction.references[k].pointed)
+        .collect();
+    if pointed.is_empty() {
+        pointed.extend((0..n).rev().find(|&k| named[k].is_none()));
+    }
+    let hold_of = |k: usize| -> Option<&Pointing> {
+        let j = pointed.iter().position(|&p| p == k)?;
+        if j + 1 == pointed.len() && held.len() >= pointed.len() {
+            held.last()
+        } else {
+            held.get(j)
+        }
+    };
     let model = s.model.unwrap_or(GestureModel::Geometric);
     let semantics = if s.uniform_semantics {
         Semantics::Uniform
     } else {
         Semantics::Confidence
     };
-    let belief = fuse(
-        &points,
-        &candidates,
-        p.as_ref(),
-        &model,
-        &s.noise,
-        semantics,
-    );
     let attrs: Vec<_> = o
         .vlm
         .candidates
         .iter()
         .map(|c| c.attributes.clone())
         .collect();
-    let (decision, pruned) = decide(&belief.hypotheses, &attrs, &o.instruction, &s.decision);
-    let final_belief = match (&decision, answer) {
-        (Decision::Ask { query, .. }, Some(yes)) => {
-            Some(update(&pruned, &attrs, &query.attribute, &query.value, yes).0)
+    let mut references = Vec::new();
+    let mut pending = None;
+    let mut object_choice = None;
+    for (k, r) in instruction.references.iter().enumerate() {
+        let p = hold_of(k);
+        let gesture_unread = match (p, pointed.contains(&k)) {
+            (Some(_), _) => None,
+            (None, true) => Some(unread.clone().unwrap_or_else(|| {
+                format!(
+                    "{} holds for {} pointed references",
+                    held.len(),
+                    pointed.len()
+                )
+            })),
+            (None, false) => Some("the reference is not pointed at".into()),
+        };
+        let cands = reference_candidates(o, k, r, object_choice, &per_candidate, p.is_some());
+        let belief = fuse(&points, &cands, p, &model, &s.noise, semantics);
+        let (mut decision, pruned) =
+            decide(&belief.hypotheses, &attrs, &o.instruction, &s.decision);
+        if s.never_ask {
+            let (h, v) = execute_value(&pruned, 1.0);
+            decision = Decision::Execute {
+                hypothesis: h,
+                value: v,
+            };
         }
-        (Decision::Execute { .. }, _) => Some(pruned.clone()),
-        (Decision::Ask { .. }, None) => None,
+        let mut out = ReferenceGrounding {
+            reference: r.clone(),
+            named: named[k].clone(),
+            belief,
+            pruned: pruned.clone(),
+            decision: decision.clone(),
+            answer: None,
+            chosen: None,
+            chosen_belief: None,
+            point: None,
+            spread: None,
+            fingertip: p.map(|p| p.fingertip.coords.into()),
+            direction: p.map(|p| p.direction.into_inner().into()),
+            gesture_unread,
+        };
+        if named[k].is_some() {
+            references.push(out);
+            continue;
+        }
+        let decided = match &decision {
+            Decision::Execute { .. } => Some(pruned),
+            Decision::Ask { query, .. } => match answers.answer(k, query) {
+                Some(yes) => {
+                    out.answer = Some(yes);
+                    Some(update(&pruned, &attrs, &query.attribute, &query.value, yes).0)
+                }
+                None => {
+                    pending = Some(query.clone());
+                    None
+                }
+            },
+        };
+        let Some(b) = decided else {
+            references.push(out);
+            break;
+        };
+        let (h, bel) = execute_value(&b, 1.0);
+        out.chosen = Some(h);
+        out.chosen_belief = Some(bel);
+        if let Some(i) = out.belief.best_point[h] {
+            out.point = Some(points[i].coords.into());
+            out.spread = spread(&points, &cands[h].points, &points[i], &model, p, &s.noise);
+        }
+        if r.role == Role::Object {
+            object_choice = Some(h);
+        }
+        references.push(out);
+    }
+    let (goal, refused) = match pending {
+        Some(_) => (None, None),
+        None => match goal(o, &instruction, &references) {
+            Ok(g) => (Some(g), None),
+            Err(why) => (None, Some(why)),
+        },
     };
-    let goal = final_belief.map(|b| {
-        let (hi, bel) = crate::decision::execute_value(&b, 1.0);
-        goal_for(o, hi, bel, belief.best_point[hi].map(|i| points[i]))
-    });
     Ok(Grounding {
-        labels: candidates.iter().map(|c| c.label.clone()).collect(),
-        belief,
-        pruned,
-        decision,
+        labels: o.vlm.candidates.iter().map(|c| c.label.clone()).collect(),
+        instruction,
+        references,
         goal,
-        fingertip: p.as_ref().map(|p| p.fingertip.coords.into()),
-        direction: p.as_ref().map(|p| p.direction.into_inner().into()),
-        gesture_unread,
+        refused,
+        pending,
         points,
     })
-}
-
-/// The goal literal an instruction maps to, for the chosen candidate.
-pub fn goal_for(
-    o: &Observation,
-    h: usize,
-    belief: f64,
-    point: Option<Point3<f64>>,
-) -> GroundedGoal {
-    let c = &o.vlm.candidates[h];
-    let text = o.instruction.to_lowercase();
-    let words: Vec<&str> = text
-        .split(|ch: char| !ch.is_alphanumeric())
-        .filter(|w| !w.is_empty())
-        .collect();
-    let has = |w: &str| words.contains(&w);
-    let name = c.label.replace(' ', "_");
-    let moved = o.moved_object.clone().map(|m| m.replace(' ', "_"));
-    let literal = match (c.kind, moved) {
-        (Kind::Region, Some(m)) => format!("(near {m} r_g)"),
-        (Kind::Object, Some(m)) if has("on") || has("onto") || has("in") || has("into") => {
-            format!("(on {m} {name})")
-        }
-        (Kind::Object, Some(m)) => format!("(near {m} {name})"),
-        (Kind::Object, None)
-            if has("pick") || has("grab") || has("take") || has("hold") || has("get") =>
-        {
-            format!("(holding {name})")
-        }
-        (Kind::Object, None) => format!("(holding {name})"),
-        (Kind::Region, None) => "(at-region r_g)".to_string(),
-    };
-    GroundedGoal {
-        hypothesis: h,
-        label: c.label.clone(),
-        kind: if c.kind == Kind::Region {
-            "region".into()
-        } else {
-            "object".into()
-        },
-        belief,
-        point: if c.kind == Kind::Region {
-            point.map(|p| p.coords.into())
-        } else {
-            None
-        },
-        literal,
-    }
 }

@@ -7,7 +7,7 @@ use migu_grounding::keyframes::{
     FingerFrame, KeyframeRules, finger_straight, fit_direction, keyframes,
 };
 use migu_grounding::observation::Observation;
-use migu_grounding::pipeline::{Settings, ground};
+use migu_grounding::pipeline::{ScriptedAnswers, Settings, ground};
 use nalgebra::{Point3, Vector3};
 
 fn straight(x: f64, y: f64) -> [[f64; 2]; 4] {
@@ -115,12 +115,13 @@ fn synthetic_observation_is_grounded_to_the_pointed_region() {
     std::fs::create_dir_all(&dir).unwrap();
     let path = migu_grounding::synthetic::two_regions(&dir).unwrap();
     let o = Observation::load(&path).unwrap();
-    let g = ground(&o, &Settings::default(), None).unwrap();
-    assert!(g.belief.hypotheses[0] > 0.95, "{:?}", g.belief.hypotheses);
+    let g = ground(&o, &Settings::default(), &mut ScriptedAnswers::default()).unwrap();
+    let t = g.target();
+    assert!(t.belief.hypotheses[0] > 0.95, "{:?}", t.belief.hypotheses);
     assert!(
-        matches!(g.decision, Decision::Execute { hypothesis: 0, .. }),
+        matches!(t.decision, Decision::Execute { hypothesis: 0, .. }),
         "{:?}",
-        g.decision
+        t.decision
     );
     let goal = g.goal.unwrap();
     assert_eq!(goal.literal, "(near apple r_g)");
@@ -245,9 +246,10 @@ fn without_a_readable_gesture_the_instruction_alone_grounds() {
             hand.landmarks[7][0] += 0.1;
         }
     }
-    let g = ground(&o, &Settings::default(), None).unwrap();
-    assert!(g.gesture_unread.is_some() && g.fingertip.is_none());
-    let b = &g.belief.hypotheses;
+    let g = ground(&o, &Settings::default(), &mut ScriptedAnswers::default()).unwrap();
+    let t = g.target();
+    assert!(t.gesture_unread.is_some() && t.fingertip.is_none());
+    let b = &t.belief.hypotheses;
     assert!(
         (b[0] - 0.5).abs() < 1e-9 && (b[1] - 0.5).abs() < 1e-9,
         "{b:?}"

@@ -3,11 +3,13 @@
 use super::CliError;
 use super::output::emit;
 use clap::{Args, ValueEnum};
-use migu_grounding::decision::Decision;
+use migu_grounding::decision::{Decision, Query};
 use migu_grounding::generate::Person;
 use migu_grounding::likelihood::GestureNoise;
 use migu_grounding::observation::Observation;
+use migu_grounding::pipeline::{Answerer, Grounding, ScriptedAnswers};
 use migu_grounding::pipeline::{Settings, ground};
+use migu_grounding::summary::GroundingSummary;
 use std::io::{BufRead, IsTerminal, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -30,12 +32,15 @@ pub struct GroundArgs {
     /// The observation file (depth and masks are resolved beside it).
     #[arg(required = true)]
     observation: Option<PathBuf>,
-    /// The answer to the clarification question, if one is asked.
+    /// Answers to clarification questions, in the order they are asked (repeatable).
     #[arg(long)]
-    answer: Option<Answer>,
-    /// Print everything as JSON.
+    answer: Vec<Answer>,
+    /// Print the belief per candidate, the decision and the goal as JSON.
     #[arg(long)]
     json: bool,
+    /// With `--json`, also the spatial belief over every masked pixel.
+    #[arg(long, requires = "json")]
+    spatial: bool,
     #[command(flatten)]
     noise: NoiseArgs,
 }
@@ -52,7 +57,7 @@ pub struct NoiseArgs {
 }
 
 impl NoiseArgs {
-    fn noise(&self) -> GestureNoise {
+    pub fn noise(&self) -> GestureNoise {
         GestureNoise {
             sigma_u: self.sigma_u,
             alpha_d: self.alpha_d,
@@ -60,7 +65,7 @@ impl NoiseArgs {
     }
 }
 
-fn positive(s: &str) -> Result<f64, String> {
+pub fn positive(s: &str) -> Result<f64, String> {
     match s.parse::<f64>() {
         Ok(x) if x.is_finite() && x > 0.0 => Ok(x),
         Ok(x) => Err(format!("expected a positive number, got {x}")),
@@ -154,65 +159,149 @@ pub fn run(a: &GroundArgs) -> Result<ExitCode, CliError> {
         noise: a.noise.noise(),
         ..Settings::default()
     };
-    let mut answer = a.answer.map(|x| matches!(x, Answer::Yes));
-    let mut g = ground(&obs, &settings, answer)?;
-    if let Some(why) = &g.gesture_unread {
-        eprintln!(
-            "warning: no pointing gesture used ({why}); the instruction alone grounds the goal"
-        );
-    }
-    // On a terminal without --answer, ask the question and read y/n.
-    if let (Decision::Ask { query, .. }, None, false) = (&g.decision, answer, a.json) {
-        if std::io::stdin().is_terminal() {
-            eprint!("{} [y/n] ", query.question);
-            let _ = std::io::stderr().flush();
-            let mut line = String::new();
-            let _ = std::io::stdin().lock().read_line(&mut line);
-            answer = match line.trim().to_lowercase().as_str() {
-                "y" | "yes" => Some(true),
-                "n" | "no" => Some(false),
-                other => return Err(CliError::Input(format!("expected y or n, got `{other}`"))),
-            };
-            g = ground(&obs, &settings, answer)?;
-        }
-    }
+    let mut answers = CliAnswers::new(&a.answer);
+    let g = ground(&obs, &settings, &mut answers)?;
+    warn_unread(&g);
     if a.json {
-        let text = serde_json::to_string_pretty(&g).map_err(|e| CliError::Input(e.to_string()))?;
+        let summary = GroundingSummary::new(&obs, &g, a.spatial);
+        let text =
+            serde_json::to_string_pretty(&summary).map_err(|e| CliError::Input(e.to_string()))?;
         emit(&format!("{text}\n"));
-        return Ok(ExitCode::SUCCESS);
+    } else {
+        emit(&describe(&g));
     }
-    let mut out = String::from("belief:\n");
-    for (i, (l, b)) in g.labels.iter().zip(&g.belief.hypotheses).enumerate() {
-        out += &format!("  {i:2} {l:<24} {b:.4}\n");
-    }
-    match &g.decision {
-        Decision::Execute { hypothesis, value } => {
-            out += &format!(
-                "decision: execute {} (value {value:.3})\n",
-                g.labels[*hypothesis]
-            )
+    Ok(match &g.pending {
+        Some(q) => {
+            eprintln!(
+                "question unanswered: {} (answer with --answer yes|no)",
+                q.question
+            );
+            ExitCode::from(QUESTION_UNANSWERED)
         }
-        Decision::Ask {
-            query,
-            value,
-            execute_value,
-        } => {
-            out += &format!(
-                "decision: ask \"{}\" (value {value:.3} > execute {execute_value:.3})\n",
-                query.question
+        None if g.refused.is_some() => ExitCode::from(1),
+        None => ExitCode::SUCCESS,
+    })
+}
+
+/// The exit code of `migu ground` and `migu run` when a question is asked and no answer is
+/// available (no `--answer` left, not on a terminal).
+pub const QUESTION_UNANSWERED: u8 = 3;
+
+/// Answers from `--answer` in order, then, on a terminal, from the person at it.
+pub struct CliAnswers {
+    scripted: ScriptedAnswers,
+    interactive: bool,
+    /// Every question asked and its answer, in order.
+    pub asked: Vec<(String, Option<bool>)>,
+}
+
+impl CliAnswers {
+    /// Answers `given` first; then the terminal, if stdin is one.
+    pub fn new(given: &[Answer]) -> Self {
+        CliAnswers {
+            scripted: ScriptedAnswers::new(given.iter().map(|x| matches!(x, Answer::Yes))),
+            interactive: std::io::stdin().is_terminal(),
+            asked: Vec::new(),
+        }
+    }
+}
+
+impl Answerer for CliAnswers {
+    fn answer(&mut self, reference: usize, q: &Query) -> Option<bool> {
+        let mut got = self.scripted.answer(reference, q);
+        if got.is_none() && self.interactive {
+            for _ in 0..3 {
+                eprint!("{} [y/n] ", q.question);
+                let _ = std::io::stderr().flush();
+                let mut line = String::new();
+                if std::io::stdin().lock().read_line(&mut line).unwrap_or(0) == 0 {
+                    break;
+                }
+                match line.trim().to_lowercase().as_str() {
+                    "y" | "yes" => got = Some(true),
+                    "n" | "no" => got = Some(false),
+                    _ => {
+                        eprintln!("please answer y or n");
+                        continue;
+                    }
+                }
+                break;
+            }
+        }
+        self.asked.push((q.question.clone(), got));
+        got
+    }
+}
+
+/// Warns on stderr of every reference no gesture informed although it was pointed at.
+pub fn warn_unread(g: &Grounding) {
+    for r in &g.references {
+        if let (true, Some(why)) = (r.reference.pointed, &r.gesture_unread) {
+            eprintln!(
+                "warning: no pointing gesture used for `{}` ({why}); the instruction alone grounds it",
+                r.reference.phrase
             );
         }
     }
-    match &g.goal {
-        Some(goal) => {
+}
+
+/// The grounding as text: per reference, the belief and the decision; then the goal.
+pub fn describe(g: &Grounding) -> String {
+    let mut out = String::new();
+    for r in &g.references {
+        if let Some(name) = &r.named {
+            out += &format!("`{}`: named, {name}\n", r.reference.phrase);
+            continue;
+        }
+        out += &format!(
+            "`{}` ({:?}) belief:\n",
+            r.reference.phrase, r.reference.role
+        )
+        .to_lowercase();
+        for (i, (l, b)) in g.labels.iter().zip(&r.belief.hypotheses).enumerate() {
+            if r.belief.best_point[i].is_some() {
+                out += &format!("  {i:2} {l:<24} {b:.4}\n");
+            }
+        }
+        match &r.decision {
+            Decision::Execute { hypothesis, value } => {
+                out += &format!(
+                    "decision: execute {} (value {value:.3})\n",
+                    g.labels[*hypothesis]
+                )
+            }
+            Decision::Ask {
+                query,
+                value,
+                execute_value,
+            } => {
+                out += &format!(
+                    "decision: ask \"{}\" (value {value:.3} > execute {execute_value:.3})\n",
+                    query.question
+                );
+                match (r.answer, r.chosen) {
+                    (Some(yes), Some(h)) => {
+                        out += &format!(
+                            "answer: {}; chosen {}\n",
+                            if yes { "yes" } else { "no" },
+                            g.labels[h]
+                        )
+                    }
+                    _ => out += "answer: none yet (--answer yes|no)\n",
+                }
+            }
+        }
+    }
+    match (&g.goal, &g.refused) {
+        (Some(goal), _) => {
             out += &format!("goal: {}", goal.literal);
-            if let Some(p) = goal.point {
+            if let Some(p) = goal.point.filter(|_| goal.literal.contains("r_g")) {
                 out += &format!("  with r_g = [{:.3}, {:.3}, {:.3}]", p[0], p[1], p[2]);
             }
             out += "\n";
         }
-        None => out += "goal: waiting for the answer (--answer yes|no)\n",
+        (None, Some(why)) => out += &format!("goal: none ({why})\n"),
+        (None, None) => out += "goal: waiting for the answer (--answer yes|no)\n",
     }
-    emit(&out);
-    Ok(ExitCode::SUCCESS)
+    out
 }

@@ -16,8 +16,9 @@ mod world;
 
 pub use base::{BasePoseCandidate, BasePoses, BaseSampler, RankingStats};
 pub use grasps::{grasps, pre_grasp};
+pub use placement::footprint;
 pub use plan::{PlanStepOut, PlanningOptions, SceneOutcome, ScenePlan, plan_scene};
-pub use replay::{REPLAY_RESOLUTION, replay};
+pub use replay::{FinalState, REPLAY_RESOLUTION, replay};
 pub use streams::registry;
 pub use task::task;
 pub use value::Value;

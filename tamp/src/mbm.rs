@@ -179,6 +179,7 @@ pub fn load(path: &std::path::Path) -> Result<MbmFile> {
                 objects: Vec::new(),
                 held: None,
                 points: Default::default(),
+                cameras: Default::default(),
                 goal: Vec::new(),
                 feasible: true,
             };

@@ -205,6 +205,10 @@ pub struct GoalPoint {
     pub xyz: [f64; 3],
     /// Radius (m) of `near`, measured in the horizontal plane.
     pub radius: f64,
+    /// The support surface the point lies on, when it names one: an object near the point
+    /// must also rest on that surface (a region of a table, not the one beside it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub on: Option<String>,
 }
 
 /// The domain a scene is planned in.
@@ -255,6 +259,10 @@ pub struct Scene {
     /// Named goal points, such as the grounded region `r_g` of `(near apple r_g)`.
     #[serde(default)]
     pub points: BTreeMap<String, GoalPoint>,
+    /// Named cameras (the optical frame: z forward, x right, y down) that observations
+    /// may name instead of giving their own pose.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub cameras: BTreeMap<String, Pose>,
     /// Goal literals, such as `(on apple tray)`.
     #[serde(default)]
     pub goal: Vec<String>,
@@ -363,6 +371,25 @@ impl Scene {
                 "floor.max".into(),
                 "expected max above min in x and y".into(),
             ));
+        }
+        for (name, p) in &self.points {
+            if !(p.radius.is_finite() && p.radius > 0.0) || p.xyz.iter().any(|v| !v.is_finite()) {
+                return Err((
+                    format!("points.{name}"),
+                    "expected a finite position and a positive radius".into(),
+                ));
+            }
+            if let Some(s) = &p.on
+                && !self.surfaces.iter().any(|x| x.name.eq_ignore_ascii_case(s))
+            {
+                return Err((
+                    format!("points.{name}.on"),
+                    format!("no surface is named `{s}`"),
+                ));
+            }
+        }
+        for (name, p) in &self.cameras {
+            p.check(&format!("cameras.{name}"))?;
         }
         for (name, v) in &self.robot.configuration {
             if !v.is_finite() {

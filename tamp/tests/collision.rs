@@ -24,6 +24,7 @@ fn empty_scene() -> Scene {
         objects: vec![],
         held: None,
         points: Default::default(),
+        cameras: Default::default(),
         goal: vec![],
         feasible: true,
     }

@@ -1,6 +1,7 @@
 //! Planning a scene end to end: the scene's domain, its task and streams, the solver, then
 //! the independent replay; the plan as it is written out.
 
+use super::replay::FinalState;
 use super::value::Value;
 use super::{BaseSampler, DomainSpec, registry, replay, task};
 use crate::errors::{Result, TampError};
@@ -27,6 +28,8 @@ pub struct ScenePlan {
     pub cost: f64,
     /// Solver statistics.
     pub statistics: SolverStatistics,
+    /// Where the objects are after the plan, as the replay found them.
+    pub final_state: FinalState,
 }
 
 /// One step of a written plan.
@@ -69,9 +72,10 @@ pub fn plan_scene(
         Ok(p) => p,
         Err(f) => return Ok(SceneOutcome::NoPlan(f)),
     };
-    if let Err(why) = replay(&robot, scene, spec, &start, &plan) {
-        return Ok(SceneOutcome::ReplayFailed(why));
-    }
+    let final_state = match replay(&robot, scene, spec, &start, &plan) {
+        Ok(last) => last,
+        Err(why) => return Ok(SceneOutcome::ReplayFailed(why)),
+    };
     let value = |n: &str| {
         plan.value(n)
             .cloned()
@@ -94,5 +98,6 @@ pub fn plan_scene(
             .collect(),
         cost: plan.cost,
         statistics: plan.statistics,
+        final_state,
     }))
 }

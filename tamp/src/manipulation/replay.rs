@@ -100,15 +100,77 @@ struct TrajArg<'a> {
     attached: Option<&'a (String, Pose)>,
 }
 
-/// Replays `plan` of domain `spec` in `scene` (the arm group starting at `start`) and
-/// returns the first problem found.
+/// Where the objects are after a plan: each resting object's world pose, and what is held.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct FinalState {
+    /// World pose of every object not in the gripper, by lower-case name.
+    pub poses: BTreeMap<String, Pose>,
+    /// The object in the gripper.
+    pub held: Option<String>,
+}
+
+impl FinalState {
+    /// Whether a goal literal holds in this state: `(holding o)`, `(on o s)` with `s` a
+    /// surface of `scene` or an object, `(near o r)` with `r` one of `points` (distance in
+    /// the horizontal plane). Errors name a literal of another form.
+    pub fn satisfies(
+        &self,
+        scene: &Scene,
+        points: &BTreeMap<String, crate::scene::GoalPoint>,
+        literal: &str,
+    ) -> Result<bool, String> {
+        let words: Vec<String> = literal
+            .trim_matches(|c| c == '(' || c == ')')
+            .split_whitespace()
+            .map(|w| w.to_lowercase())
+            .collect();
+        let shape = |o: &str| {
+            scene
+                .objects
+                .iter()
+                .find(|m| m.name.to_lowercase() == o)
+                .map(|m| &m.shape)
+        };
+        let pose = |o: &str| self.poses.get(o).map(Pose::isometry);
+        Ok(match words.as_slice() {
+            [p, o] if p == "holding" => self.held.as_deref() == Some(o.as_str()),
+            [p, o, s] if p == "on" => match (pose(o), shape(o)) {
+                (Some(at), Some(sh)) => {
+                    super::support_of(scene, sh, &shift_down(&at))
+                        .is_some_and(|x| x.to_lowercase() == *s)
+                        || pose(s)
+                            .zip(shape(s))
+                            .is_some_and(|(below, bs)| super::rests_on(sh, &at, bs, &below))
+                }
+                _ => false,
+            },
+            [p, o, r] if p == "near" => {
+                let point = points.iter().find(|(n, _)| n.to_lowercase() == *r);
+                pose(o).zip(point).is_some_and(|(at, (_, pt))| {
+                    let within = (at.translation.x - pt.xyz[0]).hypot(at.translation.y - pt.xyz[1])
+                        <= pt.radius + 1e-9;
+                    let on = pt.on.as_ref().is_none_or(|s| {
+                        shape(o)
+                            .and_then(|sh| super::support_of(scene, sh, &shift_down(&at)))
+                            .is_some_and(|x| x.eq_ignore_ascii_case(s))
+                    });
+                    within && on
+                })
+            }
+            _ => return Err(format!("cannot evaluate the goal literal {literal}")),
+        })
+    }
+}
+
+/// Replays `plan` of domain `spec` in `scene` (the arm group starting at `start`): the
+/// state after it, or the first problem found.
 pub fn replay(
     robot: &Robot,
     scene: &Scene,
     spec: DomainSpec,
     start: &[f64],
     plan: &TampSolution<Value>,
-) -> Result<(), String> {
+) -> Result<FinalState, String> {
     // The base within the scene's floor, its heading continuous (as the streams plan it).
     let bounded;
     let robot = if spec.mobile {
@@ -340,41 +402,20 @@ pub fn replay(
         }
         st.q = first.clone();
     }
+    let last = FinalState {
+        poses: st
+            .poses
+            .iter()
+            .map(|(n, p)| (n.clone(), Pose::from_isometry(p)))
+            .collect(),
+        held: st.held.as_ref().map(|(h, _)| h.clone()),
+    };
     for literal in &scene.goal {
-        let words: Vec<String> = literal
-            .trim_matches(|c| c == '(' || c == ')')
-            .split_whitespace()
-            .map(|w| w.to_lowercase())
-            .collect();
-        let ok = match words.as_slice() {
-            [p, o] if p == "holding" => st.held.as_ref().is_some_and(|(h, _)| h == o),
-            [p, o, s] if p == "on" => st.poses.get(o).is_some_and(|pose| {
-                let shape = &shapes[o];
-                super::support_of(scene, shape, &shift_down(pose))
-                    .is_some_and(|x| x.to_lowercase() == *s)
-                    || st
-                        .poses
-                        .get(s)
-                        .is_some_and(|below| super::rests_on(shape, pose, &shapes[s], below))
-            }),
-            [p, o, r] if p == "near" => {
-                let point = scene.points.iter().find(|(n, _)| n.to_lowercase() == *r);
-                st.poses.get(o).zip(point).is_some_and(|(pose, (_, pt))| {
-                    (pose.translation.x - pt.xyz[0]).hypot(pose.translation.y - pt.xyz[1])
-                        <= pt.radius + 1e-9
-                })
-            }
-            _ => {
-                return Err(format!(
-                    "the replay cannot evaluate the goal literal {literal}"
-                ));
-            }
-        };
-        if !ok {
+        if !last.satisfies(scene, &scene.points, literal)? {
             return Err(format!("the goal {literal} does not hold after the plan"));
         }
     }
-    Ok(())
+    Ok(last)
 }
 
 /// The pose lowered by the placement clearance (to test it against its support).

@@ -191,11 +191,12 @@ fn sample_near(w: &World, c: &Call<'_, Value>) -> Instantiated<Value> {
     let i = inputs(c);
     let (_, shape) = shape_of(w, &i, 0)?;
     let shape = shape.clone();
-    let (xyz, radius) = i.point(1)?;
+    let (xyz, radius, on) = i.point(1)?;
     let surfaces: Vec<(crate::scene::Surface, crate::scene::Obstacle)> = w
         .scene
         .surfaces
         .iter()
+        .filter(|s| on.as_ref().is_none_or(|n| n.eq_ignore_ascii_case(&s.name)))
         .filter_map(|s| w.scene.surface(&s.name))
         .map(|(s, o)| (s.clone(), o.clone()))
         .collect();

@@ -56,6 +56,7 @@ pub fn task(scene: &Scene, spec: DomainSpec, start: &[f64]) -> Result<TampProble
             Value::Point {
                 xyz: p.xyz,
                 radius: p.radius,
+                on: p.on.clone(),
             },
         );
     }

@@ -62,6 +62,9 @@ pub enum Value {
         xyz: [f64; 3],
         /// Radius.
         radius: f64,
+        /// The surface placements near it stay on, when the point names one.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        on: Option<String>,
     },
 }
 
@@ -126,9 +129,9 @@ impl<'a> Inputs<'a> {
         )
     }
 
-    pub fn point(&self, k: usize) -> Result<([f64; 3], f64), StreamError> {
+    pub fn point(&self, k: usize) -> Result<([f64; 3], f64, Option<String>), StreamError> {
         read_input(self.stream, self.inputs, k, "a goal point", |v| match v {
-            Value::Point { xyz, radius } => Some((*xyz, *radius)),
+            Value::Point { xyz, radius, on } => Some((*xyz, *radius, on.clone())),
             _ => None,
         })
     }

@@ -231,6 +231,7 @@ pub fn shelf_pick(seed: u64, index: usize, options: &ShelfPickOptions) -> crate:
         objects,
         held: None,
         points: Default::default(),
+        cameras: Default::default(),
         goal: vec!["(holding target)".into()],
         feasible: true,
     };

@@ -1,0 +1,282 @@
+//! `migu run`, `migu render` and `migu bench e2e`: from an instruction and a pointing
+//! gesture to a validated plan, observations rendered from scenes, and the four-variant
+//! planning table.
+
+use super::CliError;
+use super::ground::{Answer, CliAnswers, NoiseArgs, QUESTION_UNANSWERED, describe, warn_unread};
+use super::output::{emit, write_atomic};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use migu::e2e::E2eError;
+use migu::e2e::bench::{evaluate, table};
+use migu::e2e::contract::bind;
+use migu::e2e::run::{RunOptions, RunStatus, run};
+use migu::e2e::truth::Task;
+use migu::render::{RenderOptions, RenderRequest, render};
+use migu_grounding::observation::Observation;
+use migu_grounding::pipeline::Settings;
+use migu_tamp::manipulation::{BaseSampler, PlanningOptions};
+use migu_tamp::scene::Scene;
+use migu_tamp::solver::{SolverAlgorithm, SolverConfig};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Duration;
+
+impl From<E2eError> for CliError {
+    fn from(e: E2eError) -> Self {
+        match e {
+            E2eError::Tamp(t) => CliError::Tamp(t),
+            other => CliError::Input(other.to_string()),
+        }
+    }
+}
+
+/// Planner settings shared by `run` and `bench e2e`.
+#[derive(Debug, Clone, Args)]
+pub struct PlannerArgs {
+    /// Seed of every sampler.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Planning time limit (s).
+    #[arg(long, default_value_t = 30.0, value_parser = super::ground::positive)]
+    time_limit: f64,
+    /// `adaptive` (default) or `incremental`.
+    #[arg(long, default_value = "adaptive")]
+    algorithm: SolverAlgorithm,
+    /// Base-pose candidates in the mobile domain: `irm` or `annulus`.
+    #[arg(long, default_value = "irm")]
+    base_sampler: BaseSampler,
+}
+
+impl PlannerArgs {
+    fn solver(&self) -> SolverConfig {
+        SolverConfig {
+            seed: self.seed,
+            algorithm: self.algorithm,
+            time_limit: Duration::from_secs_f64(self.time_limit),
+            ..Default::default()
+        }
+    }
+
+    fn planning(&self) -> PlanningOptions {
+        PlanningOptions {
+            base_sampler: self.base_sampler,
+        }
+    }
+}
+
+/// Arguments of `migu run`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// The scene the person and the robot are in.
+    scene: PathBuf,
+    /// The observation: camera (posed in the scene or naming a scene camera), depth, hand
+    /// landmarks, instruction, and VLM candidates naming scene ids.
+    observation: PathBuf,
+    /// Answers to clarification questions, in the order they are asked (repeatable); on a
+    /// terminal, questions left are asked there.
+    #[arg(long)]
+    answer: Vec<Answer>,
+    /// Write the report (belief, decision, questions, goal, plan) as JSON here.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Print the report as JSON on stdout instead of the summary.
+    #[arg(long)]
+    json: bool,
+    #[command(flatten)]
+    planner: PlannerArgs,
+    #[command(flatten)]
+    noise: NoiseArgs,
+}
+
+/// Runs `migu run`: exit 0 with a replayed plan, 1 without one (no plan, or a goal the
+/// domain cannot express), 2 on bad input, 3 when a question has no answer.
+pub fn run_command(a: &RunArgs) -> Result<ExitCode, CliError> {
+    let scene = Scene::load(&a.scene)?;
+    let mut obs = Observation::load(&a.observation)?;
+    bind(&mut obs, &scene, &a.observation.display().to_string())?;
+    let options = RunOptions {
+        grounding: Settings {
+            noise: a.noise.noise(),
+            ..Settings::default()
+        },
+        solver: a.planner.solver(),
+        planning: a.planner.planning(),
+    };
+    let mut answers = CliAnswers::new(&a.answer);
+    let report = run(&scene, &obs, &options, &mut answers)?;
+    let json = serde_json::to_string_pretty(&report).map_err(|e| CliError::Input(e.to_string()))?;
+    if let Some(path) = &a.out {
+        write_atomic(path, format!("{json}\n").as_bytes())?;
+    }
+    if a.json {
+        emit(&format!("{json}\n"));
+    } else {
+        warn_unread(&report.detail);
+        let mut text = describe(&report.detail);
+        if let Some(goal) = &report.goal {
+            for (name, p) in &goal.points {
+                text += &format!(
+                    "planned goal: {} with {name} = [{:.3}, {:.3}, {:.3}], radius {:.3} m\n",
+                    goal.literals.join(" "),
+                    p.xyz[0],
+                    p.xyz[1],
+                    p.xyz[2],
+                    p.radius
+                );
+            }
+            if goal.points.is_empty() {
+                text += &format!("planned goal: {}\n", goal.literals.join(" "));
+            }
+        }
+        match &report.plan {
+            Some(p) => {
+                text += &format!("plan: {} steps, replay passed\n", p.steps.len());
+                for s in &p.steps {
+                    text += &format!("  ({} {})\n", s.action, s.args.join(" "));
+                }
+            }
+            None => {
+                text += &format!(
+                    "no plan: {}\n",
+                    report.reason.as_deref().unwrap_or("(no reason)")
+                )
+            }
+        }
+        text += &format!(
+            "time: grounding {:.3} s, planning {:.3} s\n",
+            report.timing.grounding_s, report.timing.planning_s
+        );
+        emit(&text);
+    }
+    Ok(match report.status {
+        RunStatus::Planned => ExitCode::SUCCESS,
+        RunStatus::Question => {
+            eprintln!(
+                "question unanswered: {} (answer with --answer yes|no)",
+                report.reason.as_deref().unwrap_or("")
+            );
+            ExitCode::from(QUESTION_UNANSWERED)
+        }
+        _ => ExitCode::from(1),
+    })
+}
+
+/// Arguments of `migu render`.
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// The scene.
+    scene: PathBuf,
+    /// What the person means: the object to pick up, or (with `--moved`) the surface or
+    /// object it goes on or next to.
+    #[arg(long)]
+    target: String,
+    /// The object to move to the target.
+    #[arg(long)]
+    moved: Option<String>,
+    /// Point at the moved object too ("put this there") instead of naming it.
+    #[arg(long)]
+    point_moved: bool,
+    /// Seed of every draw (the person's place and aim, the VLM's scores).
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// How informative the VLM's confidences are, 0 (uninformative) to 1.
+    #[arg(long, default_value_t = RenderOptions::default().informativeness)]
+    informativeness: f64,
+    /// The person's systematic upward pointing error (degrees).
+    #[arg(long, default_value_t = RenderOptions::default().pointer.vertical_bias_deg, allow_negative_numbers = true)]
+    vertical_bias_deg: f64,
+    /// Output folder: observation.json, depth.png, hold_K.png, truth.json.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+/// Checks the simulated VLM's informativeness (0 to 1) and the person's bias (±45°).
+pub fn check_person(informativeness: f64, vertical_bias_deg: f64) -> Result<(), CliError> {
+    if !(0.0..=1.0).contains(&informativeness) {
+        return Err(CliError::Input(format!(
+            "--informativeness: expected a number in [0, 1], got {informativeness}"
+        )));
+    }
+    if !vertical_bias_deg.is_finite() || vertical_bias_deg.abs() > 45.0 {
+        return Err(CliError::Input(format!(
+            "--vertical-bias-deg: expected degrees within ±45, got {vertical_bias_deg}"
+        )));
+    }
+    Ok(())
+}
+
+/// Runs `migu render`.
+pub fn render_command(a: &RenderArgs) -> Result<ExitCode, CliError> {
+    check_person(a.informativeness, a.vertical_bias_deg)?;
+    let scene = Scene::load(&a.scene)?;
+    let mut options = RenderOptions {
+        seed: a.seed,
+        informativeness: a.informativeness,
+        ..RenderOptions::default()
+    };
+    options.pointer.vertical_bias_deg = a.vertical_bias_deg;
+    let req = RenderRequest {
+        target: a.target.clone(),
+        moved: a.moved.clone(),
+        point_moved: a.point_moved,
+    };
+    let r = render(&scene, &a.scene, &req, &options, &a.out)?;
+    eprintln!(
+        "{}: \"{}\", {} candidates; true goal {}",
+        a.out.display(),
+        r.instruction,
+        r.candidates,
+        r.truth.goal.join(" ")
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Arguments of `migu bench e2e`.
+#[derive(Debug, Args)]
+pub struct BenchE2eArgs {
+    /// Folder searched for tasks (folders with observation.json and truth.json).
+    dir: PathBuf,
+    /// Write the table and every run as JSON here.
+    #[arg(long)]
+    json: Option<PathBuf>,
+    /// Tasks run in parallel.
+    #[arg(long, default_value_t = 1)]
+    jobs: usize,
+    #[command(flatten)]
+    planner: PlannerArgs,
+    #[command(flatten)]
+    noise: NoiseArgs,
+}
+
+/// Runs `migu bench e2e`.
+pub fn bench_e2e(a: &BenchE2eArgs) -> Result<ExitCode, CliError> {
+    if a.jobs == 0 {
+        return Err(CliError::Input("--jobs: expected at least 1".into()));
+    }
+    let tasks = Task::find(&a.dir)?;
+    let bar = ProgressBar::new(tasks.len() as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} tasks {elapsed}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let base = Settings {
+        noise: a.noise.noise(),
+        ..Settings::default()
+    };
+    let r = evaluate(
+        &tasks,
+        &base,
+        &a.planner.solver(),
+        &a.planner.planning(),
+        a.jobs,
+        &|| bar.inc(1),
+    )?;
+    bar.finish_and_clear();
+    emit(&table(&r));
+    if let Some(p) = &a.json {
+        let json = serde_json::to_string_pretty(&r).map_err(|e| CliError::Input(e.to_string()))?;
+        write_atomic(p, format!("{json}\n").as_bytes())?;
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,263 @@
+//! The paper's planning table in simulation: for every task, the planning success of four
+//! grounding variants — semantic only, geometry only, MIGU without clarification, MIGU
+//! with clarification (a truthful simulated person answers). A run counts only when its
+//! plan passes the replay and its final state satisfies the task's true goal.
+
+use super::contract::{SceneGoal, bind};
+use super::errors::Result;
+use super::run::ground_in_scene;
+use super::truth::{Task, TruthfulAnswers};
+use migu_grounding::GestureModel;
+use migu_grounding::observation::Observation;
+use migu_grounding::pipeline::{ScriptedAnswers, Settings};
+use migu_tamp::manipulation::{PlanningOptions, SceneOutcome, plan_scene};
+use migu_tamp::scene::Scene;
+use migu_tamp::solver::SolverConfig;
+use rayon::prelude::*;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::sync::Mutex;
+
+/// The variants, in the table's order.
+pub const VARIANTS: [&str; 4] = [
+    "semantic_only",
+    "geometry_only",
+    "without_clarification",
+    "with_clarification",
+];
+
+fn settings(variant: &str, base: &Settings) -> Settings {
+    match variant {
+        "semantic_only" => Settings {
+            model: Some(GestureModel::Uniform),
+            never_ask: true,
+            ..*base
+        },
+        "geometry_only" => Settings {
+            uniform_semantics: true,
+            never_ask: true,
+            ..*base
+        },
+        "without_clarification" => Settings {
+            never_ask: true,
+            ..*base
+        },
+        _ => *base,
+    }
+}
+
+/// One variant on one task.
+#[derive(Debug, Clone, Serialize)]
+pub struct TaskRun {
+    /// The task folder.
+    pub task: String,
+    /// The variant.
+    pub variant: String,
+    /// Planned, replayed and the true goal achieved.
+    pub success: bool,
+    /// Every reference grounded to the scene id the person meant.
+    pub grounded_right: bool,
+    /// Whether a question was asked.
+    pub asked: bool,
+    /// The goal planned for, as literals.
+    pub goal: Vec<String>,
+    /// Why it failed, when it did.
+    pub reason: Option<String>,
+}
+
+/// A variant over every task.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct VariantSummary {
+    /// Share of tasks planned with the true goal achieved.
+    pub success: f64,
+    /// Share of tasks whose references were all grounded right.
+    pub grounded: f64,
+    /// Share of tasks on which a question was asked.
+    pub asked: f64,
+}
+
+/// The table.
+#[derive(Debug, Clone, Serialize)]
+pub struct E2eResult {
+    /// Number of tasks.
+    pub tasks: usize,
+    /// Per variant.
+    pub variants: BTreeMap<String, VariantSummary>,
+    /// Every run.
+    pub runs: Vec<TaskRun>,
+}
+
+/// The outcome of planning one goal on one scene: success and the reason if not.
+type Planned = (bool, Option<String>);
+
+/// Runs every variant on every task, `jobs` tasks at a time; plans of the same goal on the
+/// same scene are made once.
+pub fn evaluate(
+    tasks: &[Task],
+    base: &Settings,
+    solver: &SolverConfig,
+    planning: &PlanningOptions,
+    jobs: usize,
+    progress: &(dyn Fn() + Sync),
+) -> Result<E2eResult> {
+    let cache: Mutex<BTreeMap<String, Planned>> = Mutex::new(BTreeMap::new());
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.max(1))
+        .build()
+        .map_err(|e| super::E2eError::Render(e.to_string()))?;
+    let per_task: Vec<Result<Vec<TaskRun>>> = pool.install(|| {
+        tasks
+            .par_iter()
+            .map(|t| {
+                let r = task_runs(t, base, solver, planning, &cache);
+                progress();
+                r
+            })
+            .collect()
+    });
+    let mut runs = Vec::new();
+    for r in per_task {
+        runs.extend(r?);
+    }
+    let mut variants = BTreeMap::new();
+    let n = tasks.len().max(1) as f64;
+    for v in VARIANTS {
+        let mine: Vec<&TaskRun> = runs.iter().filter(|r| r.variant == v).collect();
+        let share = |f: &dyn Fn(&TaskRun) -> bool| mine.iter().filter(|r| f(r)).count() as f64 / n;
+        variants.insert(
+            v.to_string(),
+            VariantSummary {
+                success: share(&|r| r.success),
+                grounded: share(&|r| r.grounded_right),
+                asked: share(&|r| r.asked),
+            },
+        );
+    }
+    Ok(E2eResult {
+        tasks: tasks.len(),
+        variants,
+        runs,
+    })
+}
+
+fn task_runs(
+    t: &Task,
+    base: &Settings,
+    solver: &SolverConfig,
+    planning: &PlanningOptions,
+    cache: &Mutex<BTreeMap<String, Planned>>,
+) -> Result<Vec<TaskRun>> {
+    let scene = Scene::load(&t.scene)?;
+    let mut obs = Observation::load(&t.observation)?;
+    bind(&mut obs, &scene, &t.observation.display().to_string())?;
+    let mut out = Vec::new();
+    for v in VARIANTS {
+        let s = settings(v, base);
+        let mut truthful = TruthfulAnswers::new(&obs, &t.truth);
+        let mut none = ScriptedAnswers::default();
+        let answers: &mut dyn migu_grounding::pipeline::Answerer = if v == "with_clarification" {
+            &mut truthful
+        } else {
+            &mut none
+        };
+        let (g, questions, goal) = ground_in_scene(&scene, &obs, &s, answers)?;
+        let chosen: Vec<Option<String>> = g
+            .references
+            .iter()
+            .map(|r| {
+                r.named
+                    .clone()
+                    .or_else(|| r.chosen.and_then(|h| obs.vlm.candidates[h].id.clone()))
+            })
+            .collect();
+        let grounded_right = chosen.len() == t.truth.references.len()
+            && chosen
+                .iter()
+                .zip(&t.truth.references)
+                .all(|(c, m)| c.as_deref().is_some_and(|c| c.eq_ignore_ascii_case(m)));
+        let (success, reason, literals) = match goal {
+            Ok(goal) => {
+                let (ok, why) = plan_goal(t, &scene, &goal, solver, planning, cache);
+                (ok, why, goal.literals)
+            }
+            Err(why) => (false, Some(format!("no goal: {why}")), Vec::new()),
+        };
+        out.push(TaskRun {
+            task: t.dir.display().to_string(),
+            variant: v.to_string(),
+            success,
+            grounded_right,
+            asked: !questions.is_empty(),
+            goal: literals,
+            reason,
+        });
+    }
+    Ok(out)
+}
+
+fn plan_goal(
+    t: &Task,
+    scene: &Scene,
+    goal: &SceneGoal,
+    solver: &SolverConfig,
+    planning: &PlanningOptions,
+    cache: &Mutex<BTreeMap<String, Planned>>,
+) -> Planned {
+    let key = format!(
+        "{}|{}",
+        t.scene.display(),
+        serde_json::to_string(goal).unwrap_or_default()
+    );
+    if let Some(hit) = cache.lock().ok().and_then(|c| c.get(&key).cloned()) {
+        return hit;
+    }
+    let planned = match plan_scene(&goal.apply(scene), solver, planning) {
+        Ok(SceneOutcome::Plan(p)) => {
+            let unmet: Vec<&String> = t
+                .truth
+                .goal
+                .iter()
+                .filter(|l| {
+                    !p.final_state
+                        .satisfies(scene, &t.truth.points, l)
+                        .unwrap_or(false)
+                })
+                .collect();
+            if unmet.is_empty() {
+                (true, None)
+            } else {
+                (
+                    false,
+                    Some(format!(
+                        "planned, but the true goal {unmet:?} does not hold"
+                    )),
+                )
+            }
+        }
+        Ok(SceneOutcome::NoPlan(f)) => (false, Some(format!("no plan: {}", f.reason))),
+        Ok(SceneOutcome::ReplayFailed(why)) => (false, Some(format!("replay failed: {why}"))),
+        Err(e) => (false, Some(format!("refused: {e}"))),
+    };
+    if let Ok(mut c) = cache.lock() {
+        c.insert(key, planned.clone());
+    }
+    planned
+}
+
+/// The table as text.
+pub fn table(r: &E2eResult) -> String {
+    let mut out = format!(
+        "{} tasks\n{:<24} {:>9} {:>9} {:>7}\n",
+        r.tasks, "variant", "success", "grounded", "asked"
+    );
+    for v in VARIANTS {
+        let s = &r.variants[v];
+        out += &format!(
+            "{v:<24} {:>8.1}% {:>8.1}% {:>6.1}%\n",
+            100.0 * s.success,
+            100.0 * s.grounded,
+            100.0 * s.asked
+        );
+    }
+    out
+}

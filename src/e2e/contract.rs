@@ -1,0 +1,243 @@
+//! The grounding–scene contract: an observation's camera is posed in the scene's world
+//! frame (or names one of the scene's cameras), its candidates name scene objects, surfaces
+//! and obstacles by id, and a grounded goal becomes goal literals and points of the scene's
+//! domain — or is refused with the reason.
+
+use super::errors::{E2eError, Result};
+use migu_grounding::goal::GroundedGoal;
+use migu_grounding::instruction::Relation;
+use migu_grounding::observation::{Kind, Observation};
+use migu_tamp::manipulation::footprint;
+use migu_tamp::scene::{GoalPoint, Scene, Shape};
+use std::collections::BTreeMap;
+
+/// The smallest radius of a `near` goal point (m): room for an object to be placed.
+pub const NEAR_MIN_RADIUS: f64 = 0.05;
+/// The largest radius of a `near` goal point (m): the object stays where it was pointed.
+pub const NEAR_MAX_RADIUS: f64 = 0.15;
+/// Clearance added between an object and the one it is put next to (m).
+pub const NEXT_TO_GAP: f64 = 0.05;
+
+/// What a scene id names.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum SceneRef {
+    /// A movable object.
+    Object(String),
+    /// A support surface.
+    Surface(String),
+    /// A static obstacle (a table, a shelf).
+    Obstacle(String),
+}
+
+/// What `id` names in `scene` (names compare without case).
+pub fn resolve(scene: &Scene, id: &str) -> Option<SceneRef> {
+    let same = |n: &str| n.eq_ignore_ascii_case(id);
+    if let Some(o) = scene.objects.iter().find(|o| same(&o.name)) {
+        return Some(SceneRef::Object(o.name.clone()));
+    }
+    if let Some(s) = scene.surfaces.iter().find(|s| same(&s.name)) {
+        return Some(SceneRef::Surface(s.name.clone()));
+    }
+    scene
+        .obstacles
+        .iter()
+        .find(|o| same(&o.name))
+        .map(|o| SceneRef::Obstacle(o.name.clone()))
+}
+
+/// Puts the observation in the scene: the camera pose from a scene camera it names, and a
+/// check that every candidate names a scene id of a kind it can be (an object candidate
+/// an object or an obstacle, a region a surface) and that a named moved object exists.
+pub fn bind(obs: &mut Observation, scene: &Scene, file: &str) -> Result<()> {
+    let bad = |path: String, message: String| E2eError::Contract {
+        file: file.to_string(),
+        path,
+        message,
+    };
+    if let Some(name) = obs.camera.scene_camera.clone() {
+        let pose = scene.cameras.get(&name).ok_or_else(|| {
+            let known: Vec<&String> = scene.cameras.keys().collect();
+            bad(
+                "camera.scene_camera".into(),
+                format!("the scene has no camera `{name}` (it has {known:?})"),
+            )
+        })?;
+        let iso = pose.isometry();
+        let q = iso.rotation.coords;
+        obs.camera.xyz = iso.translation.vector.into();
+        obs.camera.quaternion = [q.x, q.y, q.z, q.w];
+    }
+    for (i, c) in obs.vlm.candidates.iter().enumerate() {
+        let path = format!("vlm.candidates[{i}].id");
+        let Some(id) = &c.id else {
+            return Err(bad(
+                path,
+                format!(
+                    "`{}` has no id: every candidate must name the scene object, surface or \
+                     obstacle it is",
+                    c.label
+                ),
+            ));
+        };
+        match (c.kind, resolve(scene, id)) {
+            (_, None) => {
+                return Err(bad(
+                    path,
+                    format!("`{id}` is not an object, surface or obstacle of the scene"),
+                ));
+            }
+            (Kind::Region, Some(SceneRef::Object(_))) => {
+                return Err(bad(
+                    path,
+                    format!("`{id}` is a movable object, but the candidate is a region"),
+                ));
+            }
+            _ => {}
+        }
+    }
+    if let Some(m) = &obs.moved_object
+        && !matches!(resolve(scene, m), Some(SceneRef::Object(_)))
+    {
+        return Err(bad(
+            "moved_object".into(),
+            format!("`{m}` is not a movable object of the scene"),
+        ));
+    }
+    Ok(())
+}
+
+/// A grounded goal as the scene's goal: its literals and the points they name.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SceneGoal {
+    /// Goal literals, such as `(near apple r_g)`.
+    pub literals: Vec<String>,
+    /// The points they name, with radii.
+    pub points: BTreeMap<String, GoalPoint>,
+}
+
+impl SceneGoal {
+    /// `scene` with this goal in place of its own.
+    pub fn apply(&self, scene: &Scene) -> Scene {
+        let mut s = scene.clone();
+        s.goal = self.literals.clone();
+        s.points = self.points.clone();
+        s
+    }
+}
+
+fn object_named<'a>(scene: &'a Scene, id: &str) -> Option<&'a migu_tamp::scene::Movable> {
+    scene
+        .objects
+        .iter()
+        .find(|o| o.name.eq_ignore_ascii_case(id))
+}
+
+/// The surface of obstacle `ob` under a point (or its only surface).
+fn surface_of(scene: &Scene, ob: &str, point: Option<[f64; 3]>) -> Option<String> {
+    let on: Vec<_> = scene.surfaces.iter().filter(|s| s.on == ob).collect();
+    if let [only] = on.as_slice() {
+        return Some(only.name.clone());
+    }
+    let p = point?;
+    on.iter()
+        .filter_map(|s| {
+            let (surf, obstacle) = scene.surface(&s.name)?;
+            let l = obstacle.pose.isometry().inverse() * nalgebra::Point3::from(p);
+            let dx = (surf.min[0] - l.x).max(l.x - surf.max[0]).max(0.0);
+            let dy = (surf.min[1] - l.y).max(l.y - surf.max[1]).max(0.0);
+            Some((dx.hypot(dy), s.name.clone()))
+        })
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, n)| n)
+}
+
+/// The radius of a `near` goal from the belief's spread about `r_g`: the RMS distance of
+/// the destination's points from `r_g`, weighted by the pointing likelihood, clamped to
+/// [`NEAR_MIN_RADIUS`]..[`NEAR_MAX_RADIUS`]. A sharp gesture gives a tight region, a vague
+/// one a looser region; without a spread, the largest.
+pub fn near_radius(spread: Option<f64>) -> f64 {
+    spread
+        .filter(|s| s.is_finite())
+        .unwrap_or(NEAR_MAX_RADIUS)
+        .clamp(NEAR_MIN_RADIUS, NEAR_MAX_RADIUS)
+}
+
+/// The scene goal of a grounded goal, or why the scene's domain cannot express it.
+pub fn scene_goal(scene: &Scene, goal: &GroundedGoal) -> Result<SceneGoal> {
+    let refuse = |why: String| E2eError::Refused(why);
+    let id = goal.object.name();
+    let object = object_named(scene, id).ok_or_else(|| {
+        refuse(format!(
+            "`{id}` is not a movable object of the scene: it cannot be moved"
+        ))
+    })?;
+    let o = object.name.to_lowercase();
+    let mut points = BTreeMap::new();
+    let literal = match (goal.relation, &goal.destination) {
+        (Relation::Holding, _) => format!("(holding {o})"),
+        (_, None) => return Err(refuse("the goal has no destination".into())),
+        (Relation::Near, Some(d)) => {
+            let (xyz, radius, on) = match resolve(scene, d.name()) {
+                Some(SceneRef::Object(n)) => {
+                    // Next to an object: a ring around where it stands.
+                    let other = object_named(scene, &n).ok_or_else(|| refuse(n.clone()))?;
+                    if other.name == object.name {
+                        return Err(refuse(format!("`{o}` cannot be put next to itself")));
+                    }
+                    (
+                        other.pose.xyz,
+                        footprint(&other.shape) + footprint(&object.shape) + NEXT_TO_GAP,
+                        None,
+                    )
+                }
+                region => {
+                    let p = goal.point.ok_or_else(|| {
+                        refuse(format!("the region `{}` has no grounded point", d.label))
+                    })?;
+                    // A region that is a surface (or an obstacle's) keeps the object on it.
+                    let on = match region {
+                        Some(SceneRef::Surface(s)) => Some(s),
+                        Some(SceneRef::Obstacle(ob)) => surface_of(scene, &ob, Some(p)),
+                        _ => None,
+                    };
+                    (p, near_radius(goal.spread), on)
+                }
+            };
+            points.insert("r_g".to_string(), GoalPoint { xyz, radius, on });
+            format!("(near {o} r_g)")
+        }
+        (Relation::On, Some(d)) => {
+            let s = match resolve(scene, d.name()) {
+                Some(SceneRef::Surface(s)) => s,
+                Some(SceneRef::Obstacle(ob)) => surface_of(scene, &ob, goal.point)
+                    .ok_or_else(|| refuse(format!("`{ob}` has no surface to put things on")))?,
+                Some(SceneRef::Object(n)) => {
+                    let below = object_named(scene, &n).ok_or_else(|| refuse(n.clone()))?;
+                    let carries = below.attributes.get("stackable").and_then(|v| v.as_bool())
+                        == Some(true)
+                        && matches!(below.shape, Shape::Box { .. });
+                    if below.name == object.name {
+                        return Err(refuse(format!("`{o}` cannot be put on itself")));
+                    }
+                    if !carries {
+                        return Err(refuse(format!(
+                            "`{n}` cannot carry objects (only boxes marked stackable can)"
+                        )));
+                    }
+                    n
+                }
+                None => {
+                    return Err(refuse(format!(
+                        "`{}` is not a surface, obstacle or object of the scene",
+                        d.name()
+                    )));
+                }
+            };
+            format!("(on {o} {})", s.to_lowercase())
+        }
+    };
+    Ok(SceneGoal {
+        literals: vec![literal],
+        points,
+    })
+}
