@@ -173,7 +173,7 @@ pub fn render(
         / pointed.len() as f64;
     let look = Point3::from(centre);
     // The camera: the first of a few distances that is not inside an obstacle and sees
-    // every reference meant.
+    // every reference pointed at.
     let mut found = None;
     for distance in [1.8, 1.5, 1.2, 0.9] {
         let cam = camera_for(scene, &look, distance, o);
@@ -182,7 +182,7 @@ pub fn render(
         }
         let raster = raycast::render(scene, &cam, &[]);
         let cands = vlm::seen(scene, &raster, o.width);
-        if meant.iter().all(|m| cands.iter().any(|c| c.id == m.id)) {
+        if pointed.iter().all(|m| cands.iter().any(|c| c.id == m.id)) {
             found = Some((cam, raster, cands));
             break;
         }
@@ -286,6 +286,8 @@ pub fn render(
         "hands": hands,
         "eye": {"position": [eye.x, eye.y, eye.z]},
         "instruction": instruction,
+        // A named object the camera does not see is known by its name alone.
+        "moved_object": meant.iter().find(|m| !m.pointed && !cands.iter().any(|c| c.id == m.id)).map(|m| m.id.clone()),
         "vlm": {"convention": "xyxy_pixels", "candidates": cands.iter().zip(&per_candidate)
             .map(|(c, conf)| vlm::candidate_json(c, conf, o.width, o.height)).collect::<Vec<_>>()},
     });

@@ -187,6 +187,16 @@ mod tests {
         assert_eq!(i.references[1].noun, "tray");
     }
 
+    proptest::proptest! {
+        #[test]
+        fn any_text_parses_to_one_or_two_references(text in ".{0,80}") {
+            let i = parse(&text);
+            proptest::prop_assert!(matches!(i.references.len(), 1 | 2));
+            proptest::prop_assert_eq!(i.references[0].role, Role::Object);
+            proptest::prop_assert_eq!(i.relation == Relation::Holding, i.references.len() == 1);
+        }
+    }
+
     #[test]
     fn a_place_word_alone_is_the_destination() {
         let i = parse("put this there");

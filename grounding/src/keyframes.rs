@@ -192,3 +192,42 @@ pub fn fit_direction(points: &[Point3<f64>]) -> Option<(Unit<Vector3<f64>>, Matr
     let proj = Matrix3::identity() - axis * axis.transpose();
     Some((Unit::new_normalize(axis), proj * var))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn frame(time: f64, tip: [f64; 2]) -> FingerFrame {
+        let index = [0.0, 1.0, 2.0, 3.0].map(|k| [tip[0] - 12.0 + 4.0 * k, tip[1]]);
+        FingerFrame {
+            time,
+            index: Some(index),
+        }
+    }
+
+    #[test]
+    fn a_steady_run_is_one_hold_and_a_move_or_a_gap_starts_another() {
+        let mut frames: Vec<FingerFrame> = (0..8)
+            .map(|i| frame(i as f64 / 30.0, [100.0, 50.0 + 0.3 * (i % 2) as f64]))
+            .collect();
+        // The fingertip travels 20 px slowly enough for every frame to be a keyframe.
+        frames
+            .extend((8..16).map(|i| frame(i as f64 / 30.0, [100.0 + 2.5 * (i - 7) as f64, 50.0])));
+        frames.extend((16..24).map(|i| frame(i as f64 / 30.0, [120.0, 50.0])));
+        // A gap, then the same place again.
+        frames.extend((24..30).map(|i| frame(1.5 + i as f64 / 30.0, [120.0, 50.0])));
+        let keys: Vec<usize> = (0..frames.len()).collect();
+        let h = holds(&frames, &keys);
+        assert_eq!(h.first().map(|r| r[0]), Some(0));
+        assert!(h.len() >= 3, "{h:?}");
+        assert!(
+            h.iter().all(|r| r.len() > 1),
+            "single passing frames dropped: {h:?}"
+        );
+        assert_eq!(
+            h.last().map(|r| r[0]),
+            Some(24),
+            "the gap starts a hold: {h:?}"
+        );
+    }
+}

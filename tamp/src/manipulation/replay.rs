@@ -101,7 +101,7 @@ struct TrajArg<'a> {
 }
 
 /// Where the objects are after a plan: each resting object's world pose, and what is held.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FinalState {
     /// World pose of every object not in the gripper, by lower-case name.
     pub poses: BTreeMap<String, Pose>,

@@ -1,0 +1,265 @@
+//! `migu run` end to end on the shipped tasks: the question asked when no answer is
+//! available, the person's answer, and a replayed plan whose final state is the true goal;
+//! observations that do not fit the scene refused with the field and why.
+
+use migu::e2e::truth::Task;
+use migu_tamp::manipulation::FinalState;
+use migu_tamp::scene::Scene;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn run(task: &Path, scene: &Path, extra: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_migu"))
+        .arg("run")
+        .arg(scene)
+        .arg(task.join("observation.json"))
+        .args(["--json", "--time-limit", "20"])
+        .args(extra)
+        .output()
+        .unwrap()
+}
+
+/// The answer the person meaning `truth` gives to the pending question of `report`.
+fn truthful(task: &Task, report: &serde_json::Value) -> &'static str {
+    let q = &report["grounding"]["pending"];
+    let k = report["grounding"]["references"].as_array().unwrap().len() - 1;
+    let obs: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(task.dir.join("observation.json")).unwrap())
+            .unwrap();
+    let meant = obs["vlm"]["candidates"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["id"] == task.truth.references[k].as_str())
+        .unwrap();
+    let attr = q["attribute"].as_str().unwrap();
+    if meant["attributes"][attr] == q["value"] {
+        "yes"
+    } else {
+        "no"
+    }
+}
+
+/// Runs a task the way a person at a terminal would: ask, answer truthfully, plan; checks
+/// the plan's final state against the true goal.
+fn solve(name: &str) -> (usize, serde_json::Value) {
+    let task = Task::load(&root().join("domains/e2e").join(name)).unwrap();
+    let scene = Scene::load(&task.scene).unwrap();
+    let mut answers: Vec<&str> = Vec::new();
+    loop {
+        let mut args = Vec::new();
+        for a in &answers {
+            args.extend(["--answer", *a]);
+        }
+        let out = run(&task.dir, &task.scene, &args);
+        let report: serde_json::Value = serde_json::from_slice(&out.stdout)
+            .unwrap_or_else(|_| panic!("{}", String::from_utf8_lossy(&out.stderr)));
+        match out.status.code() {
+            Some(3) => {
+                assert_eq!(report["status"], "question");
+                let q = report["grounding"]["pending"]["question"].as_str().unwrap();
+                assert!(String::from_utf8_lossy(&out.stderr).contains(q));
+                assert!(answers.len() < 2, "one question per reference at most");
+                answers.push(truthful(&task, &report));
+            }
+            Some(0) => {
+                assert_eq!(report["status"], "planned");
+                assert_eq!(report["questions"].as_array().unwrap().len(), answers.len());
+                let last: FinalState =
+                    serde_json::from_value(report["plan"]["final_state"].clone()).unwrap();
+                for literal in &task.truth.goal {
+                    assert!(
+                        last.satisfies(&scene, &task.truth.points, literal).unwrap(),
+                        "{name}: {literal} does not hold after the plan: {last:?}"
+                    );
+                }
+                return (answers.len(), report);
+            }
+            other => panic!(
+                "{name}: exit {other:?}: {}",
+                String::from_utf8_lossy(&out.stderr)
+            ),
+        }
+    }
+}
+
+#[test]
+fn an_ambiguous_pick_asks_then_plans_the_pointed_bottle() {
+    let (asked, report) = solve("tabletop_bottles/r1");
+    assert_eq!(asked, 1, "the bottles are ambiguous: one question");
+    assert_eq!(report["goal"]["literals"][0], "(holding bottle_blue)");
+    assert!(report["timing"]["grounding_s"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn put_this_there_grounds_two_references_and_keeps_the_region() {
+    let (_, report) = solve("tabletop_this_there/r2");
+    let refs = report["grounding"]["references"].as_array().unwrap();
+    assert_eq!(refs.len(), 2);
+    assert_eq!(refs[0]["reference"]["role"], "object");
+    assert_eq!(refs[1]["reference"]["role"], "destination");
+    let r_g = &report["goal"]["points"]["r_g"];
+    assert_eq!(r_g["on"], "right");
+    let radius = r_g["radius"].as_f64().unwrap();
+    assert!((0.05..=0.15).contains(&radius), "{radius}");
+}
+
+#[test]
+fn a_mobile_task_plans_base_motions_to_the_named_cup() {
+    let (_, report) = solve("mobile_cup_to_left_table/r1");
+    let actions: Vec<&str> = report["plan"]["steps"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["action"].as_str().unwrap())
+        .collect();
+    assert!(actions.contains(&"move_base"), "{actions:?}");
+}
+
+fn edited(name: &str, edit: impl Fn(&mut serde_json::Value)) -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let src = root().join("domains/e2e").join(name);
+    for f in std::fs::read_dir(&src).unwrap() {
+        let p = f.unwrap().path();
+        std::fs::copy(&p, dir.path().join(p.file_name().unwrap())).unwrap();
+    }
+    let path = dir.path().join("observation.json");
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    edit(&mut v);
+    std::fs::write(&path, v.to_string()).unwrap();
+    (
+        dir,
+        root()
+            .join("domains/e2e/scenes")
+            .join(format!("{}.json", name.split('/').next().unwrap())),
+    )
+}
+
+#[test]
+fn an_observation_that_does_not_fit_the_scene_is_refused_with_its_field() {
+    let cases: [(&str, fn(&mut serde_json::Value), &str); 3] = [
+        (
+            "a candidate without an id",
+            |v| {
+                v["vlm"]["candidates"][0]
+                    .as_object_mut()
+                    .unwrap()
+                    .remove("id");
+            },
+            "vlm.candidates[0].id",
+        ),
+        (
+            "an id the scene does not have",
+            |v| v["vlm"]["candidates"][1]["id"] = "ghost".into(),
+            "`ghost` is not an object, surface or obstacle of the scene",
+        ),
+        (
+            "a scene camera the scene does not have",
+            |v| v["camera"]["scene_camera"] = "head".into(),
+            "the scene has no camera `head`",
+        ),
+    ];
+    for (what, edit, expected) in cases {
+        let (dir, scene) = edited("tabletop_bottles/r1", edit);
+        let out = run(dir.path(), &scene, &["--answer", "yes"]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{what}: {err}");
+        assert!(err.contains(expected), "{what}: {err}");
+    }
+}
+
+#[test]
+fn a_goal_the_domain_cannot_express_is_refused_not_planned() {
+    // The person asks for the cup to go on the plate, which carries nothing.
+    let (dir, scene) = edited("tabletop_cup_next_to_plate/r1", |v| {
+        v["instruction"] = "put that cup on this plate".into();
+    });
+    let out = run(dir.path(), &scene, &["--answer", "yes", "--answer", "yes"]);
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(report["status"], "refused", "{report}");
+    assert!(report["plan"].is_null());
+    assert!(
+        report["reason"]
+            .as_str()
+            .unwrap()
+            .contains("cannot carry objects"),
+        "{report}"
+    );
+}
+
+#[test]
+fn bench_e2e_writes_the_four_variant_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("e2e.json");
+    let out = Command::new(env!("CARGO_BIN_EXE_migu"))
+        .args(["bench", "e2e"])
+        .arg(root().join("domains/e2e/tabletop_bottles"))
+        .arg("--json")
+        .arg(&json)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(v["tasks"], 3);
+    for variant in [
+        "semantic_only",
+        "geometry_only",
+        "without_clarification",
+        "with_clarification",
+    ] {
+        let s = v["variants"][variant]["success"].as_f64().unwrap();
+        assert!((0.0..=1.0).contains(&s), "{variant}: {s}");
+    }
+    // The bottles are ambiguous: the truthful answer makes every repeat right.
+    assert_eq!(v["variants"]["with_clarification"]["success"], 1.0, "{v}");
+    assert!(
+        v["variants"]["with_clarification"]["asked"]
+            .as_f64()
+            .unwrap()
+            > 0.0
+    );
+    assert_eq!(v["runs"].as_array().unwrap().len(), 12);
+}
+
+#[test]
+fn generate_e2e_is_reproducible_and_its_tasks_run() {
+    let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    for d in [&a, &b] {
+        let out = Command::new(env!("CARGO_BIN_EXE_migu"))
+            .args(["generate", "e2e", "--count", "2", "--seed", "5", "--out"])
+            .arg(d.path())
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    for task in ["task_0000", "task_0001"] {
+        for f in [
+            "scene.json",
+            "observation.json",
+            "truth.json",
+            "depth.png",
+            "hold_0.png",
+        ] {
+            let x = std::fs::read(a.path().join(task).join(f)).unwrap();
+            let y = std::fs::read(b.path().join(task).join(f)).unwrap();
+            assert!(x == y, "{task}/{f} differs between two runs of one seed");
+        }
+        let t = Task::load(&a.path().join(task)).unwrap();
+        assert!(Scene::load(&t.scene).is_ok());
+    }
+}
