@@ -142,7 +142,8 @@ fn edited(name: &str, edit: impl Fn(&mut serde_json::Value)) -> (tempfile::TempD
 
 #[test]
 fn an_observation_that_does_not_fit_the_scene_is_refused_with_its_field() {
-    let cases: [(&str, fn(&mut serde_json::Value), &str); 3] = [
+    type Edit = fn(&mut serde_json::Value);
+    let cases: [(&str, Edit, &str); 3] = [
         (
             "a candidate without an id",
             |v| {
