@@ -21,7 +21,7 @@ fn bench(c: &mut Criterion) {
     let options = RunOptions::default();
     let goal = || {
         let mut answers = TruthfulAnswers::new(&obs, &task.truth);
-        ground_in_scene(&scene, &obs, &options.grounding, &mut answers).unwrap()
+        ground_in_scene(&scene, &obs, &options.grounding, None, &mut answers).unwrap()
     };
     let mut group = c.benchmark_group("migu run, tabletop_bottles/r1");
     group.sample_size(20);

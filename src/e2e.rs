@@ -6,6 +6,7 @@ pub mod bench;
 pub mod contract;
 pub mod errors;
 pub mod generate;
+pub mod llm;
 pub mod run;
 pub mod truth;
 

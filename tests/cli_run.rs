@@ -19,6 +19,7 @@ fn run(task: &Path, scene: &Path, extra: &[&str]) -> Output {
         .arg(task.join("observation.json"))
         .args(["--json", "--time-limit", "20"])
         .args(extra)
+        .env_remove("MIGU_LLM_URL")
         .output()
         .unwrap()
 }

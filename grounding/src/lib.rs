@@ -25,4 +25,4 @@ pub use fusion::{Belief, Candidate, Semantics, fuse};
 pub use goal::{GoalRef, GroundedGoal};
 pub use instruction::{Instruction, Reference, Relation, Role};
 pub use likelihood::{GestureNoise, Pointing};
-pub use pipeline::{Answerer, Grounding, ScriptedAnswers, ground};
+pub use pipeline::{Answerer, Grounding, ScriptedAnswers, ground, ground_with};

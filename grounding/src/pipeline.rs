@@ -489,10 +489,22 @@ fn spread(
     Some((sd / sw).sqrt())
 }
 
-/// Runs the pipeline: the instruction's references, each grounded over the candidates its
-/// role allows with its own pointing hold (in order), a decision per reference, questions
-/// put to `answers`, and the goal once every reference is decided.
+/// Runs the pipeline: the instruction's references (by the deterministic rules of
+/// [`parse`]), each grounded over the candidates its role allows with its own pointing hold
+/// (in order), a decision per reference, questions put to `answers`, and the goal once
+/// every reference is decided.
 pub fn ground(o: &Observation, s: &Settings, answers: &mut dyn Answerer) -> Result<Grounding> {
+    ground_with(o, s, parse(&o.instruction), answers)
+}
+
+/// As [`ground`], with the instruction already split into references (by a language model,
+/// say).
+pub fn ground_with(
+    o: &Observation,
+    s: &Settings,
+    instruction: Instruction,
+    answers: &mut dyn Answerer,
+) -> Result<Grounding> {
     let depth = load_depth(o)?;
     let (held, unread) = match pointings(o, &depth, &s.rules) {
         Ok(p) => (p, None),
@@ -500,7 +512,6 @@ pub fn ground(o: &Observation, s: &Settings, answers: &mut dyn Answerer) -> Resu
         Err(e) => return Err(e),
     };
     let (points, per_candidate) = candidate_points(o, &depth)?;
-    let instruction = parse(&o.instruction);
     let n = instruction.references.len();
     // The reference a name resolves need not be grounded; the rest share the holds: the
     // i-th pointed reference takes the i-th hold, the last pointed one the last hold. With

@@ -10,6 +10,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use migu::e2e::E2eError;
 use migu::e2e::bench::{evaluate, table};
 use migu::e2e::contract::bind;
+use migu::e2e::llm::LlmConfig;
 use migu::e2e::run::{RunOptions, RunStatus, run};
 use migu::e2e::truth::Task;
 use migu::render::{RenderOptions, RenderRequest, render};
@@ -87,6 +88,14 @@ pub struct RunArgs {
     planner: PlannerArgs,
     #[command(flatten)]
     noise: NoiseArgs,
+    /// An OpenAI-compatible chat endpoint (base URL, such as `http://127.0.0.1:8080/v1`) that
+    /// splits the instruction and scores the candidates; also `MIGU_LLM_URL`. The key, for
+    /// hosted APIs, comes from `MIGU_LLM_API_KEY` only.
+    #[arg(long)]
+    llm_url: Option<String>,
+    /// The model name the endpoint expects (also `MIGU_LLM_MODEL`).
+    #[arg(long)]
+    llm_model: Option<String>,
 }
 
 /// Runs `migu run`: exit 0 with a replayed plan, 1 without one (no plan, or a goal the
@@ -102,6 +111,7 @@ pub fn run_command(a: &RunArgs) -> Result<ExitCode, CliError> {
         },
         solver: a.planner.solver(),
         planning: a.planner.planning(),
+        llm: LlmConfig::from_args_or_env(a.llm_url.as_deref(), a.llm_model.as_deref()),
     };
     let mut answers = CliAnswers::new(&a.answer);
     let report = run(&scene, &obs, &options, &mut answers)?;

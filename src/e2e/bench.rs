@@ -160,7 +160,7 @@ fn task_runs(
         } else {
             &mut none
         };
-        let (g, questions, goal) = ground_in_scene(&scene, &obs, &s, answers)?;
+        let (g, questions, goal) = ground_in_scene(&scene, &obs, &s, None, answers)?;
         let chosen: Vec<Option<String>> = g
             .references
             .iter()

@@ -35,6 +35,9 @@ pub enum E2eError {
         /// Why.
         message: String,
     },
+    /// The language-model endpoint failed or answered out of shape.
+    #[error("language model: {0}")]
+    Llm(String),
     /// A rendered observation could not be made.
     #[error("render: {0}")]
     Render(String),

@@ -4,9 +4,11 @@
 
 use super::contract::{SceneGoal, scene_goal};
 use super::errors::{E2eError, Result};
+use super::llm::{LlmConfig, score, split};
 use migu_grounding::decision::Query;
+use migu_grounding::instruction::parse;
 use migu_grounding::observation::Observation;
-use migu_grounding::pipeline::{Answerer, Grounding, Settings, ground};
+use migu_grounding::pipeline::{Answerer, Grounding, Settings, ground_with};
 use migu_grounding::summary::GroundingSummary;
 use migu_tamp::manipulation::{PlanningOptions, SceneOutcome, ScenePlan, plan_scene};
 use migu_tamp::scene::Scene;
@@ -23,6 +25,9 @@ pub struct RunOptions {
     pub solver: SolverConfig,
     /// The manipulation streams.
     pub planning: PlanningOptions,
+    /// A language model for the instruction's split and the candidates' scores (the
+    /// deterministic rules and the observation's confidences without one).
+    pub llm: Option<LlmConfig>,
 }
 
 /// A question put to the person and the answer given (`None`: none was available).
@@ -68,6 +73,9 @@ pub struct RunReport {
     pub status: RunStatus,
     /// Why it ended without a plan.
     pub reason: Option<String>,
+    /// Who split the instruction and scored the candidates: `rules` (and the observation's
+    /// confidences) or `llm:MODEL`.
+    pub language: String,
     /// The belief per reference and candidate, the decisions and the grounded goal.
     pub grounding: GroundingSummary,
     /// Questions asked and answers given, in order.
@@ -100,23 +108,37 @@ impl Answerer for Recording<'_> {
     }
 }
 
+/// What grounding in a scene gives: the grounding, the questions asked, and the scene goal
+/// or why there is none.
+pub type SceneGrounding = (
+    Grounding,
+    Vec<Exchange>,
+    std::result::Result<SceneGoal, String>,
+);
+
 /// The grounding of `obs` (already bound to `scene`, see [`super::contract::bind`]) and, if
-/// it makes a goal, the scene goal.
+/// it makes a goal, the scene goal. With `llm`, the model splits the instruction and scores
+/// the candidates.
 pub fn ground_in_scene(
     scene: &Scene,
     obs: &Observation,
     settings: &Settings,
+    llm: Option<&LlmConfig>,
     answers: &mut dyn Answerer,
-) -> Result<(
-    Grounding,
-    Vec<Exchange>,
-    std::result::Result<SceneGoal, String>,
-)> {
+) -> Result<SceneGrounding> {
     let mut rec = Recording {
         inner: answers,
         log: Vec::new(),
     };
-    let g = ground(obs, settings, &mut rec)?;
+    let g = match llm {
+        None => ground_with(obs, settings, parse(&obs.instruction), &mut rec)?,
+        Some(cfg) => {
+            let instruction = split(cfg, &obs.instruction)?;
+            let mut scored = obs.clone();
+            score(cfg, &instruction, &mut scored)?;
+            ground_with(&scored, settings, instruction, &mut rec)?
+        }
+    };
     let goal = match (&g.goal, &g.refused, &g.pending) {
         (Some(goal), _, _) => match scene_goal(scene, goal) {
             Ok(sg) => Ok(sg),
@@ -137,11 +159,21 @@ pub fn run(
     answers: &mut dyn Answerer,
 ) -> Result<RunReport> {
     let t = Instant::now();
-    let (g, questions, goal) = ground_in_scene(scene, obs, &options.grounding, answers)?;
+    let (g, questions, goal) = ground_in_scene(
+        scene,
+        obs,
+        &options.grounding,
+        options.llm.as_ref(),
+        answers,
+    )?;
     let grounding_s = t.elapsed().as_secs_f64();
     let mut report = RunReport {
         status: RunStatus::Question,
         reason: None,
+        language: options
+            .llm
+            .as_ref()
+            .map_or("rules".into(), |c| format!("llm:{}", c.model)),
         grounding: GroundingSummary::new(obs, &g, false),
         questions,
         goal: None,
