@@ -15,6 +15,7 @@ pub mod keyframes;
 pub mod likelihood;
 pub mod observation;
 pub mod pipeline;
+pub mod pointing;
 pub mod summary;
 pub mod synthetic;
 
