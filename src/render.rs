@@ -65,7 +65,7 @@ impl Default for RenderOptions {
             focal: 525.0,
             informativeness: 0.8,
             pointer: Pointer::default(),
-            hold_frames: 12,
+            hold_frames: 20,
         }
     }
 }
