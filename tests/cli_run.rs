@@ -144,7 +144,7 @@ fn edited(name: &str, edit: impl Fn(&mut serde_json::Value)) -> (tempfile::TempD
 #[test]
 fn an_observation_that_does_not_fit_the_scene_is_refused_with_its_field() {
     type Edit = fn(&mut serde_json::Value);
-    let cases: [(&str, Edit, &str); 3] = [
+    let cases: [(&str, Edit, &str); 5] = [
         (
             "a candidate without an id",
             |v| {
@@ -162,8 +162,27 @@ fn an_observation_that_does_not_fit_the_scene_is_refused_with_its_field() {
         ),
         (
             "a scene camera the scene does not have",
-            |v| v["camera"]["scene_camera"] = "head".into(),
+            |v| {
+                let cam = v["camera"].as_object_mut().unwrap();
+                cam.remove("xyz");
+                cam.remove("quaternion");
+                cam.insert("scene_camera".into(), "head".into());
+            },
             "the scene has no camera `head`",
+        ),
+        (
+            "a camera with no pose in the scene",
+            |v| {
+                let cam = v["camera"].as_object_mut().unwrap();
+                cam.remove("xyz");
+                cam.remove("quaternion");
+            },
+            "the camera has no pose in the scene's world frame",
+        ),
+        (
+            "a pose and a scene camera both",
+            |v| v["camera"]["scene_camera"] = "head".into(),
+            "not both",
         ),
     ];
     for (what, edit, expected) in cases {
@@ -264,4 +283,38 @@ fn generate_e2e_is_reproducible_and_its_tasks_run() {
         let t = Task::load(&a.path().join(task)).unwrap();
         assert!(Scene::load(&t.scene).is_ok());
     }
+}
+
+#[test]
+fn an_observation_may_name_a_camera_of_the_scene() {
+    // The camera's pose moves from the observation into the scene, under a name.
+    let original: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(root().join("domains/e2e/tabletop_bottles/r1/observation.json"))
+            .unwrap(),
+    )
+    .unwrap();
+    let pose = serde_json::json!({
+        "xyz": original["camera"]["xyz"],
+        "quaternion": original["camera"]["quaternion"],
+    });
+    let (dir, scene) = edited("tabletop_bottles/r1", |v| {
+        let cam = v["camera"].as_object_mut().unwrap();
+        cam.remove("xyz");
+        cam.remove("quaternion");
+        cam.insert("scene_camera".into(), "tripod".into());
+    });
+    let mut s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&scene).unwrap()).unwrap();
+    s["cameras"] = serde_json::json!({ "tripod": pose });
+    let named = dir.path().join("scene.json");
+    std::fs::write(&named, s.to_string()).unwrap();
+    let out = run(dir.path(), &named, &["--answer", "yes"]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(report["goal"]["literals"][0], "(holding bottle_blue)");
 }

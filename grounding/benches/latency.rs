@@ -18,8 +18,8 @@ fn bench(c: &mut Criterion) {
         cy: 239.5,
         width: w,
         height: h,
-        xyz: [0.0; 3],
-        quaternion: [0.0, 0.0, 0.0, 1.0],
+        xyz: None,
+        quaternion: None,
         scene_camera: None,
     };
     // A tilted plane 1-3 m away.

@@ -25,28 +25,24 @@ pub struct Camera {
     pub width: usize,
     /// Image height (px).
     pub height: usize,
-    /// Camera position in the world.
+    /// Camera position in the world (the camera's own frame is the world without one).
     #[serde(default)]
-    pub xyz: [f64; 3],
-    /// Camera orientation in the world `[x, y, z, w]`.
-    #[serde(default = "identity_quaternion")]
-    pub quaternion: [f64; 4],
+    pub xyz: Option<[f64; 3]>,
+    /// Camera orientation in the world `[x, y, z, w]` (identity without one).
+    #[serde(default)]
+    pub quaternion: Option<[f64; 4]>,
     /// A camera of the planning scene whose pose this is, instead of `xyz` and `quaternion`
     /// (the program that joins grounding and planning fills the pose in).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub scene_camera: Option<String>,
 }
 
-fn identity_quaternion() -> [f64; 4] {
-    [0.0, 0.0, 0.0, 1.0]
-}
-
 impl Camera {
     /// Camera-to-world transform.
     pub fn pose(&self) -> Isometry3<f64> {
-        let [x, y, z, w] = self.quaternion;
+        let [x, y, z, w] = self.quaternion.unwrap_or([0.0, 0.0, 0.0, 1.0]);
         Isometry3::from_parts(
-            Translation3::from(self.xyz),
+            Translation3::from(self.xyz.unwrap_or_default()),
             UnitQuaternion::from_quaternion(Quaternion::new(w, x, y, z)),
         )
     }
@@ -239,6 +235,23 @@ impl Observation {
                 "camera".into(),
                 "fx, fy must be positive and width, height non-zero".into(),
             ));
+        }
+        if c.xyz
+            .iter()
+            .flatten()
+            .chain(c.quaternion.iter().flatten())
+            .any(|v| !v.is_finite())
+        {
+            return Err(("camera".into(), "xyz and quaternion must be finite".into()));
+        }
+        if let Some(q) = c.quaternion {
+            let n = q.iter().map(|v| v * v).sum::<f64>().sqrt();
+            if (n - 1.0).abs() > 1e-3 {
+                return Err((
+                    "camera.quaternion".into(),
+                    format!("expected a unit quaternion [x, y, z, w], its norm is {n}"),
+                ));
+            }
         }
         for (i, f) in self.hands.iter().enumerate() {
             for (j, h) in f.hands.iter().enumerate() {

@@ -54,6 +54,24 @@ pub fn bind(obs: &mut Observation, scene: &Scene, file: &str) -> Result<()> {
         path,
         message,
     };
+    let posed = obs.camera.xyz.is_some() || obs.camera.quaternion.is_some();
+    match (&obs.camera.scene_camera, posed) {
+        (None, false) => {
+            return Err(bad(
+                "camera".into(),
+                "the camera has no pose in the scene's world frame: give camera.xyz and \
+                 camera.quaternion, or name a scene camera in camera.scene_camera"
+                    .into(),
+            ));
+        }
+        (Some(_), true) => {
+            return Err(bad(
+                "camera.scene_camera".into(),
+                "give either a scene camera or camera.xyz and camera.quaternion, not both".into(),
+            ));
+        }
+        _ => {}
+    }
     if let Some(name) = obs.camera.scene_camera.clone() {
         let pose = scene.cameras.get(&name).ok_or_else(|| {
             let known: Vec<&String> = scene.cameras.keys().collect();
@@ -64,8 +82,8 @@ pub fn bind(obs: &mut Observation, scene: &Scene, file: &str) -> Result<()> {
         })?;
         let iso = pose.isometry();
         let q = iso.rotation.coords;
-        obs.camera.xyz = iso.translation.vector.into();
-        obs.camera.quaternion = [q.x, q.y, q.z, q.w];
+        obs.camera.xyz = Some(iso.translation.vector.into());
+        obs.camera.quaternion = Some([q.x, q.y, q.z, q.w]);
     }
     for (i, c) in obs.vlm.candidates.iter().enumerate() {
         let path = format!("vlm.candidates[{i}].id");
