@@ -155,6 +155,11 @@ pub fn run(a: &GroundArgs) -> Result<ExitCode, CliError> {
         return Err(CliError::Input("expected an observation file".into()));
     };
     let obs = Observation::load(path)?;
+    if let Some(name) = &obs.camera.scene_camera {
+        eprintln!(
+            "warning: the camera is the scene's `{name}`; without the scene (`migu run`) points are in the camera's own frame"
+        );
+    }
     let settings = Settings {
         noise: a.noise.noise(),
         ..Settings::default()
