@@ -296,6 +296,7 @@ pub fn render(
         goal,
         points,
         references: meant.iter().map(|m| m.id.clone()).collect(),
+        kind: None,
     };
     let write = |name: &str, v: &serde_json::Value| {
         let path = out.join(name);

@@ -72,7 +72,7 @@ def mobile(name):
 TASKS = []
 
 # 1. Several bottles: pick up the one pointed at.
-TASKS.append(("tabletop_bottles", table_scene([
+TASKS.append(("tabletop_bottles", "semantic/pick/tabletop", table_scene([
     thing("bottle_green", "bottle", "green", 0.64, 0.28),
     thing("bottle_blue", "bottle", "blue", 0.66, 0.0),
     thing("bottle_red", "bottle", "red", 0.63, -0.27),
@@ -80,7 +80,7 @@ TASKS.append(("tabletop_bottles", table_scene([
 ], ["(holding bottle_blue)"]), ["--target", "bottle_blue"]))
 
 # 2. Different objects close together: the cup between a can and a box.
-TASKS.append(("tabletop_cup_among", table_scene([
+TASKS.append(("tabletop_cup_among", "geometric/pick/tabletop", table_scene([
     thing("can", "can", "red", 0.65, 0.09),
     thing("cup", "cup", "white", 0.65, 0.0),
     thing("box", "box", "yellow", 0.66, -0.09),
@@ -88,27 +88,27 @@ TASKS.append(("tabletop_cup_among", table_scene([
 ], ["(holding cup)"]), ["--target", "cup"]))
 
 # 3. The apple near here: a region of the table.
-TASKS.append(("tabletop_apple_near_here", table_scene([
+TASKS.append(("tabletop_apple_near_here", "region/tabletop", table_scene([
     thing("apple", "apple", "red", 0.64, -0.05),
     thing("bowl_box", "box", "blue", 0.66, -0.3),
 ], ["(on apple left)"]), ["--target", "left", "--moved", "apple"]))
 
 # 4. Two apples close together, both pointed: "put this there".
-TASKS.append(("tabletop_this_there", table_scene([
+TASKS.append(("tabletop_this_there", "geometric/region/tabletop", table_scene([
     thing("apple_red", "apple", "red", 0.65, 0.3),
     thing("apple_green", "apple", "green", 0.66, 0.21),
     thing("can", "can", "blue", 0.63, 0.0),
 ], ["(on apple_green right)"]), ["--target", "right", "--moved", "apple_green", "--point-moved"]))
 
 # 5. Two bottles and a tray: the pointed bottle onto the tray.
-TASKS.append(("tabletop_bottle_on_tray", table_scene([
+TASKS.append(("tabletop_bottle_on_tray", "semantic/tray/tabletop", table_scene([
     thing("bottle_a", "bottle", "green", 0.64, 0.3),
     thing("bottle_b", "bottle", "red", 0.66, 0.18),
     thing("tray", "tray", "grey", 0.66, -0.25, stackable=True),
 ], ["(on bottle_b tray)"]), ["--target", "tray", "--moved", "bottle_b", "--point-moved"]))
 
 # 6. The cup next to the plate, a can beside the cup.
-TASKS.append(("tabletop_cup_next_to_plate", table_scene([
+TASKS.append(("tabletop_cup_next_to_plate", "geometric/next_to/tabletop", table_scene([
     thing("cup", "cup", "white", 0.65, 0.22),
     thing("can", "can", "white", 0.64, 0.31),
     thing("plate", "plate", "white", 0.66, -0.22, stackable=False),
@@ -125,7 +125,7 @@ shelf["objects"] = [
     thing("bottle_right", "bottle", "red", 2.55, 0.75, top=bz),
 ]
 shelf["goal"] = ["(holding bottle_mid)"]
-TASKS.append(("mobile_shelf_bottles", shelf, ["--target", "bottle_mid"]))
+TASKS.append(("mobile_shelf_bottles", "semantic/pick/mobile", shelf, ["--target", "bottle_mid"]))
 
 # 8. Mobile: the red cup (one of two on the counter) onto the left table's region.
 room = mobile("03_cup_near_left_table.json")
@@ -135,12 +135,12 @@ room["objects"] = [thing("cup_red", "cup", "red", 1.75, -0.3, top=cz),
                    thing("cup_white", "cup", "white", 1.75, -0.75, top=cz)]
 room["goal"] = ["(on cup_red left_table_top)"]
 room["points"] = {}
-TASKS.append(("mobile_cup_to_left_table", room, ["--target", "left_table_top", "--moved", "cup_red"]))
+TASKS.append(("mobile_cup_to_left_table", "semantic/region/mobile", room, ["--target", "left_table_top", "--moved", "cup_red"]))
 
 
 def main():
     os.makedirs(os.path.join(HERE, "scenes"), exist_ok=True)
-    for name, scene, args in TASKS:
+    for name, kind, scene, args in TASKS:
         path = os.path.join(HERE, "scenes", name + ".json")
         with open(path, "w") as f:
             json.dump(scene, f, indent=1)
@@ -148,6 +148,12 @@ def main():
         for repeat in (1, 2, 3):
             out = os.path.join(HERE, name, f"r{repeat}")
             subprocess.run([MIGU, "render", path, *args, "--seed", str(repeat), "--out", out], check=True)
+            truth_path = os.path.join(out, "truth.json")
+            with open(truth_path) as f:
+                truth = json.load(f)
+            truth["kind"] = kind  # for the bench's table by kind
+            with open(truth_path, "w") as f:
+                json.dump(truth, f)
 
 
 if __name__ == "__main__":

@@ -120,6 +120,12 @@ fn e2e(a: &E2eArgs) -> Result<ExitCode, CliError> {
             let text =
                 serde_json::to_string_pretty(&scene).map_err(|e| CliError::Input(e.to_string()))?;
             write_atomic(&scene_path, format!("{text}\n").as_bytes())?;
+            let truth = migu::e2e::truth::Truth {
+                kind: Some(kind.clone()),
+                ..r.truth
+            };
+            let text = serde_json::to_string(&truth).map_err(|e| CliError::Input(e.to_string()))?;
+            write_atomic(&dir.join("truth.json"), text.as_bytes())?;
             *kinds.entry(kind).or_default() += 1;
             done = true;
             break;

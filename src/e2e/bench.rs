@@ -51,6 +51,8 @@ fn settings(variant: &str, base: &Settings) -> Settings {
 pub struct TaskRun {
     /// The task folder.
     pub task: String,
+    /// What the task tests, when its truth says.
+    pub kind: Option<String>,
     /// The variant.
     pub variant: String,
     /// Planned, replayed and the true goal achieved.
@@ -83,6 +85,8 @@ pub struct E2eResult {
     pub tasks: usize,
     /// Per variant.
     pub variants: BTreeMap<String, VariantSummary>,
+    /// Per kind of task (each part of `semantic/pick`: `semantic`, `pick`), then variant.
+    pub by_kind: BTreeMap<String, BTreeMap<String, VariantSummary>>,
     /// Every run.
     pub runs: Vec<TaskRun>,
 }
@@ -119,25 +123,43 @@ pub fn evaluate(
     for r in per_task {
         runs.extend(r?);
     }
-    let mut variants = BTreeMap::new();
-    let n = tasks.len().max(1) as f64;
-    for v in VARIANTS {
-        let mine: Vec<&TaskRun> = runs.iter().filter(|r| r.variant == v).collect();
-        let share = |f: &dyn Fn(&TaskRun) -> bool| mine.iter().filter(|r| f(r)).count() as f64 / n;
-        variants.insert(
-            v.to_string(),
-            VariantSummary {
-                success: share(&|r| r.success),
-                grounded: share(&|r| r.grounded_right),
-                asked: share(&|r| r.asked),
-            },
-        );
+    let all: Vec<&TaskRun> = runs.iter().collect();
+    let variants = summarise(&all);
+    let mut kinds: BTreeMap<String, Vec<&TaskRun>> = BTreeMap::new();
+    for r in &runs {
+        for part in r.kind.iter().flat_map(|k| k.split('/')) {
+            kinds.entry(part.to_string()).or_default().push(r);
+        }
     }
+    let by_kind = kinds
+        .iter()
+        .map(|(k, rs)| (k.clone(), summarise(rs)))
+        .collect();
     Ok(E2eResult {
         tasks: tasks.len(),
         variants,
+        by_kind,
         runs,
     })
+}
+
+/// The shares of `runs` (every variant of the same tasks) per variant.
+fn summarise(runs: &[&TaskRun]) -> BTreeMap<String, VariantSummary> {
+    VARIANTS
+        .iter()
+        .map(|v| {
+            let mine: Vec<&&TaskRun> = runs.iter().filter(|r| r.variant == *v).collect();
+            let n = mine.len().max(1) as f64;
+            let share =
+                |f: &dyn Fn(&TaskRun) -> bool| mine.iter().filter(|r| f(r)).count() as f64 / n;
+            let s = VariantSummary {
+                success: share(&|r| r.success),
+                grounded: share(&|r| r.grounded_right),
+                asked: share(&|r| r.asked),
+            };
+            (v.to_string(), s)
+        })
+        .collect()
 }
 
 fn task_runs(
@@ -184,6 +206,7 @@ fn task_runs(
         };
         out.push(TaskRun {
             task: t.dir.display().to_string(),
+            kind: t.truth.kind.clone(),
             variant: v.to_string(),
             success,
             grounded_right,
@@ -258,6 +281,20 @@ pub fn table(r: &E2eResult) -> String {
             100.0 * s.grounded,
             100.0 * s.asked
         );
+    }
+    if !r.by_kind.is_empty() {
+        out += &format!("\nsuccess by kind\n{:<12}", "kind");
+        for v in VARIANTS {
+            out += &format!(" {v:>22}");
+        }
+        out += "\n";
+        for (k, by) in &r.by_kind {
+            out += &format!("{k:<12}");
+            for v in VARIANTS {
+                out += &format!(" {:>21.1}%", 100.0 * by[v].success);
+            }
+            out += "\n";
+        }
     }
     out
 }

@@ -316,5 +316,5 @@ pub fn tabletop_task(
         goal: Vec::new(),
         feasible: true,
     };
-    Some((scene, req, format!("{ambiguity}/{goal_text}")))
+    Some((scene, req, format!("{ambiguity}/{goal_text}/tabletop")))
 }

@@ -24,6 +24,9 @@ pub struct Truth {
     pub points: BTreeMap<String, GoalPoint>,
     /// The scene id each reference of the instruction means, in order.
     pub references: Vec<String>,
+    /// What the task tests (`semantic/pick`, `geometric/region`, ...), for tables by kind.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kind: Option<String>,
 }
 
 /// A task as found on disk.
