@@ -251,6 +251,11 @@ fn bench_e2e_writes_the_four_variant_table() {
             > 0.0
     );
     assert_eq!(v["runs"].as_array().unwrap().len(), 12);
+    // The truth says what the task tests: the table by kind has it.
+    assert_eq!(
+        v["by_kind"]["semantic"]["with_clarification"]["success"], 1.0,
+        "{v}"
+    );
 }
 
 #[test]

@@ -259,3 +259,79 @@ pub fn scene_goal(scene: &Scene, goal: &GroundedGoal) -> Result<SceneGoal> {
         points,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use migu_grounding::goal::GoalRef;
+
+    fn scene() -> Scene {
+        let text = include_str!("../../domains/tabletop/scenes/03_near.json");
+        Scene::from_json("03_near", text).unwrap()
+    }
+
+    fn goal(relation: Relation, dest: Option<(&str, Kind)>, spread: Option<f64>) -> GroundedGoal {
+        let r = |id: &str, kind| GoalRef {
+            id: Some(id.into()),
+            label: id.into(),
+            kind,
+            candidate: Some(0),
+            belief: Some(1.0),
+        };
+        GroundedGoal {
+            relation,
+            object: r("apple", Kind::Object),
+            destination: dest.map(|(d, k)| r(d, k)),
+            point: Some([0.66, 0.25, 0.74]),
+            spread,
+            literal: String::new(),
+        }
+    }
+
+    #[test]
+    fn the_near_radius_follows_the_spread_within_its_bounds() {
+        assert_eq!(near_radius(Some(0.08)), 0.08);
+        assert_eq!(near_radius(Some(0.001)), NEAR_MIN_RADIUS);
+        assert_eq!(near_radius(Some(2.0)), NEAR_MAX_RADIUS);
+        assert_eq!(near_radius(None), NEAR_MAX_RADIUS);
+        assert_eq!(near_radius(Some(f64::NAN)), NEAR_MAX_RADIUS);
+    }
+
+    #[test]
+    fn a_region_goal_keeps_the_point_on_its_surface() {
+        let g = scene_goal(
+            &scene(),
+            &goal(Relation::Near, Some(("left", Kind::Region)), Some(0.07)),
+        )
+        .unwrap();
+        assert_eq!(g.literals, vec!["(near apple r_g)"]);
+        let p = &g.points["r_g"];
+        assert_eq!((p.radius, p.on.as_deref()), (0.07, Some("left")));
+        // On the obstacle, the surface under the point.
+        let g = scene_goal(
+            &scene(),
+            &goal(Relation::On, Some(("table", Kind::Object)), None),
+        )
+        .unwrap();
+        assert_eq!(g.literals, vec!["(on apple left)"]);
+    }
+
+    #[test]
+    fn goals_the_scene_cannot_have_are_refused() {
+        let s = scene();
+        let refused = |g: GroundedGoal| match scene_goal(&s, &g) {
+            Err(E2eError::Refused(why)) => why,
+            other => panic!("{other:?}"),
+        };
+        let mut ghost = goal(Relation::Holding, None, None);
+        ghost.object.id = Some("ghost".into());
+        assert!(refused(ghost).contains("not a movable object"));
+        assert!(
+            refused(goal(Relation::On, Some(("apple", Kind::Object)), None)).contains("itself")
+        );
+        assert!(
+            refused(goal(Relation::On, Some(("nowhere", Kind::Object)), None))
+                .contains("not a surface")
+        );
+    }
+}
