@@ -27,6 +27,10 @@ use crate::scene::{Scene, half_height};
 use migu_robots::model::Shape;
 use nalgebra::Isometry3;
 
+/// How deep two objects may interpenetrate and still count as touching, not colliding (m):
+/// the streams' pose tests and the replay use the same.
+pub const TOUCH_TOLERANCE: f64 = 1e-3;
+
 /// A domain of this module: its PDDL files and how the robot moves in it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct DomainSpec {

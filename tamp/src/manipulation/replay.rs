@@ -374,14 +374,17 @@ pub fn replay(
             for (other, pose) in &st.poses {
                 let s2 = &shapes[other];
                 let w2 = WorldShape::new(other, s2, pose);
-                let d = parry3d::query::distance(
+                // Signed: negative is the depth of interpenetration.
+                let d = parry3d::query::contact(
                     &placed.shape_pose,
                     placed.shape.as_ref(),
                     &w2.shape_pose,
                     w2.shape.as_ref(),
+                    0.0,
                 )
-                .unwrap_or(0.0);
-                if d < 0.0 || (d == 0.0 && !super::rests_on(shape, &p, s2, pose)) {
+                .map_or(-1.0, |c| c.map_or(f32::INFINITY, |c| c.dist));
+                let into = d <= -(super::TOUCH_TOLERANCE as f32);
+                if into && !super::rests_on(shape, &p, s2, pose) {
                     return Err(at(format!("`{o}` is placed into `{other}`")));
                 }
             }

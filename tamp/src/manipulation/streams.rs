@@ -516,7 +516,7 @@ pub fn shapes_clear(a: &WorldShape, b: &WorldShape) -> bool {
         b.shape.as_ref(),
         0.0,
     ) {
-        Ok(Some(c)) => c.dist > -1e-3,
+        Ok(Some(c)) => c.dist > -(super::TOUCH_TOLERANCE as f32),
         Ok(None) => true,
         Err(_) => !parry3d::query::intersection_test(
             &a.shape_pose,
