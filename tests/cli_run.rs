@@ -323,3 +323,48 @@ fn an_observation_may_name_a_camera_of_the_scene() {
     let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(report["goal"]["literals"][0], "(holding bottle_blue)");
 }
+
+#[test]
+fn on_a_terminal_the_question_is_asked_and_the_answer_read() {
+    // `script` (util-linux) gives the program a pseudo-terminal; the person types `y`.
+    let Ok(script) = which("script") else {
+        eprintln!("skipped: no `script` to make a terminal with");
+        return;
+    };
+    let task = root().join("domains/e2e/tabletop_bottles/r1");
+    let command = format!(
+        "{} run {} {} --time-limit 20",
+        env!("CARGO_BIN_EXE_migu"),
+        root()
+            .join("domains/e2e/scenes/tabletop_bottles.json")
+            .display(),
+        task.join("observation.json").display()
+    );
+    let mut child = Command::new(script)
+        .args(["-qec", &command, "/dev/null"])
+        .env_remove("MIGU_LLM_URL")
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    use std::io::Write;
+    child.stdin.take().unwrap().write_all(b"y\n").unwrap();
+    let out = child.wait_with_output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{text}");
+    assert!(text.contains("Do you mean the blue one? [y/n]"), "{text}");
+    assert!(
+        text.contains("planned goal: (holding bottle_blue)"),
+        "{text}"
+    );
+}
+
+/// The path of a program on `PATH`.
+fn which(name: &str) -> Result<PathBuf, ()> {
+    std::env::var_os("PATH")
+        .iter()
+        .flat_map(std::env::split_paths)
+        .map(|d| d.join(name))
+        .find(|p| p.is_file())
+        .ok_or(())
+}
