@@ -15,6 +15,7 @@ pub use raycast::Pinhole;
 use crate::e2e::truth::Truth;
 use crate::e2e::{E2eError, Result};
 use migu_grounding::images::{Depth, write_depth_png};
+use migu_tamp::geometry::WorldShape;
 use migu_tamp::scene::Scene;
 use nalgebra::{Point3, Vector3};
 use person::{Finger, Phase};
@@ -98,16 +99,21 @@ fn camera_for(scene: &Scene, at: &Point3<f64>, distance: f64, o: &RenderOptions)
     Pinhole::looking_at(eye, *at, o.focal, o.width, o.height)
 }
 
-fn inside_any(scene: &Scene, p: &Point3<f64>) -> bool {
-    scene.obstacles.iter().any(|o| {
-        let ws = migu_tamp::geometry::WorldShape::new("", &o.shape, &o.pose.isometry());
-        ws.aabb.contains_local_point(&p.cast::<f32>())
+/// Whether a point is inside an obstacle's bounding box.
+fn inside_any(targets: &[(WorldShape, raycast::Hit)], p: &Point3<f64>) -> bool {
+    targets.iter().any(|(w, hit)| {
+        matches!(hit, raycast::Hit::Obstacle(..)) && w.aabb.contains_local_point(&p.cast::<f32>())
     })
 }
 
 /// Whether the camera sees the hand at the finger's base and tip (not a shelf or a wall).
-fn unhidden(scene: &Scene, cam: &Pinhole, f: &Finger) -> bool {
-    let r = raycast::render_pixels(scene, cam, &f.shapes(), &[f.base, f.tip]);
+fn unhidden(
+    scene: &Scene,
+    cam: &Pinhole,
+    targets: &[(WorldShape, raycast::Hit)],
+    f: &Finger,
+) -> bool {
+    let r = raycast::render_pixels(scene, cam, targets, &f.shapes(), &[f.base, f.tip]);
     r.iter().all(|h| *h == raycast::Hit::Hand)
 }
 
@@ -167,6 +173,8 @@ pub fn render(
         points,
     } = request::plan_request(scene, req, &mut rng)?;
     let pointed: Vec<&request::Meant> = meant.iter().filter(|m| m.pointed).collect();
+    // The scene's shapes, made once for every ray and test below.
+    let targets = raycast::targets(scene);
     let centre = pointed
         .iter()
         .fold(Vector3::zeros(), |a, m| a + m.point.coords)
@@ -177,10 +185,10 @@ pub fn render(
     let mut found = None;
     for distance in [1.8, 1.5, 1.2, 0.9] {
         let cam = camera_for(scene, &look, distance, o);
-        if inside_any(scene, &Point3::from(cam.pose.translation.vector)) {
+        if inside_any(&targets, &Point3::from(cam.pose.translation.vector)) {
             continue;
         }
-        let raster = raycast::render(scene, &cam, &[]);
+        let raster = raycast::render(scene, &cam, &targets, &[]);
         let cands = vlm::seen(scene, &raster, o.width);
         if pointed.iter().all(|m| cands.iter().any(|c| c.id == m.id)) {
             found = Some((cam, raster, cands));
@@ -197,7 +205,7 @@ pub fn render(
     // the finger as drawn would keep the aims that happen to turn it toward the camera.
     let mut stance_found = None;
     for draw in 0..600 {
-        let Some(stance) = person::stance(scene, &look, draw < 400, &mut rng) else {
+        let Some(stance) = person::stance(scene, &targets, &look, draw < 400, &mut rng) else {
             continue;
         };
         let meant: Vec<Finger> = pointed
@@ -206,8 +214,8 @@ pub fn render(
             .collect();
         let seen = meant.iter().all(|f| {
             person::finger_visible(&cam, f, 4.0, 5.0)
-                && !inside_any(scene, &f.tip)
-                && unhidden(scene, &cam, f)
+                && !inside_any(&targets, &f.tip)
+                && unhidden(scene, &cam, &targets, f)
         });
         if seen {
             stance_found = Some(stance);
@@ -223,7 +231,7 @@ pub fn render(
         .collect();
     let holds: Vec<raycast::Raster> = fingers
         .iter()
-        .map(|f| raycast::render(scene, &cam, &f.shapes()))
+        .map(|f| raycast::render(scene, &cam, &targets, &f.shapes()))
         .collect();
     std::fs::create_dir_all(out).map_err(|e| io(out, e))?;
     write_depth_png(&out.join("depth.png"), &depth_of(&raster, o))

@@ -24,6 +24,20 @@ fn run(task: &Path, scene: &Path, extra: &[&str]) -> Output {
         .unwrap()
 }
 
+/// Runs `migu ARGS` and checks that it succeeded.
+fn migu_ok(args: &[&std::ffi::OsStr]) {
+    let out = Command::new(env!("CARGO_BIN_EXE_migu"))
+        .args(args)
+        .env_remove("MIGU_LLM_URL")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
 /// The answer the person meaning `truth` gives to the pending question of `report`.
 fn truthful(task: &Task, report: &serde_json::Value) -> &'static str {
     let q = &report["grounding"]["pending"];
@@ -218,18 +232,14 @@ fn a_goal_the_domain_cannot_express_is_refused_not_planned() {
 fn bench_e2e_writes_the_four_variant_table() {
     let dir = tempfile::tempdir().unwrap();
     let json = dir.path().join("e2e.json");
-    let out = Command::new(env!("CARGO_BIN_EXE_migu"))
-        .args(["bench", "e2e"])
-        .arg(root().join("domains/e2e/tabletop_bottles"))
-        .arg("--json")
-        .arg(&json)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let tasks = root().join("domains/e2e/tabletop_bottles");
+    migu_ok(&[
+        "bench".as_ref(),
+        "e2e".as_ref(),
+        tasks.as_os_str(),
+        "--json".as_ref(),
+        json.as_os_str(),
+    ]);
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert_eq!(v["tasks"], 3);
@@ -262,16 +272,10 @@ fn bench_e2e_writes_the_four_variant_table() {
 fn generate_e2e_is_reproducible_and_its_tasks_run() {
     let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
     for d in [&a, &b] {
-        let out = Command::new(env!("CARGO_BIN_EXE_migu"))
-            .args(["generate", "e2e", "--count", "2", "--seed", "5", "--out"])
-            .arg(d.path())
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        let args = ["generate", "e2e", "--count", "2", "--seed", "5", "--out"];
+        let mut args: Vec<&std::ffi::OsStr> = args.iter().map(|s| s.as_ref()).collect();
+        args.push(d.path().as_os_str());
+        migu_ok(&args);
     }
     for task in ["task_0000", "task_0001"] {
         for f in [

@@ -108,7 +108,10 @@ pub fn evaluate(
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs.max(1))
         .build()
-        .map_err(|e| super::E2eError::Render(e.to_string()))?;
+        .map_err(|e| super::E2eError::Task {
+            path: "--jobs".into(),
+            message: format!("no thread pool: {e}"),
+        })?;
     let per_task: Vec<Result<Vec<TaskRun>>> = pool.install(|| {
         tasks
             .par_iter()

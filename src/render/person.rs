@@ -3,7 +3,8 @@
 //! with distance, with an upward bias), and the MediaPipe hand landmarks a camera sees over
 //! approach, hold and retraction.
 
-use super::raycast::Pinhole;
+use super::raycast::{Hit, Pinhole};
+use migu_tamp::geometry::WorldShape;
 use migu_tamp::scene::{DomainName, Scene, Shape};
 use nalgebra::{Isometry3, Point3, Rotation3, UnitQuaternion, Vector3};
 use rand::Rng;
@@ -135,6 +136,7 @@ pub fn aim(stance: &Stance, target: &Point3<f64>, p: &Pointer, rng: &mut ChaCha8
 /// `None` when the draw fails (the caller draws again).
 pub fn stance(
     scene: &Scene,
+    targets: &[(WorldShape, Hit)],
     target: &Point3<f64>,
     facing: bool,
     rng: &mut ChaCha8Rng,
@@ -164,13 +166,7 @@ pub fn stance(
     if (x - robot[0]).hypot(y - robot[1]) < 0.7 {
         return None;
     }
-    let shapes = scene
-        .obstacles
-        .iter()
-        .map(|o| (&o.shape, o.pose.isometry()))
-        .chain(scene.objects.iter().map(|o| (&o.shape, o.pose.isometry())));
-    let blocked = shapes.into_iter().any(|(shape, pose)| {
-        let ws = migu_tamp::geometry::WorldShape::new("", shape, &pose);
+    let blocked = targets.iter().any(|(ws, _)| {
         let (mn, mx) = (ws.aabb.mins, ws.aabb.maxs);
         let c = clear as f32;
         (x as f32) > mn.x - c

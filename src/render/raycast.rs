@@ -94,8 +94,8 @@ pub struct Raster {
 /// Farthest depth rendered (m).
 const MAX_DEPTH: f32 = 8.0;
 
-/// The scene's shapes (and the hand's) as ray targets, tagged with what they are.
-fn targets(scene: &Scene, hand: &[(Shape, Isometry3<f64>)]) -> Vec<(WorldShape, Hit)> {
+/// The scene's shapes as ray targets, tagged with what they are (made once per scene).
+pub fn targets(scene: &Scene) -> Vec<(WorldShape, Hit)> {
     let mut shapes: Vec<(WorldShape, Hit)> = Vec::new();
     for (i, o) in scene.objects.iter().enumerate() {
         shapes.push((
@@ -109,9 +109,19 @@ fn targets(scene: &Scene, hand: &[(Shape, Isometry3<f64>)]) -> Vec<(WorldShape, 
             Hit::Obstacle(i, None),
         ));
     }
-    for (s, p) in hand {
-        shapes.push((WorldShape::new("hand", s, p), Hit::Hand));
-    }
+    shapes
+}
+
+/// The scene's targets (see [`targets`]) with the hand's shapes added.
+fn with_hand(
+    base: &[(WorldShape, Hit)],
+    hand: &[(Shape, Isometry3<f64>)],
+) -> Vec<(WorldShape, Hit)> {
+    let mut shapes = base.to_vec();
+    shapes.extend(
+        hand.iter()
+            .map(|(s, p)| (WorldShape::new("hand", s, p), Hit::Hand)),
+    );
     shapes
 }
 
@@ -150,8 +160,13 @@ fn cast(scene: &Scene, cam: &Pinhole, shapes: &[(WorldShape, Hit)], u: f64, v: f
 }
 
 /// Renders `scene` (and `hand`, shapes at world poses) as `cam` sees it.
-pub fn render(scene: &Scene, cam: &Pinhole, hand: &[(Shape, Isometry3<f64>)]) -> Raster {
-    let shapes = targets(scene, hand);
+pub fn render(
+    scene: &Scene,
+    cam: &Pinhole,
+    base: &[(WorldShape, Hit)],
+    hand: &[(Shape, Isometry3<f64>)],
+) -> Raster {
+    let shapes = with_hand(base, hand);
     let (w, h) = (cam.width, cam.height);
     let mut depth = vec![f32::NAN; w * h];
     let mut hits = vec![Hit::Nothing; w * h];
@@ -172,10 +187,11 @@ pub fn render(scene: &Scene, cam: &Pinhole, hand: &[(Shape, Isometry3<f64>)]) ->
 pub fn render_pixels(
     scene: &Scene,
     cam: &Pinhole,
+    base: &[(WorldShape, Hit)],
     hand: &[(Shape, Isometry3<f64>)],
     points: &[Point3<f64>],
 ) -> Vec<Hit> {
-    let shapes = targets(scene, hand);
+    let shapes = with_hand(base, hand);
     points
         .iter()
         .map(|p| {
