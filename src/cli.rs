@@ -2,6 +2,7 @@
 
 mod base_poses;
 mod bench;
+pub mod contract;
 mod e2e;
 mod errors;
 mod generate;
@@ -15,7 +16,7 @@ mod robots_irm;
 
 pub use errors::CliError;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use std::process::ExitCode;
 
 /// migu: task-and-motion planning with multimodal grounding.
@@ -71,6 +72,14 @@ enum BenchCommand {
     BasePoses(base_poses::BasePosesArgs),
     /// End-to-end tasks: planning success of four grounding variants (the paper's table).
     E2e(e2e::BenchE2eArgs),
+}
+
+impl Cli {
+    /// Parses the process's arguments; `--help` of every subcommand ends with the exit codes.
+    pub fn parse_with_contract() -> Cli {
+        let matches = contract::with_exit_codes(Cli::command()).get_matches();
+        Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit())
+    }
 }
 
 /// Runs a parsed command line; the exit code follows the command's contract.

@@ -12,7 +12,7 @@ mod vlm;
 pub use person::Pointer;
 pub use raycast::Pinhole;
 
-use crate::e2e::truth::Truth;
+use crate::e2e::truth::{TrueGesture, Truth};
 use crate::e2e::{E2eError, Result};
 use migu_grounding::images::{Depth, write_depth_png};
 use migu_tamp::geometry::WorldShape;
@@ -115,6 +115,13 @@ fn unhidden(
 ) -> bool {
     let r = raycast::render_pixels(scene, cam, targets, &f.shapes(), &[f.base, f.tip]);
     r.iter().all(|h| *h == raycast::Hit::Hand)
+}
+
+fn written(path: &Path, e: impl std::fmt::Display) -> E2eError {
+    E2eError::Write {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
 }
 
 fn io(path: &Path, e: impl std::fmt::Display) -> E2eError {
@@ -233,12 +240,10 @@ pub fn render(
         .iter()
         .map(|f| raycast::render(scene, &cam, &targets, &f.shapes()))
         .collect();
-    std::fs::create_dir_all(out).map_err(|e| io(out, e))?;
-    write_depth_png(&out.join("depth.png"), &depth_of(&raster, o))
-        .map_err(|e| bad(e.to_string()))?;
+    std::fs::create_dir_all(out).map_err(|e| written(out, e))?;
+    write_depth_png(&out.join("depth.png"), &depth_of(&raster, o))?;
     for (k, r) in holds.iter().enumerate() {
-        write_depth_png(&out.join(format!("hold_{k}.png")), &depth_of(r, o))
-            .map_err(|e| bad(e.to_string()))?;
+        write_depth_png(&out.join(format!("hold_{k}.png")), &depth_of(r, o))?;
     }
     let frames = person::frames(&cam, &stance, &fingers, &o.pointer, o.hold_frames, &mut rng);
     let hands: Vec<serde_json::Value> = frames
@@ -305,13 +310,21 @@ pub fn render(
         points,
         references: meant.iter().map(|m| m.id.clone()).collect(),
         kind: None,
+        gestures: fingers
+            .iter()
+            .map(|f| TrueGesture {
+                eye: stance.eye.coords.into(),
+                finger_base: f.base.coords.into(),
+                fingertip: f.tip.coords.into(),
+            })
+            .collect(),
     };
     let write = |name: &str, v: &serde_json::Value| {
         let path = out.join(name);
-        let text = serde_json::to_string(v).map_err(|e| io(&path, e))?;
+        let text = serde_json::to_string(v).map_err(|e| written(&path, e))?;
         let tmp = out.join(format!(".{name}.tmp"));
-        std::fs::write(&tmp, text).map_err(|e| io(&path, e))?;
-        std::fs::rename(&tmp, &path).map_err(|e| io(&path, e))
+        std::fs::write(&tmp, text).map_err(|e| written(&path, e))?;
+        std::fs::rename(&tmp, &path).map_err(|e| written(&path, e))
     };
     write("observation.json", &observation)?;
     write(

@@ -95,7 +95,7 @@ fn noise_parameters_are_options_and_bad_ones_are_refused() {
     let o = migu(&["ground", obs, "--sigma-u=0"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(
-        String::from_utf8_lossy(&o.stderr).contains("expected a positive number"),
+        String::from_utf8_lossy(&o.stderr).contains("expected a positive, finite number"),
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );

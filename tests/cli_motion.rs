@@ -124,7 +124,7 @@ fn benchmarks_a_motionbenchmaker_file() {
         file.to_str().unwrap(),
         "--search-stride",
         "2",
-        "--json",
+        "--out",
         out.to_str().unwrap(),
     ]);
     let v = succeeded_with_json(&o, &out);

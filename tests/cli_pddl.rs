@@ -180,7 +180,7 @@ fn bench_runs_a_folder_and_writes_json() {
         "20",
         "--jobs",
         "2",
-        "--json",
+        "--out",
         json.to_str().unwrap(),
     ]);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));

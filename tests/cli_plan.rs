@@ -64,7 +64,7 @@ fn suite_counts_an_infeasible_scene_as_right_when_it_ends_without_a_plan() {
     let run = migu()
         .arg("suite")
         .arg(dir.path())
-        .args(["--seeds", "2", "--json"])
+        .args(["--seeds", "2", "--out"])
         .arg(&json)
         .output()
         .unwrap();

@@ -33,7 +33,7 @@ fn json(o: &Output) -> serde_json::Value {
 
 #[test]
 fn info_lists_links_joints_and_groups() {
-    let v = json(&migu(&["robots", "info", "fetch"], ""));
+    let v = json(&migu(&["robots", "info", "fetch", "--json"], ""));
     assert_eq!(v["name"], "fetch");
     assert_eq!(v["links"].as_array().unwrap().len(), 26);
     assert_eq!(v["groups"]["arm"]["joints"].as_array().unwrap().len(), 7);
@@ -72,7 +72,10 @@ fn info_lists_links_joints_and_groups() {
 
 #[test]
 fn info_reads_a_urdf_path() {
-    let v = json(&migu(&["robots", "info", "robots/fetch/fetch.urdf"], ""));
+    let v = json(&migu(
+        &["robots", "info", "robots/fetch/fetch.urdf", "--json"],
+        "",
+    ));
     assert_eq!(v["joints"].as_array().unwrap().len(), 25);
     assert_eq!(
         v["groups"]["arm"]["tip"], "gripper_link",

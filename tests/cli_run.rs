@@ -237,7 +237,7 @@ fn bench_e2e_writes_the_four_variant_table() {
         "bench".as_ref(),
         "e2e".as_ref(),
         tasks.as_os_str(),
-        "--json".as_ref(),
+        "--out".as_ref(),
         json.as_os_str(),
     ]);
     let v: serde_json::Value =

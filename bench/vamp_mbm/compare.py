@@ -74,7 +74,7 @@ def main() -> int:
             [str(driver), str(problems)], check=True, capture_output=True, text=True).stdout.splitlines()]
         ours_json = tmp / "migu.json"
         subprocess.run([str(args.migu), "bench", "mbm", str(args.file), "--time-limit",
-                        str(args.time_limit), "--json", str(ours_json)], check=True,
+                        str(args.time_limit), "--out", str(ours_json)], check=True,
                        stdout=subprocess.DEVNULL)
         ours = json.loads(ours_json.read_text())["problems"]
 

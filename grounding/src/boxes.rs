@@ -2,16 +2,30 @@
 
 use serde::{Deserialize, Serialize};
 
-/// How a box's four numbers are to be read.
+/// How a box's four numbers are to be read: `xyxy_pixels`, `xyxy_1000` or `yxyx_1000`
+/// (`xyxy1000` and `yxyx1000`, the spellings of earlier versions, are read too).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
 pub enum BoxConvention {
     /// `[x_min, y_min, x_max, y_max]` in pixels.
+    #[serde(rename = "xyxy_pixels")]
     XyxyPixels,
     /// `[x_min, y_min, x_max, y_max]` normalised to 0-1000 (as Qwen emits).
+    #[serde(rename = "xyxy_1000", alias = "xyxy1000")]
     Xyxy1000,
     /// `[y_min, x_min, y_max, x_max]` normalised to 0-1000 (as Gemini emits).
+    #[serde(rename = "yxyx_1000", alias = "yxyx1000")]
     Yxyx1000,
+}
+
+/// Why a box's numbers make no box.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BoxError {
+    /// A coordinate is NaN or infinite.
+    #[error("box coordinates must be finite")]
+    NotFinite,
+    /// The box has no area once read in its convention.
+    #[error("the box is empty or inverted: [{0}, {1}, {2}, {3}] in pixels")]
+    Empty(f64, f64, f64, f64),
 }
 
 /// A box in pixels, half-open: pixel `(u, v)` is inside when `x0 <= u < x1` and `y0 <= v < y1`.
@@ -42,9 +56,9 @@ pub fn to_pixels(
     convention: BoxConvention,
     width: usize,
     height: usize,
-) -> Result<PixelBox, String> {
+) -> Result<PixelBox, BoxError> {
     if b.iter().any(|v| !v.is_finite()) {
-        return Err("box coordinates must be finite".into());
+        return Err(BoxError::NotFinite);
     }
     let (w, h) = (width as f64, height as f64);
     let (x0, y0, x1, y1) = match convention {
@@ -63,9 +77,7 @@ pub fn to_pixels(
         ),
     };
     if x1 <= x0 || y1 <= y0 {
-        return Err(format!(
-            "the box is empty or inverted: [{x0}, {y0}, {x1}, {y1}] in pixels"
-        ));
+        return Err(BoxError::Empty(x0, y0, x1, y1));
     }
     Ok(PixelBox {
         x0: x0.clamp(0.0, w),

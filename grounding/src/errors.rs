@@ -26,6 +26,14 @@ pub enum GroundingError {
         /// Why.
         message: String,
     },
+    /// An output file or folder could not be written.
+    #[error("{path}: cannot write: {message}")]
+    Write {
+        /// The path.
+        path: String,
+        /// Why.
+        message: String,
+    },
     /// The observation holds no usable pointing gesture.
     #[error("no pointing keyframe: {0}")]
     NoGesture(String),

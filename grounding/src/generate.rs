@@ -46,7 +46,7 @@ const CATEGORIES: [&str; 4] = ["cup", "bottle", "bowl", "box"];
 const COLORS: [&str; 4] = ["red", "blue", "green", "yellow"];
 
 fn io(path: &Path, e: impl std::fmt::Display) -> GroundingError {
-    GroundingError::Io {
+    GroundingError::Write {
         path: path.display().to_string(),
         message: e.to_string(),
     }

@@ -44,7 +44,18 @@ pub struct GroundedGoal {
     pub literal: String,
 }
 
-fn chosen(o: &Observation, r: &ReferenceGrounding) -> Result<GoalRef, String> {
+/// Why grounded references make no goal.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum GoalError {
+    /// No candidate fits the reference's role.
+    #[error("no candidate can be `{0}` (its role allows none with scene points)")]
+    NoCandidate(String),
+    /// The object to move was grounded as a region.
+    #[error("`{0}` is a region, not an object to move")]
+    RegionMoved(String),
+}
+
+fn chosen(o: &Observation, r: &ReferenceGrounding) -> Result<GoalRef, GoalError> {
     if let Some(name) = &r.named {
         return Ok(GoalRef {
             id: Some(name.clone()),
@@ -65,10 +76,7 @@ fn chosen(o: &Observation, r: &ReferenceGrounding) -> Result<GoalRef, String> {
                 belief: Some(b),
             })
         }
-        _ => Err(format!(
-            "no candidate can be `{}` (its role allows none with scene points)",
-            r.reference.phrase
-        )),
+        _ => Err(GoalError::NoCandidate(r.reference.phrase.clone())),
     }
 }
 
@@ -79,13 +87,10 @@ pub fn goal(
     o: &Observation,
     instruction: &Instruction,
     references: &[ReferenceGrounding],
-) -> Result<GroundedGoal, String> {
+) -> Result<GroundedGoal, GoalError> {
     let object = chosen(o, &references[0])?;
     if object.kind == Kind::Region {
-        return Err(format!(
-            "`{}` is a region, not an object to move",
-            object.label
-        ));
+        return Err(GoalError::RegionMoved(object.label));
     }
     let Some(dest_ref) = references.get(1) else {
         return Ok(GroundedGoal {

@@ -21,6 +21,13 @@ impl Depth {
     }
 }
 
+fn written(path: &Path, e: impl std::fmt::Display) -> GroundingError {
+    GroundingError::Write {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
 fn io(path: &Path, e: impl std::fmt::Display) -> GroundingError {
     GroundingError::Io {
         path: path.display().to_string(),
@@ -115,7 +122,7 @@ pub fn read_depth_raw(path: &Path, width: usize, height: usize) -> Result<Depth>
 
 /// Writes a depth image as a 16-bit PNG in millimetres (for generated benchmarks).
 pub fn write_depth_png(path: &Path, d: &Depth) -> Result<()> {
-    let file = std::fs::File::create(path).map_err(|e| io(path, e))?;
+    let file = std::fs::File::create(path).map_err(|e| written(path, e))?;
     let mut enc = png::Encoder::new(
         std::io::BufWriter::new(file),
         d.width as u32,
@@ -123,7 +130,7 @@ pub fn write_depth_png(path: &Path, d: &Depth) -> Result<()> {
     );
     enc.set_color(png::ColorType::Grayscale);
     enc.set_depth(png::BitDepth::Sixteen);
-    let mut w = enc.write_header().map_err(|e| io(path, e))?;
+    let mut w = enc.write_header().map_err(|e| written(path, e))?;
     let data: Vec<u8> = d
         .metres
         .iter()
@@ -135,12 +142,12 @@ pub fn write_depth_png(path: &Path, d: &Depth) -> Result<()> {
             }
         })
         .collect();
-    w.write_image_data(&data).map_err(|e| io(path, e))
+    w.write_image_data(&data).map_err(|e| written(path, e))
 }
 
 /// Reads an 8-bit mask PNG: non-zero inside.
 pub fn read_mask_png(path: &Path, width: usize, height: usize) -> Result<Vec<bool>> {
-    let file = std::fs::File::open(path).map_err(|e| io(path, e))?;
+    let file = std::fs::File::open(path).map_err(|e| written(path, e))?;
     let mut decoder = png::Decoder::new(std::io::BufReader::new(file));
     decoder.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
     let mut reader = decoder
@@ -199,25 +206,48 @@ pub fn encode_rle(
     (counts, (x1 > x0).then_some([x0, y0, x1, y1]))
 }
 
+/// Why run-length mask data cannot be decoded.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum RleError {
+    /// The mask's size is not the camera's.
+    #[error("the mask is {}x{}, the camera says {}x{}", .mask[0], .mask[1], .camera[0], .camera[1])]
+    Size {
+        /// The mask's width and height.
+        mask: [usize; 2],
+        /// The camera's.
+        camera: [usize; 2],
+    },
+    /// The run lengths do not cover the image exactly (`None`: they overflow).
+    #[error("the run lengths add up to {}, expected {expected}", .total.map_or("more than can be counted".to_string(), |t| t.to_string()))]
+    Length {
+        /// Their sum.
+        total: Option<usize>,
+        /// Width times height.
+        expected: usize,
+    },
+}
+
 /// Decodes COCO-style uncompressed RLE (column-major, zeros first) into a row-major mask.
 pub fn decode_rle(
     size: [usize; 2],
     counts: &[usize],
     width: usize,
     height: usize,
-) -> std::result::Result<Vec<bool>, String> {
+) -> std::result::Result<Vec<bool>, RleError> {
     let [h, w] = size;
     if (w, h) != (width, height) {
-        return Err(format!(
-            "the mask is {w}x{h}, the camera says {width}x{height}"
-        ));
+        return Err(RleError::Size {
+            mask: [w, h],
+            camera: [width, height],
+        });
     }
-    let total: usize = counts.iter().sum();
-    if total != w * h {
-        return Err(format!(
-            "the run lengths add up to {total}, expected {}",
-            w * h
-        ));
+    // Checked: absurd run lengths must not wrap around to the right total.
+    let total = counts.iter().try_fold(0usize, |s, &n| s.checked_add(n));
+    if total != w.checked_mul(h) {
+        return Err(RleError::Length {
+            total,
+            expected: w.saturating_mul(h),
+        });
     }
     let mut mask = vec![false; w * h];
     let mut k = 0usize;

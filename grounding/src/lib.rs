@@ -23,7 +23,7 @@ pub use baselines::GestureModel;
 pub use decision::{Decision, DecisionParams, Query, decide};
 pub use errors::{GroundingError, Result};
 pub use fusion::{Belief, Candidate, Semantics, fuse};
-pub use goal::{GoalRef, GroundedGoal};
+pub use goal::{GoalError, GoalRef, GroundedGoal};
 pub use instruction::{Instruction, Reference, Relation, Role};
 pub use likelihood::{GestureNoise, Pointing};
 pub use pipeline::{Answerer, Grounding, ScriptedAnswers, ground, ground_with};

@@ -403,7 +403,7 @@ pub fn ground_with(
         Some(_) => (None, None),
         None => match goal(o, &instruction, &references) {
             Ok(g) => (Some(g), None),
-            Err(why) => (None, Some(why)),
+            Err(why) => (None, Some(why.to_string())),
         },
     };
     Ok(Grounding {

@@ -81,6 +81,7 @@ fn box_conventions_map_to_the_same_pixels() {
     assert!(
         to_pixels([10.0, 10.0, 5.0, 20.0], BoxConvention::XyxyPixels, w, h)
             .unwrap_err()
+            .to_string()
             .contains("inverted")
     );
 }
@@ -94,6 +95,7 @@ fn rle_masks_decode_column_major() {
     assert!(
         decode_rle([2, 3], &[1, 2], 3, 2)
             .unwrap_err()
+            .to_string()
             .contains("add up")
     );
 }

@@ -229,6 +229,9 @@ pub struct Domain {
     pub derived: Vec<Derived>,
     /// Where the domain was read from.
     pub source: Arc<Source>,
+    /// What was repaired while reading (a declaration repeated alike, a function used
+    /// undeclared), each with its file, line and column: for the caller to show.
+    pub warnings: Vec<String>,
 }
 
 /// One `:init` entry.

@@ -5,6 +5,7 @@
 
 mod domain;
 mod formula;
+mod lenient;
 mod problem;
 mod stream;
 

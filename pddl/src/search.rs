@@ -27,16 +27,19 @@ pub enum Algorithm {
     Astar,
 }
 
+/// A search name that is none of [`Algorithm`]'s.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown search `{0}`: expected `lama`, `lazy-ff` or `astar`")]
+pub struct UnknownSearch(pub String);
+
 impl std::str::FromStr for Algorithm {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
+    type Err = UnknownSearch;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
         match s {
             "lama" => Ok(Algorithm::Lama),
             "lazy-ff" => Ok(Algorithm::LazyFf),
             "astar" => Ok(Algorithm::Astar),
-            _ => Err(format!(
-                "unknown search `{s}`: expected `lama`, `lazy-ff` or `astar`"
-            )),
+            _ => Err(UnknownSearch(s.to_string())),
         }
     }
 }

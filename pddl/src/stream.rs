@@ -72,6 +72,8 @@ pub struct StreamFile {
     pub rules: Vec<RuleDecl>,
     /// Where it was read from.
     pub source: Arc<Source>,
+    /// What was repaired while reading (a `:function` with no domain), located.
+    pub warnings: Vec<String>,
 }
 
 impl StreamFile {

@@ -62,6 +62,14 @@ pub enum RobotError {
         /// The operating system's message.
         message: String,
     },
+    /// An output file or folder could not be written.
+    #[error("{path}: cannot write: {message}")]
+    Write {
+        /// The path.
+        path: String,
+        /// Why.
+        message: String,
+    },
     /// A data file (such as an inverse-reachability map) is malformed.
     #[error("{path}: {message}")]
     Data {

@@ -248,7 +248,7 @@ impl InverseReachability {
         let tmp = path.with_extension("tmp");
         std::fs::write(&tmp, &out)
             .and_then(|()| std::fs::rename(&tmp, path))
-            .map_err(|e| RobotError::Io {
+            .map_err(|e| RobotError::Write {
                 path: path.display().to_string(),
                 message: e.to_string(),
             })

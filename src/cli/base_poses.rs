@@ -2,7 +2,7 @@
 //! the naive annulus on the same grasps of the same scenes.
 
 use super::CliError;
-use super::output::{emit, write_atomic};
+use super::output::ReportArgs;
 use clap::Args;
 use migu_tamp::manipulation::{BasePoses, BaseSampler, grasps};
 use migu_tamp::scene::Scene;
@@ -19,9 +19,8 @@ pub struct BasePosesArgs {
     /// Seed of the annulus sampler and the IK restarts.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Write the results as JSON here.
-    #[arg(long)]
-    json: Option<PathBuf>,
+    #[command(flatten)]
+    report: ReportArgs,
 }
 
 #[derive(Debug, Default, Serialize)]
@@ -47,16 +46,16 @@ struct SamplerRow {
 /// Runs `migu bench base-poses`.
 pub fn run(a: &BasePosesArgs) -> Result<ExitCode, CliError> {
     let mut paths: Vec<PathBuf> = std::fs::read_dir(&a.dir)
-        .map_err(|e| CliError::Input(format!("{}: {e}", a.dir.display())))?
+        .map_err(|e| CliError::read(&a.dir, e))?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|x| x == "json"))
         .collect();
     paths.sort();
     if paths.is_empty() {
-        return Err(CliError::Input(format!(
-            "{}: no scene files (*.json)",
-            a.dir.display()
-        )));
+        return Err(CliError::invalid(
+            a.dir.display(),
+            "no scene files (*.json) in this folder",
+        ));
     }
     let samplers = [BaseSampler::Irm, BaseSampler::Annulus];
     let mut rows: Vec<SamplerRow> = samplers.iter().map(|_| SamplerRow::default()).collect();
@@ -109,13 +108,9 @@ pub fn run(a: &BasePosesArgs) -> Result<ExitCode, CliError> {
             100.0 * share(row.usable, row.reached),
         ));
     }
-    emit(&table);
-    if let Some(p) = &a.json {
-        let json = serde_json::to_string_pretty(&serde_json::json!({
-            "scenes": paths.len(), "seed": a.seed, "irm": rows[0], "annulus": rows[1],
-        }))
-        .map_err(|e| CliError::Input(e.to_string()))?;
-        write_atomic(p, format!("{json}\n").as_bytes())?;
-    }
+    let report = serde_json::json!({
+        "scenes": paths.len(), "seed": a.seed, "irm": rows[0], "annulus": rows[1],
+    });
+    a.report.report(&report, || table)?;
     Ok(ExitCode::SUCCESS)
 }

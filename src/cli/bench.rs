@@ -2,7 +2,8 @@
 //! under the same limits, each plan validated; a table per domain and optional JSON.
 
 use super::CliError;
-use super::output::write_atomic;
+use super::contract::{self, NO_RESULT};
+use super::output::ReportArgs;
 use super::pddl::{domain_for, load_domain, load_problem};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -20,18 +21,17 @@ use std::time::{Duration, Instant};
 pub struct BenchArgs {
     /// A folder of domains: `domain.pddl` beside problems, or `pNN-domain.pddl` per problem.
     dir: PathBuf,
-    /// Time limit per problem, seconds.
-    #[arg(long, default_value_t = 60.0, value_name = "S")]
+    /// Time limit per problem (s), positive and finite.
+    #[arg(long, value_name = "SECONDS", default_value_t = contract::DEFAULT_TIME_LIMIT, value_parser = contract::seconds)]
     time_limit: f64,
-    /// Problems run at once.
-    #[arg(long, default_value_t = 1, value_name = "N")]
+    /// Problems run at once (at least 1).
+    #[arg(long, default_value_t = 1, value_name = "N", value_parser = contract::jobs)]
     jobs: usize,
     /// Search algorithm.
     #[arg(long, default_value = "lama")]
     search: Algorithm,
-    /// Write the results as JSON.
-    #[arg(long, value_name = "OUT")]
-    json: Option<PathBuf>,
+    #[command(flatten)]
+    report: ReportArgs,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -71,8 +71,7 @@ fn collect(dir: &Path) -> Result<Vec<(String, PathBuf, PathBuf)>, CliError> {
     let mut out = Vec::new();
     let mut stack = vec![dir.to_path_buf()];
     while let Some(d) = stack.pop() {
-        let entries =
-            std::fs::read_dir(&d).map_err(|e| CliError::Input(format!("{}: {e}", d.display())))?;
+        let entries = std::fs::read_dir(&d).map_err(|e| CliError::read(&d, e))?;
         let mut files = Vec::new();
         for e in entries.flatten() {
             let p = e.path();
@@ -156,6 +155,15 @@ fn run_one(
         Algorithm::Astar => "astar",
     };
     let start = Instant::now();
+    // The child's JSON report goes to a file: a pipe left unread while it runs could fill.
+    let report = match std::fs::File::create(&stats_path) {
+        Ok(f) => f,
+        Err(e) => {
+            res.status = "error".into();
+            res.message = Some(format!("{}: {e}", stats_path.display()));
+            return res;
+        }
+    };
     let child = Command::new(exe)
         .args(["pddl", "plan"])
         .arg(domain)
@@ -168,9 +176,8 @@ fn run_one(
             "--out",
         ])
         .arg(&plan_path)
-        .arg("--stats-json")
-        .arg(&stats_path)
-        .stdout(Stdio::null())
+        .arg("--json")
+        .stdout(Stdio::from(report))
         .stderr(Stdio::piped())
         .spawn();
     let mut child = match child {
@@ -252,20 +259,14 @@ fn validate_plan(domain: &Path, problem: &Path, plan: &Path) -> Result<(usize, u
 
 /// Runs the benchmark.
 pub fn run_bench(args: &BenchArgs) -> Result<ExitCode, CliError> {
-    if !(args.time_limit.is_finite() && args.time_limit > 0.0) {
-        return Err(CliError::Input(format!(
-            "--time-limit must be a positive number of seconds, got {}",
-            args.time_limit
-        )));
-    }
     let problems = collect(&args.dir)?;
     if problems.is_empty() {
-        return Err(CliError::Input(format!(
-            "{}: no problems found (expected domain.pddl beside problem files)",
-            args.dir.display()
-        )));
+        return Err(CliError::invalid(
+            args.dir.display(),
+            "no problems found (expected domain.pddl beside problem files)",
+        ));
     }
-    let exe = std::env::current_exe().map_err(|e| CliError::Input(e.to_string()))?;
+    let exe = std::env::current_exe().map_err(|e| CliError::read(Path::new("migu"), e))?;
     let tmp = std::env::temp_dir().join(format!("migu-bench-{}", std::process::id()));
     std::fs::create_dir_all(&tmp).map_err(|e| CliError::Output {
         path: tmp.display().to_string(),
@@ -277,9 +278,8 @@ pub fn run_bench(args: &BenchArgs) -> Result<ExitCode, CliError> {
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.jobs.max(1))
-        .build()
-        .map_err(|e| CliError::Input(e.to_string()))?;
+        .num_threads(args.jobs)
+        .build()?;
     let results: Vec<ProblemResult> = pool.install(|| {
         problems
             .par_iter()
@@ -344,7 +344,6 @@ pub fn run_bench(args: &BenchArgs) -> Result<ExitCode, CliError> {
         "total: {solved} of {total} solved and valid ({:.1}%), {invalid} invalid plans\n",
         100.0 * solved as f64 / total as f64
     );
-    super::output::emit(&table);
     for r in results.iter().filter(|r| r.message.is_some()) {
         eprintln!(
             "{}/{}: {}: {}",
@@ -354,19 +353,15 @@ pub fn run_bench(args: &BenchArgs) -> Result<ExitCode, CliError> {
             r.message.as_deref().unwrap_or("")
         );
     }
-    if let Some(out) = &args.json {
-        let report = Report {
-            search: args.search,
-            time_limit_s: args.time_limit,
-            domains,
-            problems: results,
-        };
-        let json =
-            serde_json::to_vec_pretty(&report).map_err(|e| CliError::Input(e.to_string()))?;
-        write_atomic(out, &json)?;
-    }
+    let report = Report {
+        search: args.search,
+        time_limit_s: args.time_limit,
+        domains,
+        problems: results,
+    };
+    args.report.report(&report, || table)?;
     Ok(if invalid > 0 {
-        ExitCode::from(1)
+        ExitCode::from(NO_RESULT)
     } else {
         ExitCode::SUCCESS
     })

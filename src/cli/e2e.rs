@@ -3,11 +3,11 @@
 //! planning table.
 
 use super::CliError;
-use super::ground::{Answer, CliAnswers, NoiseArgs, QUESTION_UNANSWERED, describe, warn_unread};
-use super::output::{emit, write_atomic};
+use super::contract::{self, NO_RESULT, QUESTION_UNANSWERED};
+use super::ground::{Answer, CliAnswers, NoiseArgs, describe, warn_unread};
+use super::output::ReportArgs;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use migu::e2e::E2eError;
 use migu::e2e::bench::{evaluate, table};
 use migu::e2e::contract::bind;
 use migu::e2e::llm::LlmConfig;
@@ -23,25 +23,16 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
 
-impl From<E2eError> for CliError {
-    fn from(e: E2eError) -> Self {
-        match e {
-            E2eError::Tamp(t) => CliError::Tamp(t),
-            other => CliError::Input(other.to_string()),
-        }
-    }
-}
-
 /// Planner settings shared by `run` and `bench e2e`.
 #[derive(Debug, Clone, Args)]
 pub struct PlannerArgs {
     /// Seed of every sampler.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Planning time limit (s).
-    #[arg(long, default_value_t = 30.0, value_parser = super::ground::positive)]
+    /// Planning time limit (s), positive and finite.
+    #[arg(long, value_name = "SECONDS", default_value_t = contract::DEFAULT_TIME_LIMIT, value_parser = contract::seconds)]
     time_limit: f64,
-    /// `adaptive` (default) or `incremental`.
+    /// `adaptive` or `incremental`.
     #[arg(long, default_value = "adaptive")]
     algorithm: SolverAlgorithm,
     /// Base-pose candidates in the mobile domain: `irm` or `annulus`.
@@ -50,7 +41,8 @@ pub struct PlannerArgs {
 }
 
 impl PlannerArgs {
-    fn solver(&self) -> SolverConfig {
+    /// The solver's settings.
+    pub fn solver(&self) -> SolverConfig {
         SolverConfig {
             seed: self.seed,
             algorithm: self.algorithm,
@@ -59,7 +51,8 @@ impl PlannerArgs {
         }
     }
 
-    fn planning(&self) -> PlanningOptions {
+    /// The manipulation streams' settings.
+    pub fn planning(&self) -> PlanningOptions {
         PlanningOptions {
             base_sampler: self.base_sampler,
         }
@@ -78,12 +71,9 @@ pub struct RunArgs {
     /// terminal, questions left are asked there.
     #[arg(long)]
     answer: Vec<Answer>,
-    /// Write the report (belief, decision, questions, goal, plan) as JSON here.
-    #[arg(long)]
-    out: Option<PathBuf>,
-    /// Print the report as JSON on stdout instead of the summary.
-    #[arg(long)]
-    json: bool,
+    /// The report (belief, decision, questions, goal, plan) as JSON.
+    #[command(flatten)]
+    report: ReportArgs,
     #[command(flatten)]
     planner: PlannerArgs,
     #[command(flatten)]
@@ -115,14 +105,10 @@ pub fn run_command(a: &RunArgs) -> Result<ExitCode, CliError> {
     };
     let mut answers = CliAnswers::new(&a.answer);
     let report = run(&scene, &obs, &options, &mut answers)?;
-    let json = serde_json::to_string_pretty(&report).map_err(|e| CliError::Input(e.to_string()))?;
-    if let Some(path) = &a.out {
-        write_atomic(path, format!("{json}\n").as_bytes())?;
-    }
-    if a.json {
-        emit(&format!("{json}\n"));
-    } else {
+    if !a.report.json {
         warn_unread(&report.detail);
+    }
+    a.report.report(&report, || {
         let mut text = describe(&report.detail);
         if let Some(goal) = &report.goal {
             for (name, p) in &goal.points {
@@ -157,8 +143,8 @@ pub fn run_command(a: &RunArgs) -> Result<ExitCode, CliError> {
             "time: grounding {:.3} s, planning {:.3} s\n",
             report.timing.grounding_s, report.timing.planning_s
         );
-        emit(&text);
-    }
+        text
+    })?;
     Ok(match report.status {
         RunStatus::Planned => ExitCode::SUCCESS,
         RunStatus::Question => {
@@ -168,7 +154,7 @@ pub fn run_command(a: &RunArgs) -> Result<ExitCode, CliError> {
             );
             ExitCode::from(QUESTION_UNANSWERED)
         }
-        _ => ExitCode::from(1),
+        _ => ExitCode::from(NO_RESULT),
     })
 }
 
@@ -204,14 +190,16 @@ pub struct RenderArgs {
 /// Checks the simulated VLM's informativeness (0 to 1) and the person's bias (±45°).
 pub fn check_person(informativeness: f64, vertical_bias_deg: f64) -> Result<(), CliError> {
     if !(0.0..=1.0).contains(&informativeness) {
-        return Err(CliError::Input(format!(
-            "--informativeness: expected a number in [0, 1], got {informativeness}"
-        )));
+        return Err(CliError::invalid(
+            "--informativeness",
+            format!("expected a number in [0, 1], got {informativeness}"),
+        ));
     }
     if !vertical_bias_deg.is_finite() || vertical_bias_deg.abs() > 45.0 {
-        return Err(CliError::Input(format!(
-            "--vertical-bias-deg: expected degrees within ±45, got {vertical_bias_deg}"
-        )));
+        return Err(CliError::invalid(
+            "--vertical-bias-deg",
+            format!("expected degrees within ±45, got {vertical_bias_deg}"),
+        ));
     }
     Ok(())
 }
@@ -247,11 +235,10 @@ pub fn render_command(a: &RenderArgs) -> Result<ExitCode, CliError> {
 pub struct BenchE2eArgs {
     /// Folder searched for tasks (folders with observation.json and truth.json).
     dir: PathBuf,
-    /// Write the table and every run as JSON here.
-    #[arg(long)]
-    json: Option<PathBuf>,
-    /// Tasks run in parallel.
-    #[arg(long, default_value_t = 1)]
+    #[command(flatten)]
+    report: ReportArgs,
+    /// Tasks run in parallel (at least 1).
+    #[arg(long, default_value_t = 1, value_parser = contract::jobs)]
     jobs: usize,
     #[command(flatten)]
     planner: PlannerArgs,
@@ -261,9 +248,6 @@ pub struct BenchE2eArgs {
 
 /// Runs `migu bench e2e`.
 pub fn bench_e2e(a: &BenchE2eArgs) -> Result<ExitCode, CliError> {
-    if a.jobs == 0 {
-        return Err(CliError::Input("--jobs: expected at least 1".into()));
-    }
     let tasks = Task::find(&a.dir)?;
     let bar = ProgressBar::new(tasks.len() as u64);
     bar.set_style(
@@ -283,10 +267,13 @@ pub fn bench_e2e(a: &BenchE2eArgs) -> Result<ExitCode, CliError> {
         &|| bar.inc(1),
     )?;
     bar.finish_and_clear();
-    emit(&table(&r));
-    if let Some(p) = &a.json {
-        let json = serde_json::to_string_pretty(&r).map_err(|e| CliError::Input(e.to_string()))?;
-        write_atomic(p, format!("{json}\n").as_bytes())?;
-    }
-    Ok(ExitCode::SUCCESS)
+    a.report.report(&r, || table(&r))?;
+    // The variants' failures are the measurement; a plan the replay rejects is a bug.
+    Ok(match r.replay_failures() {
+        0 => ExitCode::SUCCESS,
+        n => {
+            eprintln!("{n} plans failed the independent replay");
+            ExitCode::from(NO_RESULT)
+        }
+    })
 }

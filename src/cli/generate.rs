@@ -1,7 +1,8 @@
 //! `migu generate`: randomised planning scenes.
 
 use super::CliError;
-use super::output::write_atomic;
+use super::contract;
+use super::output::{write_atomic, write_json};
 use clap::{Args, Subcommand};
 use migu_tamp::mobile::{ShelfPickOptions, shelf_pick};
 use std::path::PathBuf;
@@ -22,10 +23,10 @@ pub enum GenerateCommand {
 #[derive(Debug, Args)]
 pub struct E2eArgs {
     /// Tasks to write.
-    #[arg(long, default_value_t = 100)]
+    #[arg(long, default_value_t = 100, value_parser = contract::count)]
     count: usize,
     /// Seed of the set (the same seed, the same tasks).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 0)]
     seed: u64,
     /// How informative the simulated VLM is, 0 to 1.
     #[arg(long, default_value_t = migu::render::RenderOptions::default().informativeness)]
@@ -42,10 +43,10 @@ pub struct E2eArgs {
 #[derive(Debug, Args)]
 pub struct ShelfPickArgs {
     /// Instances to write.
-    #[arg(long, default_value_t = 100)]
+    #[arg(long, default_value_t = 100, value_parser = contract::count)]
     count: usize,
     /// Seed of the set (the same seed, the same scenes).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 0)]
     seed: u64,
     /// Folder the scenes are written to (made if missing).
     #[arg(long)]
@@ -64,12 +65,7 @@ pub fn run(cmd: GenerateCommand) -> Result<ExitCode, CliError> {
     })?;
     for k in 0..a.count {
         let scene = shelf_pick(a.seed, k, &ShelfPickOptions::default())?;
-        let json =
-            serde_json::to_string_pretty(&scene).map_err(|e| CliError::Input(e.to_string()))?;
-        write_atomic(
-            &a.out.join(format!("shelf_pick_{k:03}.json")),
-            format!("{json}\n").as_bytes(),
-        )?;
+        write_json(&a.out.join(format!("shelf_pick_{k:03}.json")), &scene)?;
     }
     eprintln!(
         "{}: {} shelf-pick scenes (seed {})",
@@ -100,9 +96,7 @@ fn e2e(a: &E2eArgs) -> Result<ExitCode, CliError> {
             else {
                 continue;
             };
-            let text =
-                serde_json::to_string_pretty(&scene).map_err(|e| CliError::Input(e.to_string()))?;
-            write_atomic(&scene_path, format!("{text}\n").as_bytes())?;
+            write_json(&scene_path, &scene)?;
             let mut options = RenderOptions {
                 seed: a
                     .seed
@@ -117,23 +111,24 @@ fn e2e(a: &E2eArgs) -> Result<ExitCode, CliError> {
             };
             scene.goal = r.truth.goal.clone();
             scene.points = r.truth.points.clone();
-            let text =
-                serde_json::to_string_pretty(&scene).map_err(|e| CliError::Input(e.to_string()))?;
-            write_atomic(&scene_path, format!("{text}\n").as_bytes())?;
+            write_json(&scene_path, &scene)?;
             let truth = migu::e2e::truth::Truth {
                 kind: Some(kind.clone()),
                 ..r.truth
             };
-            let text = serde_json::to_string(&truth).map_err(|e| CliError::Input(e.to_string()))?;
-            write_atomic(&dir.join("truth.json"), text.as_bytes())?;
+            write_atomic(
+                &dir.join("truth.json"),
+                serde_json::to_string(&truth)?.as_bytes(),
+            )?;
             *kinds.entry(kind).or_default() += 1;
             done = true;
             break;
         }
         if !done {
-            return Err(CliError::Input(format!(
-                "task {k}: no draw of 50 could be rendered"
-            )));
+            return Err(CliError::invalid(
+                dir.display(),
+                format!("task {k}: no draw of 50 could be rendered"),
+            ));
         }
     }
     let summary: Vec<String> = kinds.iter().map(|(k, n)| format!("{k} {n}")).collect();

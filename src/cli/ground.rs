@@ -1,7 +1,8 @@
 //! `migu ground OBSERVATION.json`: belief, decision and the question, or the goal.
 
 use super::CliError;
-use super::output::emit;
+use super::contract::{self, NO_RESULT, QUESTION_UNANSWERED, positive};
+use super::output::ReportArgs;
 use clap::{Args, ValueEnum};
 use migu_grounding::decision::{Decision, Query};
 use migu_grounding::generate::Person;
@@ -35,11 +36,11 @@ pub struct GroundArgs {
     /// Answers to clarification questions, in the order they are asked (repeatable).
     #[arg(long)]
     answer: Vec<Answer>,
-    /// Print the belief per candidate, the decision and the goal as JSON.
+    /// The belief per candidate, the decision and the goal as JSON.
+    #[command(flatten)]
+    report: ReportArgs,
+    /// In the JSON report, also the spatial belief over every masked pixel.
     #[arg(long)]
-    json: bool,
-    /// With `--json`, also the spatial belief over every masked pixel.
-    #[arg(long, requires = "json")]
     spatial: bool,
     #[command(flatten)]
     noise: NoiseArgs,
@@ -65,20 +66,6 @@ impl NoiseArgs {
     }
 }
 
-pub fn positive(s: &str) -> Result<f64, String> {
-    match s.parse::<f64>() {
-        Ok(x) if x.is_finite() && x > 0.0 => Ok(x),
-        Ok(x) => Err(format!("expected a positive number, got {x}")),
-        Err(e) => Err(format!("expected a positive number: {e}")),
-    }
-}
-
-impl From<migu_grounding::GroundingError> for CliError {
-    fn from(e: migu_grounding::GroundingError) -> Self {
-        CliError::Input(e.to_string())
-    }
-}
-
 /// The benchmark subcommands of `migu ground`.
 #[derive(Debug, clap::Subcommand)]
 pub enum GroundCommand {
@@ -88,10 +75,10 @@ pub enum GroundCommand {
         #[arg(long)]
         out: PathBuf,
         /// Number of scenarios.
-        #[arg(long, default_value_t = 100)]
+        #[arg(long, default_value_t = 100, value_parser = contract::count)]
         count: usize,
         /// Seed.
-        #[arg(long, default_value_t = 1)]
+        #[arg(long, default_value_t = 0)]
         seed: u64,
         /// The simulated person's systematic upward pointing error (degrees).
         #[arg(long, default_value_t = Person::default().vertical_bias_deg, allow_negative_numbers = true)]
@@ -101,9 +88,8 @@ pub enum GroundCommand {
     Bench {
         /// The benchmark folder.
         dir: PathBuf,
-        /// Write the results as JSON.
-        #[arg(long)]
-        json: Option<PathBuf>,
+        #[command(flatten)]
+        report: ReportArgs,
         #[command(flatten)]
         noise: NoiseArgs,
     },
@@ -119,9 +105,10 @@ pub fn run(a: &GroundArgs) -> Result<ExitCode, CliError> {
             vertical_bias_deg,
         }) => {
             if !vertical_bias_deg.is_finite() || vertical_bias_deg.abs() > 45.0 {
-                return Err(CliError::Input(format!(
-                    "--vertical-bias-deg: expected degrees within ±45, got {vertical_bias_deg}"
-                )));
+                return Err(CliError::invalid(
+                    "--vertical-bias-deg",
+                    format!("expected degrees within ±45, got {vertical_bias_deg}"),
+                ));
             }
             let person = Person {
                 vertical_bias_deg: *vertical_bias_deg,
@@ -130,29 +117,25 @@ pub fn run(a: &GroundArgs) -> Result<ExitCode, CliError> {
             eprintln!("wrote {count} scenarios to {}", out.display());
             return Ok(ExitCode::SUCCESS);
         }
-        Some(GroundCommand::Bench { dir, json, noise }) => {
+        Some(GroundCommand::Bench { dir, report, noise }) => {
             let r = migu_grounding::bench::evaluate(dir, &noise.noise())?;
-            emit(&format!(
-                "{} scenarios\n{}\n{}",
-                r.scenarios,
-                migu_grounding::bench::table(&r.variants),
-                migu_grounding::bench::kind_table(&r)
-            ));
-            if let Some(path) = json {
-                let v = serde_json::to_value(&r).map_err(|e| CliError::Input(e.to_string()))?;
-                super::output::write_atomic(
-                    path,
-                    serde_json::to_string_pretty(&v)
-                        .map_err(|e| CliError::Input(e.to_string()))?
-                        .as_bytes(),
-                )?;
-            }
+            report.report(&r, || {
+                format!(
+                    "{} scenarios\n{}\n{}",
+                    r.scenarios,
+                    migu_grounding::bench::table(&r.variants),
+                    migu_grounding::bench::kind_table(&r)
+                )
+            })?;
             return Ok(ExitCode::SUCCESS);
         }
         None => {}
     }
     let Some(path) = &a.observation else {
-        return Err(CliError::Input("expected an observation file".into()));
+        return Err(CliError::invalid(
+            "OBSERVATION",
+            "expected an observation file",
+        ));
     };
     let obs = Observation::load(path)?;
     if let Some(name) = &obs.camera.scene_camera {
@@ -167,14 +150,8 @@ pub fn run(a: &GroundArgs) -> Result<ExitCode, CliError> {
     let mut answers = CliAnswers::new(&a.answer);
     let g = ground(&obs, &settings, &mut answers)?;
     warn_unread(&g);
-    if a.json {
-        let summary = GroundingSummary::new(&obs, &g, a.spatial);
-        let text =
-            serde_json::to_string_pretty(&summary).map_err(|e| CliError::Input(e.to_string()))?;
-        emit(&format!("{text}\n"));
-    } else {
-        emit(&describe(&g));
-    }
+    a.report
+        .report(&GroundingSummary::new(&obs, &g, a.spatial), || describe(&g))?;
     Ok(match &g.pending {
         Some(q) => {
             eprintln!(
@@ -183,14 +160,10 @@ pub fn run(a: &GroundArgs) -> Result<ExitCode, CliError> {
             );
             ExitCode::from(QUESTION_UNANSWERED)
         }
-        None if g.refused.is_some() => ExitCode::from(1),
+        None if g.refused.is_some() => ExitCode::from(NO_RESULT),
         None => ExitCode::SUCCESS,
     })
 }
-
-/// The exit code of `migu ground` and `migu run` when a question is asked and no answer is
-/// available (no `--answer` left, not on a terminal).
-pub const QUESTION_UNANSWERED: u8 = 3;
 
 /// Answers from `--answer` in order, then, on a terminal, from the person at it.
 pub struct CliAnswers {

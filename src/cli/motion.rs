@@ -2,7 +2,8 @@
 //! MotionBenchMaker benchmark.
 
 use super::CliError;
-use super::output::{emit, write_atomic};
+use super::contract::{self, NO_RESULT};
+use super::output::ReportArgs;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use migu_robots::Robot;
@@ -29,12 +30,11 @@ pub struct MotionPlanArgs {
     /// Seed.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Time limit (s).
-    #[arg(long, default_value_t = 5.0)]
+    /// Time limit (s), positive and finite.
+    #[arg(long, value_name = "SECONDS", default_value_t = contract::DEFAULT_TIME_LIMIT, value_parser = contract::seconds)]
     time_limit: f64,
-    /// Write the trajectory JSON here instead of stdout.
-    #[arg(long)]
-    out: Option<PathBuf>,
+    #[command(flatten)]
+    report: ReportArgs,
 }
 
 /// Runs `migu motion plan`.
@@ -43,9 +43,10 @@ pub fn motion_plan(a: &MotionPlanArgs) -> Result<ExitCode, CliError> {
     let robot = Robot::named(&scene.robot.name)?;
     let mut checker = Checker::new(&robot, &scene, &a.group)?;
     let goal_map: BTreeMap<String, f64> = serde_json::from_str(&a.goal).map_err(|e| {
-        CliError::Input(format!(
-            "--goal: expected an object of joint names to numbers: {e}"
-        ))
+        CliError::invalid(
+            "--goal",
+            format!("expected an object of joint names to numbers: {e}"),
+        )
     })?;
     let start = checker.start();
     let mut goal = start.clone();
@@ -56,40 +57,39 @@ pub fn motion_plan(a: &MotionPlanArgs) -> Result<ExitCode, CliError> {
             .iter()
             .position(|x| &x.name == name)
             .ok_or_else(|| {
-                CliError::Input(format!(
-                    "--goal: joint `{name}` is not in group `{}`",
-                    checker.group().name
-                ))
+                CliError::invalid(
+                    "--goal",
+                    format!("joint `{name}` is not in group `{}`", checker.group().name),
+                )
             })?;
         goal[k] = *v;
     }
     let opts = RrtOptions {
         seed: a.seed,
-        time_limit: Some(Duration::from_secs_f64(a.time_limit.max(0.0))),
+        time_limit: Some(Duration::from_secs_f64(a.time_limit)),
         ..RrtOptions::default()
     };
     match plan_with(&mut checker, &robot, &scene, &start, &[goal], &opts) {
         Ok(m) => {
-            let json = serde_json::to_string_pretty(&serde_json::json!({
+            let report = serde_json::json!({
                 "group": checker.group().name, "path": m.path, "trajectory": m.trajectory,
                 "duration_s": m.trajectory.duration(), "statistics": m.stats,
-            }))
-            .map_err(|e| CliError::Input(e.to_string()))?;
-            match &a.out {
-                Some(p) => write_atomic(p, format!("{json}\n").as_bytes())?,
-                None => emit(&format!("{json}\n")),
-            }
-            eprintln!(
-                "path of {} waypoints, {:.2} s long, planned in {:.1} ms",
-                m.path.len(),
-                m.trajectory.duration(),
-                m.stats.plan_seconds * 1e3
-            );
+            });
+            a.report.report(&report, || {
+                format!(
+                    "{}: path of {} waypoints for `{}`, {:.2} s long, planned in {:.1} ms; re-check passed\n",
+                    a.scene.display(),
+                    m.path.len(),
+                    checker.group().name,
+                    m.trajectory.duration(),
+                    m.stats.plan_seconds * 1e3
+                )
+            })?;
             Ok(ExitCode::SUCCESS)
         }
         Err(f) => {
-            eprintln!("no motion: {f}");
-            Ok(ExitCode::from(1))
+            eprintln!("{}: no motion: {f}", a.scene.display());
+            Ok(ExitCode::from(NO_RESULT))
         }
     }
 }
@@ -105,17 +105,16 @@ pub struct MbmArgs {
     /// Seed.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Time limit per problem (s).
-    #[arg(long, default_value_t = 1.0)]
+    /// Time limit per problem (s), positive and finite; a problem counts as solved within it.
+    #[arg(long, value_name = "SECONDS", default_value_t = contract::DEFAULT_TIME_LIMIT, value_parser = contract::seconds)]
     time_limit: f64,
     /// While the trees grow, check every N-th point of an edge's grid (and its end); the
     /// rest of a found path's points after. 1 checks every point at once.
     #[arg(long, default_value_t = RrtOptions::default().search_stride,
           value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
     search_stride: usize,
-    /// Write the results as JSON.
-    #[arg(long)]
-    json: Option<PathBuf>,
+    #[command(flatten)]
+    report: ReportArgs,
 }
 
 #[derive(Debug, Serialize)]
@@ -160,12 +159,15 @@ pub fn bench_mbm(a: &MbmArgs) -> Result<ExitCode, CliError> {
         .filter(|p| a.set.as_ref().is_none_or(|s| &p.set == s))
         .collect();
     if problems.is_empty() {
-        return Err(CliError::Input(format!(
-            "no problems{}",
-            a.set
-                .as_ref()
-                .map_or(String::new(), |s| format!(" in set `{s}`"))
-        )));
+        return Err(CliError::invalid(
+            a.file.display(),
+            format!(
+                "no problems{}",
+                a.set
+                    .as_ref()
+                    .map_or(String::new(), |s| format!(" in set `{s}`"))
+            ),
+        ));
     }
     let bar = ProgressBar::new(problems.len() as u64);
     bar.set_style(
@@ -281,12 +283,15 @@ pub fn bench_mbm(a: &MbmArgs) -> Result<ExitCode, CliError> {
         "work: {} configurations checked, {} sphere tests, {} exact queries, {} contacts proved by inscribed spheres\n",
         stats.configurations, stats.sphere_tests, stats.exact_tests, stats.inner_contacts
     );
-    emit(&table);
-    if let Some(out) = &a.json {
-        let json =
-            serde_json::to_vec_pretty(&serde_json::json!({ "sets": sets, "problems": rows }))
-                .map_err(|e| CliError::Input(e.to_string()))?;
-        write_atomic(out, &json)?;
-    }
-    Ok(ExitCode::SUCCESS)
+    let unsolved = rows.iter().filter(|r| r.valid && !r.solved).count();
+    let report = serde_json::json!({ "sets": sets, "problems": rows });
+    a.report.report(&report, || table)?;
+    // Every problem valid under the model should be solved within the limit.
+    Ok(match unsolved {
+        0 => ExitCode::SUCCESS,
+        n => {
+            eprintln!("{n} valid problems unsolved within {} s", a.time_limit);
+            ExitCode::from(NO_RESULT)
+        }
+    })
 }

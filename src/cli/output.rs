@@ -42,3 +42,50 @@ pub fn emit(text: &str) {
     let mut out = std::io::stdout().lock();
     let _ = out.write_all(text.as_bytes()).and_then(|()| out.flush());
 }
+
+/// Serialises `value` as pretty JSON with a final newline.
+pub fn to_json(value: &impl serde::Serialize) -> Result<String, CliError> {
+    Ok(format!("{}\n", serde_json::to_string_pretty(value)?))
+}
+
+/// Writes `value` as pretty JSON to `path`, whole or not at all.
+pub fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<(), CliError> {
+    write_atomic(path, to_json(value)?.as_bytes())
+}
+
+/// Prints `value` as pretty JSON on stdout.
+pub fn emit_json(value: &impl serde::Serialize) -> Result<(), CliError> {
+    emit(&to_json(value)?);
+    Ok(())
+}
+
+/// `--out PATH` and `--json`, as every command with a JSON result takes them.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ReportArgs {
+    /// Write the result as JSON here (whole or not at all).
+    #[arg(long, value_name = "PATH")]
+    pub out: Option<std::path::PathBuf>,
+    /// Print the result as JSON on stdout instead of the human summary.
+    #[arg(long)]
+    pub json: bool,
+}
+
+impl ReportArgs {
+    /// Writes `value` to `--out` if given, then prints it as JSON with `--json` or else the
+    /// summary `human` makes.
+    pub fn report(
+        &self,
+        value: &impl serde::Serialize,
+        human: impl FnOnce() -> String,
+    ) -> Result<(), CliError> {
+        if let Some(path) = &self.out {
+            write_json(path, value)?;
+        }
+        if self.json {
+            emit_json(value)
+        } else {
+            emit(&human());
+            Ok(())
+        }
+    }
+}

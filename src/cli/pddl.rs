@@ -2,7 +2,8 @@
 
 use super::CliError;
 use super::bench::{BenchArgs, run_bench};
-use super::output::write_atomic;
+use super::contract::{self, NO_RESULT};
+use super::output::{emit_json, write_atomic};
 use clap::{Args, Subcommand};
 use migu_pddl::plan::{format_plan, parse_plan};
 use migu_pddl::{Algorithm, PddlFile, SearchConfig, SearchOutcome, check, read_file, solve};
@@ -19,7 +20,7 @@ pub enum PddlCommand {
         #[arg(required = true)]
         files: Vec<PathBuf>,
     },
-    /// Find a plan; prints it in IPC format, its cost and statistics on stderr.
+    /// Find a plan; prints it in IPC format (statistics on stderr), or JSON with `--json`.
     Plan(PlanArgs),
     /// Check a plan against a domain and problem by re-simulating the lifted model.
     Validate {
@@ -45,18 +46,18 @@ pub struct PlanArgs {
     /// Search algorithm: lama (default), lazy-ff, or astar (optimal).
     #[arg(long, default_value = "lama")]
     search: Algorithm,
-    /// Time limit in seconds.
-    #[arg(long, value_name = "S")]
-    time_limit: Option<f64>,
+    /// Time limit (s), positive and finite.
+    #[arg(long, value_name = "SECONDS", default_value_t = contract::DEFAULT_TIME_LIMIT, value_parser = contract::seconds)]
+    time_limit: f64,
     /// Expansion limit.
     #[arg(long, value_name = "N")]
     max_expansions: Option<u64>,
-    /// Also write the plan to this file.
-    #[arg(long, value_name = "PLAN")]
+    /// Write the plan (IPC format) here.
+    #[arg(long, value_name = "PATH")]
     out: Option<PathBuf>,
-    /// Write the statistics as JSON to this file.
-    #[arg(long, value_name = "FILE")]
-    stats_json: Option<PathBuf>,
+    /// Print the outcome, the plan and the statistics as JSON instead of the plan text.
+    #[arg(long)]
+    json: bool,
 }
 
 /// Runs a `pddl` subcommand.
@@ -73,25 +74,39 @@ pub fn run(cmd: PddlCommand) -> Result<ExitCode, CliError> {
     }
 }
 
+/// Reads a PDDL file of any kind, printing what was repaired while reading on stderr.
+fn read(path: &Path) -> Result<PddlFile, CliError> {
+    let file = read_file(path)?;
+    let warnings = match &file {
+        PddlFile::Domain(d) => &d.warnings,
+        PddlFile::Stream(s) => &s.warnings,
+        PddlFile::Problem(_) => return Ok(file),
+    };
+    for w in warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok(file)
+}
+
 /// Reads a domain file (and refuses other kinds).
 pub fn load_domain(path: &Path) -> Result<migu_pddl::ast::Domain, CliError> {
-    match read_file(path)? {
+    match read(path)? {
         PddlFile::Domain(d) => Ok(d),
-        _ => Err(CliError::Input(format!(
-            "{}: expected a domain file `(define (domain ...))`",
-            path.display()
-        ))),
+        _ => Err(CliError::invalid(
+            path.display(),
+            "expected a domain file `(define (domain ...))`",
+        )),
     }
 }
 
 /// Reads a problem file (and refuses other kinds).
 pub fn load_problem(path: &Path) -> Result<migu_pddl::ast::Problem, CliError> {
-    match read_file(path)? {
+    match read(path)? {
         PddlFile::Problem(p) => Ok(p),
-        _ => Err(CliError::Input(format!(
-            "{}: expected a problem file `(define (problem ...))`",
-            path.display()
-        ))),
+        _ => Err(CliError::invalid(
+            path.display(),
+            "expected a problem file `(define (problem ...))`",
+        )),
     }
 }
 
@@ -115,7 +130,7 @@ pub fn domain_for(problem: &Path) -> Option<PathBuf> {
 fn parse(files: &[PathBuf]) -> Result<ExitCode, CliError> {
     let mut parsed = Vec::new();
     for f in files {
-        parsed.push((f, read_file(f)?));
+        parsed.push((f, read(f)?));
     }
     let given_domain = parsed.iter().rev().find_map(|(_, p)| match p {
         PddlFile::Domain(d) => Some(d.clone()),
@@ -202,27 +217,18 @@ fn plan(args: &PlanArgs) -> Result<ExitCode, CliError> {
             )
         }
     };
-    if let Some(t) = args.time_limit {
-        if !(t.is_finite() && t > 0.0) {
-            return Err(CliError::Input(format!(
-                "--time-limit must be a positive number of seconds, got {t}"
-            )));
-        }
-    }
     let cfg = SearchConfig {
         algorithm: args.search,
-        time_limit: args.time_limit.map(Duration::from_secs_f64),
+        time_limit: Some(Duration::from_secs_f64(args.time_limit)),
         max_expansions: args.max_expansions,
     };
     let parse_seconds = parse_start.elapsed().as_secs_f64();
     let solution = solve(&domain, &problem, &cfg)?;
     let s = &solution.statistics;
-    if let Some(path) = &args.stats_json {
-        let mut value =
-            serde_json::to_value(&solution).map_err(|e| CliError::Input(e.to_string()))?;
+    if args.json {
+        let mut value = serde_json::to_value(&solution)?;
         value["statistics"]["parse_seconds"] = serde_json::json!(parse_seconds);
-        let json = serde_json::to_vec_pretty(&value).map_err(|e| CliError::Input(e.to_string()))?;
-        write_atomic(path, &json)?;
+        emit_json(&value)?;
     }
     let stats_line = format!(
         "facts {} (+{} derived), operators {}, axioms {}, expansions {}, evaluations {}, generated {}, parse {:.3}s, ground {:.3}s, search {:.3}s",
@@ -243,9 +249,11 @@ fn plan(args: &PlanArgs) -> Result<ExitCode, CliError> {
                 && solution.cost() == Some(steps.len() as u64)
                 && !uses_costs(&domain, &problem);
             let text = format_plan(steps, *cost, unit);
-            super::output::emit(&text);
             if let Some(out) = &args.out {
                 write_atomic(out, text.as_bytes())?;
+            }
+            if !args.json {
+                super::output::emit(&text);
             }
             eprintln!("plan length {}, cost {cost}", steps.len());
             eprintln!("{stats_line}");
@@ -262,7 +270,7 @@ fn plan(args: &PlanArgs) -> Result<ExitCode, CliError> {
             };
             eprintln!("{why}");
             eprintln!("{stats_line}");
-            Ok(ExitCode::from(1))
+            Ok(ExitCode::from(NO_RESULT))
         }
     }
 }
@@ -274,8 +282,7 @@ fn uses_costs(domain: &migu_pddl::ast::Domain, problem: &migu_pddl::ast::Problem
 fn validate(domain: &Path, problem: &Path, plan: &Path) -> Result<ExitCode, CliError> {
     let d = load_domain(domain)?;
     let p = load_problem(problem)?;
-    let text = std::fs::read_to_string(plan)
-        .map_err(|e| CliError::Input(format!("{}: {e}", plan.display())))?;
+    let text = std::fs::read_to_string(plan).map_err(|e| CliError::read(plan, e))?;
     let steps = parse_plan(&plan.display().to_string(), &text)?;
     match migu_pddl::validate::validate(&d, &p, &steps)? {
         Ok(v) => {
@@ -284,7 +291,7 @@ fn validate(domain: &Path, problem: &Path, plan: &Path) -> Result<ExitCode, CliE
         }
         Err(why) => {
             super::output::emit(&format!("invalid: {why}\n"));
-            Ok(ExitCode::from(1))
+            Ok(ExitCode::from(NO_RESULT))
         }
     }
 }

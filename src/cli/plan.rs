@@ -1,10 +1,14 @@
 //! `migu plan` and `migu suite`: the TAMP solver on scenes of the tabletop and mobile domains.
 
 use super::CliError;
-use super::output::{emit, write_atomic};
-use clap::Args;
+use super::contract::{self, NO_RESULT};
+use super::e2e::PlannerArgs;
+use super::output::{ReportArgs, emit_json};
+use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
-use migu_tamp::manipulation::{BaseSampler, PlanningOptions, SceneOutcome, plan_scene};
+use migu_tamp::manipulation::{
+    BaseSampler, PlanningOptions, SceneOutcome, ScenePlan, Value, plan_scene,
+};
 use migu_tamp::scene::Scene;
 use migu_tamp::solver::{SolverAlgorithm, SolverConfig};
 use rayon::prelude::*;
@@ -21,22 +25,10 @@ const DEMO: &str = include_str!("../../domains/tabletop/scenes/01_pick_place.jso
 pub struct PlanArgs {
     /// The scene file; without it, a built-in demo (pick a bottle, place it on the left).
     scene: Option<PathBuf>,
-    /// Seed of every sampler.
-    #[arg(long, default_value_t = 0)]
-    seed: u64,
-    /// Time limit (s).
-    #[arg(long, default_value_t = 60.0)]
-    time_limit: f64,
-    /// `adaptive` (default) or `incremental`.
-    #[arg(long, default_value = "adaptive")]
-    algorithm: SolverAlgorithm,
-    /// Write the plan JSON here instead of stdout.
-    #[arg(long)]
-    out: Option<PathBuf>,
-    /// Base-pose candidates in the mobile domain: `irm` (the inverse-reachability map) or
-    /// `annulus` (uniform around the object, the naive baseline).
-    #[arg(long, default_value = "irm")]
-    base_sampler: BaseSampler,
+    #[command(flatten)]
+    report: ReportArgs,
+    #[command(flatten)]
+    planner: PlannerArgs,
 }
 
 fn load(path: Option<&Path>) -> Result<(String, Scene), CliError> {
@@ -50,58 +42,93 @@ fn config(seed: u64, time_limit: f64, algorithm: SolverAlgorithm) -> SolverConfi
     SolverConfig {
         seed,
         algorithm,
-        time_limit: Duration::from_secs_f64(time_limit.max(0.0)),
+        time_limit: Duration::from_secs_f64(time_limit),
         ..Default::default()
     }
+}
+
+/// A plan one action a line, each argument with a value in a few words, then the statistics.
+fn describe(name: &str, p: &ScenePlan, seconds: f64) -> String {
+    let mut out = format!(
+        "{name}: plan of {} steps in the {} domain, cost {}\n",
+        p.steps.len(),
+        p.domain,
+        p.cost
+    );
+    for (i, s) in p.steps.iter().enumerate() {
+        // Configurations are long vectors: the JSON has them; the line names the rest.
+        let key: Vec<String> = s
+            .args
+            .iter()
+            .filter_map(|a| s.values.get(a).map(|v| (a, v)))
+            .filter(|(_, v)| !matches!(v, Value::Conf { .. }))
+            .map(|(a, v)| format!("{a} {}", v.summary()))
+            .collect();
+        out += &format!(
+            "{:3}. ({} {})   {}\n",
+            i + 1,
+            s.action,
+            s.args.join(" "),
+            key.join("; ")
+        );
+    }
+    out += &format!(
+        "solved in {seconds:.3} s: {} searches, {} skeletons, {} stream calls; replay passed\n",
+        p.statistics.searches,
+        p.statistics.skeletons,
+        p.statistics
+            .evaluations
+            .values()
+            .map(|e| e.0)
+            .sum::<usize>()
+    );
+    out
 }
 
 /// Runs `migu plan`: exit 0 with a plan, 1 without one.
 pub fn plan(a: &PlanArgs) -> Result<ExitCode, CliError> {
     let (name, scene) = load(a.scene.as_deref())?;
     let t = Instant::now();
-    let options = PlanningOptions {
-        base_sampler: a.base_sampler,
-    };
-    let outcome = plan_scene(&scene, &config(a.seed, a.time_limit, a.algorithm), &options)
-        .map_err(|e| CliError::Input(format!("{name}: {e}")))?;
-    match outcome {
+    let solver = a.planner.solver();
+    let outcome = plan_scene(&scene, &solver, &a.planner.planning()).map_err(|e| match e {
+        // A scene refused as planned (its start in collision, say) names its file.
+        migu_tamp::TampError::Query(why) => CliError::invalid(&name, why),
+        other => CliError::Tamp(other),
+    })?;
+    let seconds = t.elapsed().as_secs_f64();
+    let (report, code) = match &outcome {
         SceneOutcome::Plan(p) => {
-            let json = serde_json::to_string_pretty(&serde_json::json!({
-                "scene": name, "domain": p.domain, "algorithm": a.algorithm, "seed": a.seed,
+            let json = serde_json::json!({
+                "scene": name, "status": "planned", "domain": p.domain,
+                "algorithm": solver.algorithm, "seed": solver.seed,
                 "steps": p.steps, "cost": p.cost, "statistics": p.statistics,
                 "replay": "passed",
-            }))
-            .map_err(|e| CliError::Input(e.to_string()))?;
-            match &a.out {
-                Some(o) => write_atomic(o, format!("{json}\n").as_bytes())?,
-                None => emit(&format!("{json}\n")),
-            }
-            eprintln!(
-                "{name}: plan of {} steps in {:.3} s ({} searches, {} stream calls); replay passed",
-                p.steps.len(),
-                t.elapsed().as_secs_f64(),
-                p.statistics.searches,
-                p.statistics
-                    .evaluations
-                    .values()
-                    .map(|e| e.0)
-                    .sum::<usize>()
-            );
-            Ok(ExitCode::SUCCESS)
+            });
+            (json, ExitCode::SUCCESS)
         }
         SceneOutcome::NoPlan(f) => {
-            eprintln!(
-                "{name}: no plan ({:.3} s): {}",
-                t.elapsed().as_secs_f64(),
-                f.reason
-            );
-            Ok(ExitCode::from(1))
+            eprintln!("{name}: no plan ({seconds:.3} s): {}", f.reason);
+            let json = serde_json::json!({
+                "scene": name, "status": "no_plan", "reason": f.reason,
+                "statistics": f.statistics,
+            });
+            (json, ExitCode::from(NO_RESULT))
         }
         SceneOutcome::ReplayFailed(why) => {
             eprintln!("{name}: the plan failed the independent replay, not written: {why}");
-            Ok(ExitCode::from(1))
+            let json = serde_json::json!({
+                "scene": name, "status": "replay_failed", "reason": why.to_string(),
+            });
+            (json, ExitCode::from(NO_RESULT))
         }
+    };
+    // Only a replayed plan is written; `--json` reports the outcome either way.
+    match &outcome {
+        SceneOutcome::Plan(p) => a.report.report(&report, || describe(&name, p, seconds))?,
+        _ if a.report.json => emit_json(&report)?,
+        _ => {}
     }
+    Ok(code)
 }
 
 /// Arguments of `migu suite`.
@@ -110,26 +137,36 @@ pub struct SuiteArgs {
     /// Folder searched for scene files (`*.json`).
     dir: PathBuf,
     /// Runs per scene (seeds 0..K).
-    #[arg(long, default_value_t = 10)]
-    seeds: u64,
-    /// Parallel runs.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 10, value_parser = contract::count)]
+    seeds: usize,
+    /// Parallel runs (at least 1).
+    #[arg(long, default_value_t = 1, value_parser = contract::jobs)]
     jobs: usize,
-    /// Time limit per run (s).
-    #[arg(long, default_value_t = 30.0)]
+    /// Time limit per run (s), positive and finite.
+    #[arg(long, value_name = "SECONDS", default_value_t = contract::DEFAULT_TIME_LIMIT, value_parser = contract::seconds)]
     time_limit: f64,
-    /// `adaptive`, `incremental`, or `both` (side by side).
-    #[arg(long, default_value = "adaptive")]
-    algorithm: String,
-    /// Write the results as JSON here.
-    #[arg(long)]
-    json: Option<PathBuf>,
+    /// The algorithm, or both side by side.
+    #[arg(long, value_enum, default_value_t = SuiteAlgorithm::Adaptive)]
+    algorithm: SuiteAlgorithm,
+    #[command(flatten)]
+    report: ReportArgs,
     /// Base-pose candidates in the mobile domain: `irm` or `annulus`.
     #[arg(long, default_value = "irm")]
     base_sampler: BaseSampler,
 }
 
-#[derive(Debug, Clone, Serialize)]
+/// The algorithms a suite runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum SuiteAlgorithm {
+    /// The adaptive solver.
+    Adaptive,
+    /// The incremental solver.
+    Incremental,
+    /// Both, side by side.
+    Both,
+}
+
+#[derive(Debug, Clone, Default, Serialize)]
 struct Run {
     solved: bool,
     reason: Option<String>,
@@ -179,18 +216,18 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 /// Runs `migu suite`: exit 0 when every run ended as its scene declares, 1 otherwise.
 pub fn suite(a: &SuiteArgs) -> Result<ExitCode, CliError> {
-    let algorithms: Vec<SolverAlgorithm> = match a.algorithm.as_str() {
-        "both" => vec![SolverAlgorithm::Adaptive, SolverAlgorithm::Incremental],
-        other => vec![other.parse().map_err(CliError::Input)?],
+    let algorithms: Vec<SolverAlgorithm> = match a.algorithm {
+        SuiteAlgorithm::Both => vec![SolverAlgorithm::Adaptive, SolverAlgorithm::Incremental],
+        SuiteAlgorithm::Adaptive => vec![SolverAlgorithm::Adaptive],
+        SuiteAlgorithm::Incremental => vec![SolverAlgorithm::Incremental],
     };
     let mut paths = Vec::new();
-    scenes_in(&a.dir, &mut paths)
-        .map_err(|e| CliError::Input(format!("{}: {e}", a.dir.display())))?;
+    scenes_in(&a.dir, &mut paths).map_err(|e| CliError::read(&a.dir, e))?;
     if paths.is_empty() {
-        return Err(CliError::Input(format!(
-            "{}: no scene files (*.json)",
-            a.dir.display()
-        )));
+        return Err(CliError::invalid(
+            a.dir.display(),
+            "no scene files (*.json) in this folder",
+        ));
     }
     let scenes: Vec<(PathBuf, Scene)> = paths
         .into_iter()
@@ -200,7 +237,7 @@ pub fn suite(a: &SuiteArgs) -> Result<ExitCode, CliError> {
         .flat_map(|i| {
             algorithms
                 .iter()
-                .flat_map(move |&al| (0..a.seeds).map(move |s| (i, al, s)))
+                .flat_map(move |&al| (0..a.seeds as u64).map(move |s| (i, al, s)))
         })
         .collect();
     let bar = ProgressBar::new(jobs.len() as u64);
@@ -209,10 +246,9 @@ pub fn suite(a: &SuiteArgs) -> Result<ExitCode, CliError> {
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(a.jobs.max(1))
-        .build()
-        .map_err(|e| CliError::Input(e.to_string()))?;
-    let runs: Vec<Result<Run, String>> = pool.install(|| {
+        .num_threads(a.jobs)
+        .build()?;
+    let mut runs: Vec<Result<Run, CliError>> = pool.install(|| {
         jobs.par_iter()
             .map(|&(i, al, seed)| {
                 let t = Instant::now();
@@ -248,7 +284,12 @@ pub fn suite(a: &SuiteArgs) -> Result<ExitCode, CliError> {
                         evaluations: 0,
                     },
                 })
-                .map_err(|e| format!("{}: {e}", scenes[i].0.display()))
+                .map_err(|e| match e {
+                    migu_tamp::TampError::Query(why) => {
+                        CliError::invalid(scenes[i].0.display(), why)
+                    }
+                    other => CliError::Tamp(other),
+                })
             })
             .collect()
     });
@@ -261,13 +302,17 @@ pub fn suite(a: &SuiteArgs) -> Result<ExitCode, CliError> {
     let mut all_right = true;
     for (i, (path, scene)) in scenes.iter().enumerate() {
         for &al in &algorithms {
-            let mine: Vec<Run> = jobs
+            let mut mine: Vec<Run> = Vec::new();
+            for (_, r) in jobs
                 .iter()
-                .zip(&runs)
+                .zip(&mut runs)
                 .filter(|((j, a2, _), _)| *j == i && *a2 == al)
-                .map(|(_, r)| r.clone())
-                .collect::<Result<_, _>>()
-                .map_err(CliError::Input)?;
+            {
+                match std::mem::replace(r, Ok(Run::default())) {
+                    Ok(run) => mine.push(run),
+                    Err(e) => return Err(e),
+                }
+            }
             // An infeasible scene is right when it ends without a plan.
             let right = mine
                 .iter()
@@ -313,15 +358,11 @@ pub fn suite(a: &SuiteArgs) -> Result<ExitCode, CliError> {
             rows.push(row);
         }
     }
-    emit(&table);
-    if let Some(p) = &a.json {
-        let json = serde_json::to_string_pretty(&serde_json::json!({ "scenes": rows }))
-            .map_err(|e| CliError::Input(e.to_string()))?;
-        write_atomic(p, format!("{json}\n").as_bytes())?;
-    }
+    let report = serde_json::json!({ "scenes": rows });
+    a.report.report(&report, || table)?;
     Ok(if all_right {
         ExitCode::SUCCESS
     } else {
-        ExitCode::from(1)
+        ExitCode::from(NO_RESULT)
     })
 }

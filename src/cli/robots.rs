@@ -1,6 +1,8 @@
-//! `migu robots ...`: robot models as machine-readable JSON for other tools to check.
+//! `migu robots ...`: robot models, summarised or as machine-readable JSON for other tools
+//! to check. `fk` and `ik` are filters: JSON on stdin, JSON on stdout.
 
 use super::CliError;
+use super::output::{ReportArgs, emit_json};
 use clap::{Args, Subcommand};
 use migu_robots::{
     Chain, IkOptions, IkSolver, MissingMesh, Robot, UrdfOptions, pose_array, poses_by_link,
@@ -15,8 +17,8 @@ use std::process::ExitCode;
 /// The `robots` subcommands.
 #[derive(Debug, Subcommand)]
 pub enum RobotsCommand {
-    /// Links, joints, groups and limits as JSON.
-    Info(RobotArg),
+    /// Links, joints, groups and limits.
+    Info(ReportedRobot),
     /// Reads a JSON array of joint-name maps on stdin; writes every link's pose for each.
     Fk(RobotArg),
     /// Reads a JSON array of {"position", "quaternion"} targets on stdin; writes solutions.
@@ -24,30 +26,55 @@ pub enum RobotsCommand {
     /// IK success rate and time over random reachable targets.
     BenchIk(BenchIkArgs),
     /// Generates the allowed-collision pairs by sampling configurations.
-    Acm(GenerateArgs),
-    /// Prints the sphere model generated from the collision primitives.
-    Spheres(RobotArg),
+    Acm(AcmArgs),
+    /// The sphere model generated from the collision primitives.
+    Spheres(ReportedRobot),
     /// Builds the inverse-reachability map of the arm with torso.
-    Irm(GenerateArgs),
+    Irm(IrmArgs),
     /// How often the first base pose the map proposes admits an IK solution.
     BenchIrm(BenchIrmArgs),
 }
 
-/// Arguments of the generating commands.
+/// A robot and how to report on it.
 #[derive(Debug, Args)]
-pub struct GenerateArgs {
+pub struct ReportedRobot {
     #[command(flatten)]
     robot: RobotArg,
-    /// Where to write the result.
-    #[arg(long)]
+    #[command(flatten)]
+    report: ReportArgs,
+}
+
+/// Arguments of `migu robots acm`.
+#[derive(Debug, Args)]
+pub struct AcmArgs {
+    #[command(flatten)]
+    robot: RobotArg,
+    /// Where to write the allowed-collision pairs (JSON).
+    #[arg(long, value_name = "PATH")]
     out: PathBuf,
     /// Configurations to sample.
-    #[arg(long)]
-    samples: Option<usize>,
+    #[arg(long, default_value_t = 10_000, value_parser = super::contract::count)]
+    samples: usize,
     /// Seed of the sampler.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Group sampled (inverse reachability).
+}
+
+/// Arguments of `migu robots irm`.
+#[derive(Debug, Args)]
+pub struct IrmArgs {
+    #[command(flatten)]
+    robot: RobotArg,
+    /// Where to write the map.
+    #[arg(long, value_name = "PATH")]
+    out: PathBuf,
+    /// Configurations to sample.
+    #[arg(long, default_value_t = 5_000_000, value_parser = super::contract::count)]
+    samples: usize,
+    /// Seed of the sampler.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// The group sampled.
     #[arg(long, default_value = "arm_with_torso")]
     group: String,
 }
@@ -61,11 +88,13 @@ pub struct BenchIrmArgs {
     #[arg(long)]
     map: Option<PathBuf>,
     /// Random reachable targets to try.
-    #[arg(long, default_value_t = 1000)]
+    #[arg(long, default_value_t = 1000, value_parser = super::contract::count)]
     targets: usize,
     /// Seed for the targets.
-    #[arg(long, default_value_t = 2)]
+    #[arg(long, default_value_t = 0)]
     seed: u64,
+    #[command(flatten)]
+    report: ReportArgs,
 }
 
 /// Which robot.
@@ -96,7 +125,7 @@ pub struct IkArgs {
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// Distinct solutions wanted per target.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = super::contract::count)]
     solutions: usize,
 }
 
@@ -109,25 +138,28 @@ pub struct BenchIkArgs {
     #[arg(long, default_value = "arm")]
     group: String,
     /// Number of targets, each the forward kinematics of a random configuration.
-    #[arg(long, default_value_t = 10_000)]
+    #[arg(long, default_value_t = 10_000, value_parser = super::contract::count)]
     targets: usize,
     /// Seed for the configurations.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 0)]
     seed: u64,
+    #[command(flatten)]
+    report: ReportArgs,
 }
 
 /// Runs a `robots` subcommand.
 pub fn run(cmd: RobotsCommand) -> Result<ExitCode, CliError> {
     match cmd {
-        RobotsCommand::Info(r) => info(&load(&r)?),
+        RobotsCommand::Info(r) => info(&load(&r.robot)?, &r.report),
         RobotsCommand::Fk(r) => fk(&load(&r)?),
         RobotsCommand::Ik(a) => ik(&load(&a.robot)?, &a),
         RobotsCommand::BenchIk(a) => bench_ik(&load(&a.robot)?, &a),
         RobotsCommand::Acm(a) => acm(&load(&a.robot)?, &a),
-        RobotsCommand::Spheres(r) => spheres(&load(&r)?),
+        RobotsCommand::Spheres(r) => spheres(&load(&r.robot)?, &r.report),
         RobotsCommand::Irm(a) => irm(&load(&a.robot)?, &a),
         RobotsCommand::BenchIrm(a) => {
-            super::robots_irm::bench_irm(&load(&a.robot)?, a.map.as_deref(), a.targets, a.seed)
+            super::robots_irm::bench_irm(&load(&a.robot)?, a.map.as_deref(), a.targets, a.seed)?
+                .report(&a.report)
         }
     }
 }
@@ -141,10 +173,14 @@ pub fn load(r: &RobotArg) -> Result<Robot, CliError> {
         {
             return Robot::named(&r.robot).map_err(CliError::from);
         }
-        return Err(CliError::Input(format!(
-            "{}: no such URDF file (and not a robot shipped with migu)",
-            r.robot
-        )));
+        return Err(CliError::read(
+            &path,
+            if path.is_dir() {
+                "a folder, not a URDF file"
+            } else {
+                "no such URDF file (and not a robot shipped with migu)"
+            },
+        ));
     }
     let options = UrdfOptions {
         package_dir: r.package_dir.clone(),
@@ -166,23 +202,21 @@ fn read_stdin_json<T: for<'de> Deserialize<'de>>(what: &str) -> Result<T, CliErr
     let mut text = String::new();
     std::io::stdin()
         .read_to_string(&mut text)
-        .map_err(|e| CliError::Input(format!("stdin: {e}")))?;
+        .map_err(|e| CliError::read(std::path::Path::new("stdin"), e))?;
     serde_json::from_str(&text).map_err(|e| {
-        CliError::Input(format!(
-            "stdin:{}:{}: expected {what}: {e}",
-            e.line(),
-            e.column()
-        ))
+        CliError::invalid(
+            format_args!("stdin:{}:{}", e.line(), e.column()),
+            format!("expected {what}: {e}"),
+        )
     })
 }
 
 fn print_json(v: &serde_json::Value) -> Result<ExitCode, CliError> {
-    let text = serde_json::to_string_pretty(v).map_err(|e| CliError::Input(e.to_string()))?;
-    super::output::emit(&format!("{text}\n"));
+    emit_json(v)?;
     Ok(ExitCode::SUCCESS)
 }
 
-fn info(robot: &Robot) -> Result<ExitCode, CliError> {
+fn info(robot: &Robot, report: &ReportArgs) -> Result<ExitCode, CliError> {
     let m = &robot.model;
     let links: Vec<_> = m
         .links
@@ -215,11 +249,36 @@ fn info(robot: &Robot) -> Result<ExitCode, CliError> {
             )
         })
         .collect();
-    print_json(&serde_json::json!({
-        "name": m.name, "root": m.links[m.root].name, "links": links, "joints": joints, "groups": groups,
-        "tool_frame": { "link": m.links[robot.tool.0].name, "offset": pose_array(&robot.tool.1) },
-        "allowed_collision_pairs": robot.allowed.len(), "warnings": m.warnings,
-    }))
+    let summary = || {
+        let mut out = format!(
+            "{}: {} links, {} joints, root `{}`, tool frame on `{}`, {} allowed collision pairs\n",
+            m.name,
+            m.links.len(),
+            m.joints.len(),
+            m.links[m.root].name,
+            m.links[robot.tool.0].name,
+            robot.allowed.len()
+        );
+        for g in robot.groups.values() {
+            let joints: Vec<&str> = g.variables.iter().map(|v| v.name.as_str()).collect();
+            out += &format!(
+                "  group {}: {} (tip `{}`)\n",
+                g.name,
+                joints.join(", "),
+                m.links[g.tip].name
+            );
+        }
+        out
+    };
+    report.report(
+        &serde_json::json!({
+            "name": m.name, "root": m.links[m.root].name, "links": links, "joints": joints, "groups": groups,
+            "tool_frame": { "link": m.links[robot.tool.0].name, "offset": pose_array(&robot.tool.1) },
+            "allowed_collision_pairs": robot.allowed.len(), "warnings": m.warnings,
+        }),
+        summary,
+    )?;
+    Ok(ExitCode::SUCCESS)
 }
 
 fn fk(robot: &Robot) -> Result<ExitCode, CliError> {
@@ -229,10 +288,10 @@ fn fk(robot: &Robot) -> Result<ExitCode, CliError> {
     for (i, c) in configs.iter().enumerate() {
         out.push(
             poses_by_link(&robot.model, c)
-                .map_err(|e| CliError::Input(format!("configuration {i}: {e}")))?,
+                .map_err(|e| CliError::invalid(format_args!("stdin: [{i}]"), e))?,
         );
     }
-    print_json(&serde_json::to_value(out).map_err(|e| CliError::Input(e.to_string()))?)
+    print_json(&serde_json::to_value(out)?)
 }
 
 #[derive(Debug, Deserialize)]
@@ -275,9 +334,10 @@ fn ik(robot: &Robot, a: &IkArgs) -> Result<ExitCode, CliError> {
                 .chain(&t.quaternion)
                 .any(|v| !v.is_finite())
         {
-            return Err(CliError::Input(format!(
-                "target {i}: the quaternion must be finite and non-zero"
-            )));
+            return Err(CliError::invalid(
+                format_args!("stdin: [{i}]"),
+                "the position and quaternion must be finite, the quaternion non-zero",
+            ));
         }
         let pose = Isometry3::from_parts(
             Translation3::new(t.position[0], t.position[1], t.position[2]),
@@ -289,10 +349,10 @@ fn ik(robot: &Robot, a: &IkArgs) -> Result<ExitCode, CliError> {
                     .keys()
                     .find(|k| !group.variables.iter().any(|v| &v.name == *k))
                 {
-                    return Err(CliError::Input(format!(
-                        "target {i}: seed joint `{k}` is not in group `{}`",
-                        group.name
-                    )));
+                    return Err(CliError::invalid(
+                        format_args!("stdin: [{i}].seed"),
+                        format!("joint `{k}` is not in group `{}`", group.name),
+                    ));
                 }
                 Some(
                     group
@@ -362,18 +422,32 @@ fn bench_ik(robot: &Robot, a: &BenchIkArgs) -> Result<ExitCode, CliError> {
             .copied()
             .unwrap_or(0.0)
     };
-    print_json(&serde_json::json!({
-        "robot": robot.model.name, "group": group.name, "targets": a.targets, "solved": solved,
-        "success_rate": solved as f64 / a.targets.max(1) as f64, "mean_ms": mean, "median_ms": pct(0.5), "p99_ms": pct(0.99),
-        "tolerance": {"position_m": IkOptions::default().position_tolerance, "rotation_rad": IkOptions::default().rotation_tolerance},
-    }))
+    let rate = solved as f64 / a.targets as f64;
+    a.report.report(
+        &serde_json::json!({
+            "robot": robot.model.name, "group": group.name, "targets": a.targets, "solved": solved,
+            "success_rate": rate, "mean_ms": mean, "median_ms": pct(0.5), "p99_ms": pct(0.99),
+            "tolerance": {"position_m": IkOptions::default().position_tolerance, "rotation_rad": IkOptions::default().rotation_tolerance},
+        }),
+        || {
+            format!(
+                "{} {}: {solved} of {} targets solved ({:.2}%); median {:.3} ms, mean {mean:.3} ms, p99 {:.3} ms\n",
+                robot.model.name,
+                group.name,
+                a.targets,
+                100.0 * rate,
+                pct(0.5),
+                pct(0.99)
+            )
+        },
+    )?;
+    Ok(ExitCode::SUCCESS)
 }
 
-fn acm(robot: &Robot, a: &GenerateArgs) -> Result<ExitCode, CliError> {
-    let samples = a.samples.unwrap_or(10_000);
+fn acm(robot: &Robot, a: &AcmArgs) -> Result<ExitCode, CliError> {
+    let samples = a.samples;
     let acm = migu_robots::acm::generate(&robot.model, samples, a.seed);
-    let json = serde_json::to_string_pretty(&acm).map_err(|e| CliError::Input(e.to_string()))?;
-    super::output::write_atomic(&a.out, format!("{json}\n").as_bytes())?;
+    super::output::write_json(&a.out, &acm)?;
     let count = |r| acm.pairs.iter().filter(|p| p.reason == r).count();
     use migu_robots::config::AllowedReason::*;
     eprintln!(
@@ -386,7 +460,7 @@ fn acm(robot: &Robot, a: &GenerateArgs) -> Result<ExitCode, CliError> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn spheres(robot: &Robot) -> Result<ExitCode, CliError> {
+fn spheres(robot: &Robot, report: &ReportArgs) -> Result<ExitCode, CliError> {
     let model = migu_robots::spheres::sphere_model(&robot.model);
     let by_link: BTreeMap<&str, _> = robot
         .model
@@ -397,12 +471,22 @@ fn spheres(robot: &Robot) -> Result<ExitCode, CliError> {
         .map(|(l, s)| (l.name.as_str(), s))
         .collect();
     let total: usize = model.iter().map(Vec::len).sum();
-    print_json(&serde_json::json!({ "spheres": total, "links": by_link }))
+    report.report(
+        &serde_json::json!({ "spheres": total, "links": by_link }),
+        || {
+            let mut out = format!("{total} spheres on {} links\n", by_link.len());
+            for (link, s) in &by_link {
+                out += &format!("  {link:<28} {:>4}\n", s.len());
+            }
+            out
+        },
+    )?;
+    Ok(ExitCode::SUCCESS)
 }
 
-fn irm(robot: &Robot, a: &GenerateArgs) -> Result<ExitCode, CliError> {
+fn irm(robot: &Robot, a: &IrmArgs) -> Result<ExitCode, CliError> {
     let group = robot.group(&a.group)?;
-    let samples = a.samples.unwrap_or(5_000_000);
+    let samples = a.samples;
     let start = std::time::Instant::now();
     let map = migu_robots::irm::InverseReachability::build(
         robot,

@@ -1,6 +1,7 @@
 //! `migu robots bench-irm`: the quality of the inverse-reachability map, measured.
 
 use super::CliError;
+use super::output::ReportArgs;
 use migu_robots::irm::InverseReachability;
 use migu_robots::{Chain, IkOptions, IkSolver, Robot};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
@@ -16,7 +17,7 @@ pub fn bench_irm(
     map: Option<&Path>,
     targets: usize,
     seed: u64,
-) -> Result<ExitCode, CliError> {
+) -> Result<IrmBench, CliError> {
     let map = match map {
         Some(p) => InverseReachability::read(p)?,
         None => migu_robots::shipped_irm(&robot.model.name)?,
@@ -67,12 +68,29 @@ pub fn bench_irm(
         }
     }
     let rate = |n: usize| n as f64 / targets.max(1) as f64;
-    super::output::emit(&format!(
-        "{}\n",
-        serde_json::json!({
-            "targets": targets, "with_proposal": proposed, "first_pose_ik_ok": first_ok, "first_pose_rate": rate(first_ok),
-            "within_five_rate": rate(any_ok), "map": { "samples": map.header.samples, "seed": map.header.seed },
-        })
-    ));
-    Ok(ExitCode::SUCCESS)
+    Ok(IrmBench(serde_json::json!({
+        "targets": targets, "with_proposal": proposed, "first_pose_ik_ok": first_ok, "first_pose_rate": rate(first_ok),
+        "within_five_rate": rate(any_ok), "map": { "samples": map.header.samples, "seed": map.header.seed },
+    })))
+}
+
+/// The measurement of [`bench_irm`], as JSON.
+pub struct IrmBench(serde_json::Value);
+
+impl IrmBench {
+    /// Reports the measurement as `--out` and `--json` ask.
+    pub fn report(&self, report: &ReportArgs) -> Result<ExitCode, CliError> {
+        let v = &self.0;
+        report.report(v, || {
+            format!(
+                "{} targets, {} with a proposal: the first base pose admits IK for {:.1}%, one of the first five for {:.1}% (map of {} samples)\n",
+                v["targets"],
+                v["with_proposal"],
+                100.0 * v["first_pose_rate"].as_f64().unwrap_or(0.0),
+                100.0 * v["within_five_rate"].as_f64().unwrap_or(0.0),
+                v["map"]["samples"]
+            )
+        })?;
+        Ok(ExitCode::SUCCESS)
+    }
 }

@@ -261,13 +261,30 @@ fn plan_goal(
             }
         }
         Ok(SceneOutcome::NoPlan(f)) => (false, Some(format!("no plan: {}", f.reason))),
-        Ok(SceneOutcome::ReplayFailed(why)) => (false, Some(format!("replay failed: {why}"))),
+        Ok(SceneOutcome::ReplayFailed(why)) => (false, Some(format!("{REPLAY_FAILED}: {why}"))),
         Err(e) => (false, Some(format!("refused: {e}"))),
     };
     if let Ok(mut c) = cache.lock() {
         c.insert(key, planned.clone());
     }
     planned
+}
+
+/// How the reason of a run whose plan the independent replay rejected begins.
+pub const REPLAY_FAILED: &str = "replay failed";
+
+impl E2eResult {
+    /// Runs whose plan failed the independent replay (each a bug to report).
+    pub fn replay_failures(&self) -> usize {
+        self.runs
+            .iter()
+            .filter(|r| {
+                r.reason
+                    .as_deref()
+                    .is_some_and(|w| w.starts_with(REPLAY_FAILED))
+            })
+            .count()
+    }
 }
 
 /// The table as text.

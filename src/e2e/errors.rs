@@ -35,6 +35,14 @@ pub enum E2eError {
         /// Why.
         message: String,
     },
+    /// An output file or folder could not be written.
+    #[error("{path}: cannot write: {message}")]
+    Write {
+        /// The path.
+        path: String,
+        /// Why.
+        message: String,
+    },
     /// The language-model endpoint failed or answered out of shape.
     #[error("language model: {0}")]
     Llm(String),

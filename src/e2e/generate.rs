@@ -4,6 +4,7 @@
 //! it) or both, and one of four requests: pick it up, put it in a region, on a tray, or
 //! next to a plate.
 
+use super::contract::NEXT_TO_GAP;
 use crate::render::RenderRequest;
 use migu_tamp::manipulation::footprint;
 use migu_tamp::scene::{Movable, Obstacle, Pose, RobotSpec, Scene, Shape, Surface, half_height};
@@ -316,5 +317,60 @@ pub fn tabletop_task(
         goal: Vec::new(),
         feasible: true,
     };
-    Some((scene, req, format!("{ambiguity}/{goal_text}/tabletop")))
+    // The true goal must be reachable by some placement: room for the moved object on a
+    // surface, next to the dish or on the named side, clear of everything else.
+    let room = match (&req.moved, request) {
+        (Some(moved), Request::NextTo) => {
+            let beside = scene.objects.iter().find(|o| o.name == req.target)?;
+            let m = scene.objects.iter().find(|o| &o.name == moved)?;
+            let reach = footprint(&beside.shape) + footprint(&m.shape) + NEXT_TO_GAP;
+            let [bx, by, _] = beside.pose.xyz;
+            has_room(&scene, moved, None, |x, y| (x - bx).hypot(y - by) <= reach)
+        }
+        (Some(moved), Request::Region) => has_room(&scene, moved, Some(&req.target), |_, _| true),
+        _ => true,
+    };
+    room.then(|| (scene, req, format!("{ambiguity}/{goal_text}/tabletop")))
+}
+
+/// Whether `moved` fits somewhere on the scene's surfaces (only `surface`, when given) at a
+/// point `wanted` accepts, clear of every other object: a 1 cm grid over the surfaces.
+fn has_room(
+    scene: &Scene,
+    moved: &str,
+    surface: Option<&str>,
+    wanted: impl Fn(f64, f64) -> bool,
+) -> bool {
+    let Some(m) = scene.objects.iter().find(|o| o.name == moved) else {
+        return false;
+    };
+    let r = footprint(&m.shape);
+    let clear =
+        |x: f64, y: f64| {
+            scene.objects.iter().filter(|o| o.name != moved).all(|o| {
+                (x - o.pose.xyz[0]).hypot(y - o.pose.xyz[1]) >= r + footprint(&o.shape) + 0.01
+            })
+        };
+    scene
+        .surfaces
+        .iter()
+        .filter(|s| surface.is_none_or(|n| n == s.name))
+        .any(|s| {
+            let Some((_, top)) = scene.surface(&s.name) else {
+                return false;
+            };
+            let iso = top.pose.isometry();
+            let steps = |lo: f64, hi: f64| ((hi - lo - 2.0 * r) / 0.01).max(-1.0) as i64 + 1;
+            (0..steps(s.min[0], s.max[0])).any(|i| {
+                (0..steps(s.min[1], s.max[1])).any(|j| {
+                    let local = nalgebra::Point3::new(
+                        s.min[0] + r + i as f64 * 0.01,
+                        s.min[1] + r + j as f64 * 0.01,
+                        0.0,
+                    );
+                    let w = iso * local;
+                    wanted(w.x, w.y) && clear(w.x, w.y)
+                })
+            })
+        })
 }

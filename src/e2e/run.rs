@@ -108,12 +108,23 @@ impl Answerer for Recording<'_> {
     }
 }
 
+/// Why grounding in a scene made no scene goal.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum NoSceneGoal {
+    /// A question is waiting for its answer.
+    #[error("a question is waiting for its answer")]
+    Pending,
+    /// The grounded references make no goal of the scene's domain: why.
+    #[error("{0}")]
+    Refused(String),
+}
+
 /// What grounding in a scene gives: the grounding, the questions asked, and the scene goal
 /// or why there is none.
 pub type SceneGrounding = (
     Grounding,
     Vec<Exchange>,
-    std::result::Result<SceneGoal, String>,
+    std::result::Result<SceneGoal, NoSceneGoal>,
 );
 
 /// The grounding of `obs` (already bound to `scene`, see [`super::contract::bind`]) and, if
@@ -142,11 +153,11 @@ pub fn ground_in_scene(
     let goal = match (&g.goal, &g.refused, &g.pending) {
         (Some(goal), _, _) => match scene_goal(scene, goal) {
             Ok(sg) => Ok(sg),
-            Err(E2eError::Refused(why)) => Err(why),
+            Err(E2eError::Refused(why)) => Err(NoSceneGoal::Refused(why)),
             Err(e) => return Err(e),
         },
-        (None, Some(why), _) => Err(why.clone()),
-        (None, None, _) => Err(String::new()),
+        (None, Some(why), _) => Err(NoSceneGoal::Refused(why.clone())),
+        (None, None, _) => Err(NoSceneGoal::Pending),
     };
     Ok((g, rec.log, goal))
 }
@@ -192,7 +203,7 @@ pub fn run(
         Ok(goal) => goal,
         Err(why) => {
             report.status = RunStatus::Refused;
-            report.reason = Some(why);
+            report.reason = Some(why.to_string());
             return Ok(report);
         }
     };
@@ -211,7 +222,7 @@ pub fn run(
         }
         Ok(SceneOutcome::ReplayFailed(why)) => {
             report.status = RunStatus::ReplayFailed;
-            report.reason = Some(why);
+            report.reason = Some(why.to_string());
         }
         // The goal came from grounding: a goal the domain cannot express is refused.
         Err(e) => {

@@ -27,6 +27,21 @@ pub struct Truth {
     /// What the task tests (`semantic/pick`, `geometric/region`, ...), for tables by kind.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub kind: Option<String>,
+    /// The gesture as the person made it, one per pointing hold (rendered tasks): for
+    /// measuring how well a pipeline reads the finger, apart from how well the person aims.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub gestures: Vec<TrueGesture>,
+}
+
+/// One pointing hold as made: the eye, the index finger's base and tip (world frame, m).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct TrueGesture {
+    /// The dominant eye.
+    pub eye: [f64; 3],
+    /// The index finger's base (MCP joint).
+    pub finger_base: [f64; 3],
+    /// The fingertip.
+    pub fingertip: [f64; 3],
 }
 
 /// A task as found on disk.

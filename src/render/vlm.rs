@@ -191,9 +191,17 @@ pub fn confidences(
             }
         })
         .collect();
+    // Now and then the VLM commits to the wrong instance: another candidate the phrase's
+    // category fits (another bottle for "that bottle", an apple of another colour for "the
+    // yellow apple"), as the method's biased prior shows. It does not call a can a cup.
     if !words.is_empty() && rng.random_bool(0.15) {
         let others: Vec<usize> = (0..cands.len())
-            .filter(|&i| i != target && fits(&cands[i]) && cands[i].kind == cands[target].kind)
+            .filter(|&i| {
+                i != target
+                    && fits(&cands[i])
+                    && cands[i].kind == cands[target].kind
+                    && category(&cands[i]) == category(&cands[target])
+            })
             .collect();
         if !others.is_empty() {
             let wrong = others[rng.random_range(0..others.len())];

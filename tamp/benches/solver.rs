@@ -5,7 +5,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use migu_tamp::manipulation::{PlanningOptions, SceneOutcome, plan_scene};
 use migu_tamp::scene::Scene;
-use migu_tamp::solver::{SolverAlgorithm, solve};
+use migu_tamp::solver::{Solved, SolverAlgorithm, solve};
 use migu_tamp::world2d::World2d;
 use std::hint::black_box;
 
@@ -24,7 +24,12 @@ fn bench(c: &mut Criterion) {
         for algorithm in [SolverAlgorithm::Adaptive, SolverAlgorithm::Incremental] {
             let config = World2d::config(0, algorithm);
             group.bench_function(format!("2d {name} {algorithm:?}"), |b| {
-                b.iter(|| black_box(solve(&task, &registry, &config).unwrap().is_ok()))
+                b.iter(|| {
+                    black_box(matches!(
+                        solve(&task, &registry, &config).unwrap(),
+                        Solved::Plan(_)
+                    ))
+                })
             });
         }
     }

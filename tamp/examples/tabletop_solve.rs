@@ -32,7 +32,10 @@ fn main() {
         ..Default::default()
     };
     let t = std::time::Instant::now();
-    match solve(&task, &registry, &config).expect("consistent task") {
+    match solve(&task, &registry, &config)
+        .expect("consistent task")
+        .into_result()
+    {
         Ok(plan) => {
             for s in &plan.steps {
                 println!("({} {})", s.action, s.args.join(" "));

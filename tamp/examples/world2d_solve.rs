@@ -15,7 +15,10 @@ fn main() {
     let task = world.task().expect("domain parses");
     let config = World2d::config(seed, algorithm);
     let t = std::time::Instant::now();
-    match solve(&task, &world.registry(), &config).expect("consistent task") {
+    match solve(&task, &world.registry(), &config)
+        .expect("consistent task")
+        .into_result()
+    {
         Ok(plan) => {
             for s in &plan.steps {
                 println!("({} {})", s.action, s.args.join(" "));

@@ -5,6 +5,24 @@ use thiserror::Error;
 /// The result type of this crate.
 pub type Result<T, E = TampError> = std::result::Result<T, E>;
 
+/// A name given for one of a fixed set of choices (an algorithm, a sampler) that is none of
+/// them.
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+#[error("unknown {kind} `{given}`: expected {expected}")]
+pub struct UnknownChoice {
+    /// What was chosen (`algorithm`, `base sampler`).
+    pub kind: &'static str,
+    /// The name given.
+    pub given: String,
+    /// The names accepted, for the message.
+    pub expected: &'static str,
+}
+
+/// A plan the independent replay rejected: the step and what is wrong there.
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+#[error("{0}")]
+pub struct ReplayError(pub String);
+
 /// What went wrong.
 #[derive(Debug, Error)]
 pub enum TampError {
@@ -29,6 +47,9 @@ pub enum TampError {
         /// Why.
         message: String,
     },
+    /// The task built from a scene is one the solver cannot take.
+    #[error(transparent)]
+    Solver(#[from] crate::solver::SolverError),
     /// A planning query is malformed (unknown joint, start in collision, ...).
     #[error("{0}")]
     Query(String),

@@ -16,5 +16,5 @@ pub mod tabletop;
 pub mod world2d;
 
 pub use collision::{Checker, Contact};
-pub use errors::{Result, TampError};
+pub use errors::{ReplayError, Result, TampError, UnknownChoice};
 pub use scene::Scene;

@@ -37,14 +37,16 @@ pub enum SolverAlgorithm {
 }
 
 impl std::str::FromStr for SolverAlgorithm {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
+    type Err = crate::errors::UnknownChoice;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
         match s {
             "adaptive" => Ok(SolverAlgorithm::Adaptive),
             "incremental" => Ok(SolverAlgorithm::Incremental),
-            _ => Err(format!(
-                "unknown algorithm `{s}`: expected `adaptive` or `incremental`"
-            )),
+            _ => Err(crate::errors::UnknownChoice {
+                kind: "algorithm",
+                given: s.to_string(),
+                expected: "`adaptive` or `incremental`",
+            }),
         }
     }
 }
@@ -181,12 +183,32 @@ pub(crate) fn trace(line: impl FnOnce() -> String) {
     }
 }
 
-/// Solves a TAMP task. `Ok(Err)` means no plan was found, with the reason.
+/// How solving a well-formed task ended.
+#[derive(Debug, Clone)]
+pub enum Solved<V> {
+    /// A plan.
+    Plan(TampSolution<V>),
+    /// No plan (proved, or none within the limits), with the reason.
+    NoPlan(TampFailure),
+}
+
+impl<V> Solved<V> {
+    /// The plan, or the failure.
+    pub fn into_result(self) -> Result<TampSolution<V>, TampFailure> {
+        match self {
+            Solved::Plan(p) => Ok(p),
+            Solved::NoPlan(f) => Err(f),
+        }
+    }
+}
+
+/// Solves a TAMP task. `Err` is a task that cannot be solved as given (bad domain, problem
+/// or streams); a plan, or why there is none, is [`Solved`].
 pub fn solve<V: Clone + 'static>(
     task: &TampProblem<V>,
     registry: &Registry<V>,
     config: &SolverConfig,
-) -> Result<Result<TampSolution<V>, TampFailure>, SolverError> {
+) -> Result<Solved<V>, SolverError> {
     let mut session = session::Session::new(task, registry, config)?;
     let outcome = match config.algorithm {
         SolverAlgorithm::Adaptive => adaptive::run(&mut session),
@@ -194,7 +216,10 @@ pub fn solve<V: Clone + 'static>(
     };
     match session.stream_error.take() {
         Some(e) => Err(SolverError::Stream(e)),
-        None => Ok(outcome),
+        None => Ok(match outcome {
+            Ok(p) => Solved::Plan(p),
+            Err(f) => Solved::NoPlan(f),
+        }),
     }
 }
 

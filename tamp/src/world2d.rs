@@ -98,29 +98,28 @@ fn xy_in(stream: &str, inputs: &[Object<Value2d>], k: usize) -> Result<[f64; 2],
 
 impl World2d {
     /// Reads a world; errors name the field.
-    pub fn from_json(file: &str, text: &str) -> Result<World2d, String> {
+    pub fn from_json(file: &str, text: &str) -> Result<World2d, crate::TampError> {
+        let bad = |path: String, message: String| crate::TampError::Scene {
+            file: file.to_string(),
+            path,
+            message,
+        };
         let de = &mut serde_json::Deserializer::from_str(text);
-        let w: World2d = serde_path_to_error::deserialize(de).map_err(|e| {
-            let inner = e.inner();
-            format!(
-                "{file}:{}:{}: {}: {inner}",
-                inner.line(),
-                inner.column(),
-                e.path()
-            )
-        })?;
+        let w: World2d = serde_path_to_error::deserialize(de)
+            .map_err(|e| bad(e.path().to_string(), e.into_inner().to_string()))?;
         for (b, r) in &w.goal {
             if !w.blocks.contains_key(b) {
-                return Err(format!("{file}: goal.{b}: no block named `{b}`"));
+                return Err(bad(format!("goal.{b}"), format!("no block named `{b}`")));
             }
             if !w.regions.contains_key(r) {
-                return Err(format!("{file}: goal.{b}: no region named `{r}`"));
+                return Err(bad(format!("goal.{b}"), format!("no region named `{r}`")));
             }
         }
         for (r, [lo, hi]) in &w.regions {
             if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-                return Err(format!(
-                    "{file}: regions.{r}: expected [low, high] with low < high"
+                return Err(bad(
+                    format!("regions.{r}"),
+                    "expected [low, high] with low < high".into(),
                 ));
             }
         }
@@ -315,7 +314,11 @@ impl World2d {
     /// Re-simulates a plan geometrically, independently of the streams: every motion sampled
     /// at 0.01, blocks never overlapping, held blocks above the line, pick and place
     /// configurations consistent with poses and grasps, and the goal reached.
-    pub fn replay(&self, plan: &TampSolution<Value2d>) -> Result<(), String> {
+    pub fn replay(&self, plan: &TampSolution<Value2d>) -> Result<(), crate::ReplayError> {
+        self.replay_steps(plan).map_err(crate::ReplayError)
+    }
+
+    fn replay_steps(&self, plan: &TampSolution<Value2d>) -> Result<(), String> {
         let mut blocks: BTreeMap<String, [f64; 2]> = self
             .blocks
             .iter()

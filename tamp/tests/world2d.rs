@@ -30,6 +30,7 @@ fn tight_and_blocked_are_solved_by_both_algorithms_for_every_seed() {
             for seed in 0..5 {
                 let plan = solve(&task, &reg, &config(alg, seed))
                     .unwrap()
+                    .into_result()
                     .unwrap_or_else(|f| panic!("{name} {alg:?} seed {seed}: {}", f.reason));
                 w.replay(&plan)
                     .unwrap_or_else(|e| panic!("{name} {alg:?} seed {seed}: replay: {e}"));
@@ -48,6 +49,7 @@ fn blocked_moves_b_out_of_the_goal_before_placing_a() {
         &config(SolverAlgorithm::Adaptive, 0),
     )
     .unwrap()
+    .into_result()
     .unwrap();
     // B stands in the goal region: it must be picked before A's final placement there.
     let pick_b = plan
@@ -68,8 +70,14 @@ fn the_same_seed_gives_the_same_plan() {
     let w = world("tight");
     let (task, reg) = (w.task().unwrap(), w.registry());
     for alg in [SolverAlgorithm::Adaptive, SolverAlgorithm::Incremental] {
-        let a = solve(&task, &reg, &config(alg, 3)).unwrap().unwrap();
-        let b = solve(&task, &reg, &config(alg, 3)).unwrap().unwrap();
+        let a = solve(&task, &reg, &config(alg, 3))
+            .unwrap()
+            .into_result()
+            .unwrap();
+        let b = solve(&task, &reg, &config(alg, 3))
+            .unwrap()
+            .into_result()
+            .unwrap();
         assert_eq!(a.steps, b.steps);
         assert_eq!(a.values, b.values);
     }
@@ -89,18 +97,25 @@ fn an_unreachable_goal_ends_within_its_limit_with_the_failing_stream() {
     };
     let failure = solve(&w.task().unwrap(), &w.registry(), &cfg)
         .unwrap()
+        .into_result()
         .unwrap_err();
     assert!(failure.reason.contains("t-region"), "{}", failure.reason);
 }
 
 #[test]
 fn bad_world_files_name_the_field() {
-    let e = World2d::from_json("w.json", r#"{"blocks": {"A": "x"}}"#).unwrap_err();
-    assert!(e.starts_with("w.json:1:") && e.contains("blocks.A"), "{e}");
+    let e = World2d::from_json("w.json", r#"{"blocks": {"A": "x"}}"#)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("w.json: blocks.A:") && e.contains("line 1 column"),
+        "{e}"
+    );
     let e = World2d::from_json(
         "w.json",
         r#"{"blocks": {"A": 0}, "regions": {"g": [0, 4]}, "robot": [0, 6], "goal": {"A": "h"}}"#,
     )
-    .unwrap_err();
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("goal.A: no region named `h`"), "{e}");
 }

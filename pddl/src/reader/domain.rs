@@ -17,6 +17,7 @@ impl Reader {
             actions: Vec::new(),
             derived: Vec::new(),
             source: self.source.clone(),
+            warnings: Vec::new(),
         };
         for s in sections {
             let (key, body) = self.section(s)?;
@@ -56,6 +57,7 @@ impl Reader {
                 }
             }
         }
+        d.warnings = super::lenient::repair_domain(&mut d);
         Ok(d)
     }
 

@@ -17,20 +17,48 @@ impl Reader {
             predicates: Vec::new(),
             rules: Vec::new(),
             source: self.source.clone(),
+            warnings: Vec::new(),
         };
         for s in sections {
             let (key, body) = self.section(s)?;
             match key {
                 ":stream" => f.streams.push(self.stream_decl(s, body)?),
                 ":function" | ":predicate" => {
-                    let [head, domain] = body else {
-                        return Err(
-                            self.err(s.span(), format!("expected `({key} (NAME ?x ...) DOMAIN)`"))
-                        );
+                    let (head, domain) = match body {
+                        [head, domain] => (head, Some(domain)),
+                        // PDDLStream takes a function of no arguments without a domain.
+                        [head] => (head, None),
+                        _ => {
+                            return Err(self.err(
+                                s.span(),
+                                format!("expected `({key} (NAME ?x ...) DOMAIN)`"),
+                            ));
+                        }
+                    };
+                    let head = self.atom(head)?;
+                    let domain = match domain {
+                        Some(d) => self.condition(d)?,
+                        None => {
+                            if !head.args.is_empty() {
+                                return Err(self.err(
+                                    s.span(),
+                                    format!(
+                                        "`{}` has arguments: expected a domain for them, `({key} (NAME ?x ...) DOMAIN)`",
+                                        head.predicate
+                                    ),
+                                ));
+                            }
+                            f.warnings.push(format!(
+                                "{}: `{key} ({})` has no domain; taken as always applicable",
+                                self.source.location(s.span()),
+                                head.predicate
+                            ));
+                            Condition::truth()
+                        }
                     };
                     let decl = ExternalDecl {
-                        head: self.atom(head)?,
-                        domain: self.condition(domain)?,
+                        head,
+                        domain,
                         span: s.span(),
                     };
                     if key == ":function" {

@@ -37,14 +37,16 @@ pub enum BaseSampler {
 }
 
 impl std::str::FromStr for BaseSampler {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
+    type Err = crate::errors::UnknownChoice;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
         match s {
             "irm" => Ok(BaseSampler::Irm),
             "annulus" => Ok(BaseSampler::Annulus),
-            other => Err(format!(
-                "unknown base sampler `{other}` (expected irm or annulus)"
-            )),
+            other => Err(crate::errors::UnknownChoice {
+                kind: "base sampler",
+                given: other.to_string(),
+                expected: "`irm` or `annulus`",
+            }),
         }
     }
 }

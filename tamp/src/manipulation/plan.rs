@@ -4,9 +4,9 @@
 use super::replay::FinalState;
 use super::value::Value;
 use super::{BaseSampler, DomainSpec, registry, replay, task};
-use crate::errors::{Result, TampError};
+use crate::errors::Result;
 use crate::scene::Scene;
-use crate::solver::{SolverConfig, SolverStatistics, TampFailure, solve};
+use crate::solver::{Solved, SolverConfig, SolverStatistics, TampFailure, solve};
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -51,7 +51,7 @@ pub enum SceneOutcome {
     /// No plan, with the reason.
     NoPlan(TampFailure),
     /// A plan was found but the independent replay rejected it (a bug to report).
-    ReplayFailed(String),
+    ReplayFailed(crate::ReplayError),
 }
 
 /// Plans a scene in the domain it names: the task, the streams, the solver, then the
@@ -67,10 +67,9 @@ pub fn plan_scene(
     let start = crate::Checker::new(&robot, scene, spec.arm_group)?.start();
     let task = task(scene, spec, &start)?;
     let reg = registry(&robot, scene, spec, options.base_sampler)?;
-    let solved = solve(&task, &reg, config).map_err(|e| TampError::Query(e.to_string()))?;
-    let plan = match solved {
-        Ok(p) => p,
-        Err(f) => return Ok(SceneOutcome::NoPlan(f)),
+    let plan = match solve(&task, &reg, config)? {
+        Solved::Plan(p) => p,
+        Solved::NoPlan(f) => return Ok(SceneOutcome::NoPlan(f)),
     };
     let final_state = match replay(&robot, scene, spec, &start, &plan) {
         Ok(last) => last,

@@ -170,6 +170,16 @@ pub fn replay(
     spec: DomainSpec,
     start: &[f64],
     plan: &TampSolution<Value>,
+) -> Result<FinalState, crate::ReplayError> {
+    replay_steps(robot, scene, spec, start, plan).map_err(crate::ReplayError)
+}
+
+fn replay_steps(
+    robot: &Robot,
+    scene: &Scene,
+    spec: DomainSpec,
+    start: &[f64],
+    plan: &TampSolution<Value>,
 ) -> Result<FinalState, String> {
     // The base within the scene's floor, its heading continuous (as the streams plan it).
     let bounded;

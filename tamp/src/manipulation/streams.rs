@@ -189,8 +189,17 @@ fn sample_stack(w: &World, c: &Call<'_, Value>) -> Instantiated<Value> {
 
 fn sample_near(w: &World, c: &Call<'_, Value>) -> Instantiated<Value> {
     let i = inputs(c);
-    let (_, shape) = shape_of(w, &i, 0)?;
+    let (name, shape) = shape_of(w, &i, 0)?;
     let shape = shape.clone();
+    // The other objects where they stand at the start: a point is tried against them, so a
+    // small region beside them yields free spots first instead of one in a hundred.
+    let others: Vec<WorldShape> = w
+        .scene
+        .objects
+        .iter()
+        .filter(|m| !m.name.eq_ignore_ascii_case(&name))
+        .map(|m| WorldShape::new(&m.name, &m.shape, &m.pose.isometry()))
+        .collect();
     let (xyz, radius, on) = i.point(1)?;
     let surfaces: Vec<(crate::scene::Surface, crate::scene::Obstacle)> = w
         .scene
@@ -204,6 +213,9 @@ fn sample_near(w: &World, c: &Call<'_, Value>) -> Instantiated<Value> {
     Ok(Box::new(FnGenerator(move || {
         let r = footprint(&shape);
         let mut any = false;
+        // The first spot on the surface, if none of the draws is clear of the others: they
+        // may be moved out of the way.
+        let mut blocked = None;
         for _ in 0..50 {
             let a = rng.random_range(0.0..std::f64::consts::TAU);
             let d = radius * rng.random::<f64>().sqrt();
@@ -226,13 +238,20 @@ fn sample_near(w: &World, c: &Call<'_, Value>) -> Instantiated<Value> {
                     );
                     let at = top * nalgebra::Point3::from(local);
                     let yaw = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
-                    return Batch::one(vec![Value::Pose {
-                        pose: yawed(at.coords, yaw),
-                    }]);
+                    let pose = yawed(at.coords, yaw);
+                    let placed = WorldShape::new(&name, &shape, &pose.isometry());
+                    if others.iter().all(|o| shapes_clear(&placed, o)) {
+                        return Batch::one(vec![Value::Pose { pose }]);
+                    }
+                    blocked.get_or_insert(pose);
                 }
             }
         }
-        if any { Batch::empty() } else { Batch::done() }
+        match blocked {
+            Some(pose) => Batch::one(vec![Value::Pose { pose }]),
+            None if any => Batch::empty(),
+            None => Batch::done(),
+        }
     })))
 }
 

@@ -76,6 +76,32 @@ impl Value {
             _ => None,
         }
     }
+
+    /// The value in a few words, for a plan printed one action a line.
+    pub fn summary(&self) -> String {
+        let xyz = |p: &[f64; 3]| format!("[{:.3}, {:.3}, {:.3}]", p[0], p[1], p[2]);
+        match self {
+            Value::Pose { pose } => format!("at {}", xyz(&pose.xyz)),
+            Value::Grasp { kind, .. } => format!("{kind} grasp"),
+            Value::Conf { q } => format!("{} joints", q.len()),
+            Value::BaseConf { xyyaw: [x, y, yaw] } => {
+                format!("base [{x:.3}, {y:.3}] yaw {yaw:.3}")
+            }
+            Value::Traj {
+                group, path, timed, ..
+            } => match timed {
+                Some(t) => format!(
+                    "{group} path, {} waypoints, {:.2} s",
+                    path.len(),
+                    t.duration()
+                ),
+                None => format!("{group} approach, {} waypoints", path.len()),
+            },
+            Value::Point { xyz: p, radius, .. } => {
+                format!("point {} radius {radius:.3}", xyz(p))
+            }
+        }
+    }
 }
 
 /// Typed reads of a stream's (or test's) inputs: a value of another kind is an error.

@@ -1,0 +1,201 @@
+//! What the reference tools accept although the PDDL grammar does not: a predicate or function
+//! declared twice alike, a function used without a `:functions` declaration, a variable of a
+//! derived rule's body left unbound. Each is repaired
+//! with a warning (file, line and column) instead of refused, as PDDLStream and Fast Downward
+//! run such files.
+
+use crate::ast::{Condition, Domain, Effect, NumExpr, Signature, Term, Typed};
+use crate::source::Source;
+
+/// Drops the second of two identical declarations, with a warning; different declarations
+/// of one name are left for the checker to refuse.
+fn dedupe(source: &Source, list: &mut Vec<Signature>, what: &str, warnings: &mut Vec<String>) {
+    let alike = |a: &Signature, b: &Signature| {
+        a.params.len() == b.params.len()
+            && a.params.iter().zip(&b.params).all(|(x, y)| {
+                x.types
+                    .iter()
+                    .map(|t| &t.text)
+                    .eq(y.types.iter().map(|t| &t.text))
+            })
+    };
+    let mut kept: Vec<Signature> = Vec::with_capacity(list.len());
+    for s in list.drain(..) {
+        match kept.iter().find(|k| k.name.text == s.name.text) {
+            Some(first) if alike(first, &s) => {
+                let (line, column) = source.line_column(first.name.span.start);
+                warnings.push(format!(
+                    "{}: {what} `{}` declared again as first declared at {line}:{column}; the repeat is ignored",
+                    source.location(s.name.span),
+                    s.name
+                ));
+            }
+            _ => kept.push(s),
+        }
+    }
+    *list = kept;
+}
+
+fn functions_in_num<'a>(e: &'a NumExpr, out: &mut Vec<&'a crate::ast::Atom>) {
+    match e {
+        NumExpr::Number(_) => {}
+        NumExpr::Fluent(f) => out.push(f),
+        NumExpr::Binary(_, a, b) => {
+            functions_in_num(a, out);
+            functions_in_num(b, out);
+        }
+        NumExpr::Neg(a) => functions_in_num(a, out),
+    }
+}
+
+fn functions_in_condition<'a>(c: &'a Condition, out: &mut Vec<&'a crate::ast::Atom>) {
+    match c {
+        Condition::And(cs) | Condition::Or(cs) => {
+            cs.iter().for_each(|c| functions_in_condition(c, out))
+        }
+        Condition::Not(c) | Condition::Exists(_, c) | Condition::Forall(_, c) => {
+            functions_in_condition(c, out)
+        }
+        Condition::Imply(a, b) => {
+            functions_in_condition(a, out);
+            functions_in_condition(b, out);
+        }
+        Condition::Compare(_, a, b, _) => {
+            functions_in_num(a, out);
+            functions_in_num(b, out);
+        }
+        Condition::Atom(_) | Condition::Equals(..) => {}
+    }
+}
+
+fn functions_in_effect<'a>(e: &'a Effect, out: &mut Vec<&'a crate::ast::Atom>) {
+    match e {
+        Effect::And(es) => es.iter().for_each(|e| functions_in_effect(e, out)),
+        Effect::Forall(_, e) => functions_in_effect(e, out),
+        Effect::When(c, e) => {
+            functions_in_condition(c, out);
+            functions_in_effect(e, out);
+        }
+        Effect::Numeric(_, f, v, _) => {
+            out.push(f);
+            functions_in_num(v, out);
+        }
+        Effect::Add(_) | Effect::Delete(_) => {}
+    }
+}
+
+/// Repairs a domain as the reference tools read it; returns the warnings.
+pub(super) fn repair_domain(d: &mut Domain) -> Vec<String> {
+    let mut warnings = Vec::new();
+    let source = d.source.clone();
+    dedupe(&source, &mut d.predicates, "predicate", &mut warnings);
+    dedupe(&source, &mut d.functions, "function", &mut warnings);
+    // A function used but never declared is declared from its first use (untyped
+    // arguments), as PDDLStream's domains use `(Cost ...)` without `:functions`.
+    let mut used = Vec::new();
+    for a in &d.actions {
+        functions_in_condition(&a.precondition, &mut used);
+        functions_in_effect(&a.effect, &mut used);
+    }
+    for r in &d.derived {
+        functions_in_condition(&r.body, &mut used);
+    }
+    let mut added: Vec<Signature> = Vec::new();
+    for f in used {
+        let name = &f.predicate.text;
+        if name == "total-cost"
+            || d.functions
+                .iter()
+                .chain(&added)
+                .any(|s| &s.name.text == name)
+        {
+            continue;
+        }
+        warnings.push(format!(
+            "{}: function `{}` is used without a `:functions` declaration; declared with {} untyped argument(s)",
+            source.location(f.predicate.span),
+            f.predicate,
+            f.args.len()
+        ));
+        added.push(Signature {
+            name: f.predicate.clone(),
+            params: (0..f.args.len())
+                .map(|k| Typed::untyped(format!("?a{k}")))
+                .collect(),
+        });
+    }
+    d.functions.extend(added);
+    warnings.extend(bind_free_variables(d));
+    warnings
+}
+
+/// The variables of `c` bound neither by `bound` nor by a quantifier inside it, in order of
+/// first use.
+fn free_variables(c: &Condition, bound: &mut Vec<String>, out: &mut Vec<crate::ast::Name>) {
+    let terms = |ts: &[Term], bound: &Vec<String>, out: &mut Vec<crate::ast::Name>| {
+        for t in ts {
+            if let Term::Var(v) = t {
+                if !bound.contains(&v.text) && !out.iter().any(|o| o.text == v.text) {
+                    out.push(v.clone());
+                }
+            }
+        }
+    };
+    match c {
+        Condition::And(cs) | Condition::Or(cs) => {
+            cs.iter().for_each(|c| free_variables(c, bound, out))
+        }
+        Condition::Not(c) => free_variables(c, bound, out),
+        Condition::Imply(a, b) => {
+            free_variables(a, bound, out);
+            free_variables(b, bound, out);
+        }
+        Condition::Exists(vars, c) | Condition::Forall(vars, c) => {
+            let n = bound.len();
+            bound.extend(vars.iter().map(|v| v.name.text.clone()));
+            free_variables(c, bound, out);
+            bound.truncate(n);
+        }
+        Condition::Atom(a) => terms(&a.args, bound, out),
+        Condition::Equals(a, b, _) => terms(&[a.clone(), b.clone()], bound, out),
+        Condition::Compare(_, a, b, _) => {
+            let mut fs = Vec::new();
+            functions_in_num(a, &mut fs);
+            functions_in_num(b, &mut fs);
+            for f in fs {
+                terms(&f.args, bound, out);
+            }
+        }
+    }
+}
+
+/// Quantifies existentially the variables a derived rule's body uses but neither its head
+/// nor a quantifier binds (PDDLStream's `ffrob` domain has one), with a warning.
+pub(super) fn bind_free_variables(d: &mut Domain) -> Vec<String> {
+    let mut warnings = Vec::new();
+    let source = d.source.clone();
+    for r in &mut d.derived {
+        let mut bound: Vec<String> = r.head.params.iter().map(|p| p.name.text.clone()).collect();
+        let mut free = Vec::new();
+        free_variables(&r.body, &mut bound, &mut free);
+        if free.is_empty() {
+            continue;
+        }
+        let names: Vec<String> = free.iter().map(|v| format!("`{v}`")).collect();
+        warnings.push(format!(
+            "{}: {} not bound in the rule for `{}`; read as existentially quantified",
+            source.location(free[0].span),
+            names.join(", "),
+            r.head.name
+        ));
+        let vars = free
+            .into_iter()
+            .map(|name| Typed {
+                name,
+                types: vec![crate::ast::Name::new("object")],
+            })
+            .collect();
+        r.body = Condition::Exists(vars, Box::new(r.body.clone()));
+    }
+    warnings
+}
