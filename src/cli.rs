@@ -2,6 +2,7 @@
 
 mod base_poses;
 mod bench;
+mod check;
 pub mod contract;
 mod e2e;
 mod errors;
@@ -47,6 +48,8 @@ enum Command {
     Plan(plan::PlanArgs),
     /// Runs every scene below a folder several times and tabulates the results.
     Suite(plan::SuiteArgs),
+    /// Re-checks a written plan against its scene by the independent replay.
+    Check(check::CheckArgs),
     /// From an instruction and a pointing gesture to a validated plan: ground, clarify,
     /// plan and replay.
     Run(e2e::RunArgs),
@@ -91,6 +94,7 @@ pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
         Command::Plan(a) => plan::plan(&a),
         Command::Generate(cmd) => generate::run(cmd),
         Command::Suite(a) => plan::suite(&a),
+        Command::Check(a) => check::run(&a),
         Command::Motion(MotionCommand::Plan(a)) => motion::motion_plan(&a),
         Command::Bench(BenchCommand::Mbm(a)) => motion::bench_mbm(&a),
         Command::Bench(BenchCommand::BasePoses(a)) => base_poses::run(&a),

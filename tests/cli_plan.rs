@@ -140,3 +140,18 @@ fn generate_shelf_pick_writes_the_same_scenes_for_the_same_seed() {
         assert_eq!(scene["domain"], "mobile");
     }
 }
+
+#[test]
+fn the_demo_prints_its_plan_one_action_a_line_and_json_on_request() {
+    let o = migu().arg("plan").output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("plan of 4 steps"), "{out}");
+    assert!(out.contains("  1. (move_free q0 "), "{out}");
+    assert!(out.contains("  4. (place bottle "), "{out}");
+    assert!(out.trim_end().ends_with("replay passed"), "{out}");
+    let o = migu().args(["plan", "--json"]).output().unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["status"], "planned");
+    assert_eq!(v["steps"].as_array().map(Vec::len), Some(4));
+}

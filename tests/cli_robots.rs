@@ -197,3 +197,16 @@ fn ik_stays_close_to_a_seed_configuration() {
         );
     }
 }
+
+#[test]
+fn stdin_garbage_for_the_filters_is_bad_input_naming_stdin() {
+    for cmd in [
+        &["robots", "fk", "fetch"][..],
+        &["robots", "ik", "fetch", "--group", "arm"],
+    ] {
+        let o = migu(cmd, "[{\"x\": nope");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{cmd:?}: {err}");
+        assert!(err.contains("stdin:1:"), "{cmd:?}: {err}");
+    }
+}

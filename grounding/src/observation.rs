@@ -212,14 +212,21 @@ impl Observation {
             path: file.clone(),
             message: e.to_string(),
         })?;
-        let de = &mut serde_json::Deserializer::from_str(&text);
+        Observation::from_json(&file, &text, path.parent().unwrap_or(Path::new(".")))
+    }
+
+    /// Reads and checks an observation from JSON text named `file`; relative paths (depth,
+    /// masks) resolve against `base_dir`.
+    pub fn from_json(file: &str, text: &str, base_dir: &Path) -> Result<Observation> {
+        let file = file.to_string();
+        let de = &mut serde_json::Deserializer::from_str(text);
         let mut o: Observation =
             serde_path_to_error::deserialize(de).map_err(|e| GroundingError::Input {
                 file: file.clone(),
                 path: e.path().to_string(),
                 message: e.into_inner().to_string(),
             })?;
-        o.base_dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
+        o.base_dir = base_dir.to_path_buf();
         o.check().map_err(|(p, m)| GroundingError::Input {
             file,
             path: p,

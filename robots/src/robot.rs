@@ -136,9 +136,15 @@ impl Robot {
     /// A robot from a URDF file, with a configuration file if given (groups need one).
     pub fn from_files(urdf: &Path, config: Option<&Path>, options: &UrdfOptions) -> Result<Robot> {
         let model = load_urdf(urdf, options)?;
-        let Some(cpath) = config else {
-            return Robot::assemble(model, None, None, "");
-        };
+        match config {
+            Some(cpath) => Robot::with_config_file(model, cpath),
+            None => Robot::assemble(model, None, None, ""),
+        }
+    }
+
+    /// A model with the configuration file at `cpath` (and the allowed collisions it names,
+    /// beside it).
+    pub fn with_config_file(model: RobotModel, cpath: &Path) -> Result<Robot> {
         let read = |p: &Path| {
             std::fs::read_to_string(p).map_err(|e| RobotError::Io {
                 path: p.display().to_string(),

@@ -67,6 +67,7 @@ pub fn parse_urdf(file: &str, text: &str, options: &UrdfOptions) -> Result<Robot
         file: file.to_string(),
         message,
     };
+    check_numbers(&robot).map_err(tree_err)?;
     let mut link_ids: HashMap<&str, usize> = HashMap::new();
     for (i, l) in robot.links.iter().enumerate() {
         if link_ids.insert(l.name.as_str(), i).is_some() {
@@ -258,6 +259,63 @@ pub fn parse_urdf(file: &str, text: &str, options: &UrdfOptions) -> Result<Robot
         root,
         warnings,
     ))
+}
+
+/// The largest coordinate or size a robot description may hold (m).
+const MAX_MAGNITUDE: f64 = 1.0e4;
+
+/// Refuses numbers that are NaN, infinite or absurd where the model uses them (origins,
+/// axes, limits, mimics, collision geometry), naming the element.
+fn check_numbers(robot: &urdf_rs::Robot) -> std::result::Result<(), String> {
+    let finite = |v: &[f64], what: &dyn Fn() -> String| match v
+        .iter()
+        .find(|x| !(x.is_finite() && x.abs() <= MAX_MAGNITUDE))
+    {
+        Some(x) => Err(format!(
+            "{}: expected finite numbers within ±{MAX_MAGNITUDE}, found {x}",
+            what()
+        )),
+        None => Ok(()),
+    };
+    let origin = |o: &urdf_rs::Pose, what: &dyn Fn() -> String| {
+        finite(&o.xyz.0, &|| format!("{}: origin xyz", what()))?;
+        finite(&o.rpy.0, &|| format!("{}: origin rpy", what()))
+    };
+    for j in &robot.joints {
+        let what = || format!("joint `{}`", j.name);
+        origin(&j.origin, &what)?;
+        finite(&j.axis.xyz.0, &|| format!("{}: axis", what()))?;
+        let l = &j.limit;
+        finite(&[l.lower, l.upper, l.velocity, l.effort], &|| {
+            format!("{}: limit", what())
+        })?;
+        if let Some(m) = &j.mimic {
+            finite(
+                &[m.multiplier.unwrap_or(1.0), m.offset.unwrap_or(0.0)],
+                &|| format!("{}: mimic", what()),
+            )?;
+        }
+    }
+    for l in &robot.links {
+        for (k, c) in l.collision.iter().enumerate() {
+            let what = || format!("link `{}`: collision {k}", l.name);
+            origin(&c.origin, &what)?;
+            let sizes: Vec<f64> = match &c.geometry {
+                urdf_rs::Geometry::Box { size } => size.0.to_vec(),
+                urdf_rs::Geometry::Cylinder { radius, length }
+                | urdf_rs::Geometry::Capsule { radius, length } => vec![*radius, *length],
+                urdf_rs::Geometry::Sphere { radius } => vec![*radius],
+                urdf_rs::Geometry::Mesh { scale, .. } => {
+                    scale.as_ref().map_or(Vec::new(), |s| s.0.to_vec())
+                }
+            };
+            finite(&sizes, &|| format!("{}: geometry", what()))?;
+            if let Some(x) = sizes.iter().find(|&&x| x < 0.0) {
+                return Err(format!("{}: geometry: a negative size {x}", what()));
+            }
+        }
+    }
+    Ok(())
 }
 
 fn shape(file: &str, link: &str, g: &urdf_rs::Geometry, options: &UrdfOptions) -> Result<Shape> {

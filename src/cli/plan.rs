@@ -47,6 +47,17 @@ fn config(seed: u64, time_limit: f64, algorithm: SolverAlgorithm) -> SolverConfi
     }
 }
 
+/// A scene refused as it is planned (its start in collision, a goal not of its domain),
+/// named by its file.
+fn refused(scene: &str, e: migu_tamp::TampError) -> CliError {
+    match e {
+        e @ (migu_tamp::TampError::Query(_) | migu_tamp::TampError::Goal { .. }) => {
+            CliError::invalid(scene, e)
+        }
+        other => CliError::Tamp(other),
+    }
+}
+
 /// A plan one action a line, each argument with a value in a few words, then the statistics.
 fn describe(name: &str, p: &ScenePlan, seconds: f64) -> String {
     let mut out = format!(
@@ -90,11 +101,8 @@ pub fn plan(a: &PlanArgs) -> Result<ExitCode, CliError> {
     let (name, scene) = load(a.scene.as_deref())?;
     let t = Instant::now();
     let solver = a.planner.solver();
-    let outcome = plan_scene(&scene, &solver, &a.planner.planning()).map_err(|e| match e {
-        // A scene refused as planned (its start in collision, say) names its file.
-        migu_tamp::TampError::Query(why) => CliError::invalid(&name, why),
-        other => CliError::Tamp(other),
-    })?;
+    let outcome =
+        plan_scene(&scene, &solver, &a.planner.planning()).map_err(|e| refused(&name, e))?;
     let seconds = t.elapsed().as_secs_f64();
     let (report, code) = match &outcome {
         SceneOutcome::Plan(p) => {
@@ -134,7 +142,7 @@ pub fn plan(a: &PlanArgs) -> Result<ExitCode, CliError> {
 /// Arguments of `migu suite`.
 #[derive(Debug, Args)]
 pub struct SuiteArgs {
-    /// Folder searched for scene files (`*.json`).
+    /// Folder searched for scene files (`*.json`), or one scene file.
     dir: PathBuf,
     /// Runs per scene (seeds 0..K).
     #[arg(long, default_value_t = 10, value_parser = contract::count)]
@@ -192,6 +200,11 @@ struct SceneRow {
 }
 
 fn scenes_in(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
+    // One scene file is a suite of one.
+    if dir.is_file() {
+        out.push(dir.to_path_buf());
+        return Ok(());
+    }
     let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)?
         .map(|e| e.map(|e| e.path()))
         .collect::<std::io::Result<_>>()?;
@@ -284,12 +297,7 @@ pub fn suite(a: &SuiteArgs) -> Result<ExitCode, CliError> {
                         evaluations: 0,
                     },
                 })
-                .map_err(|e| match e {
-                    migu_tamp::TampError::Query(why) => {
-                        CliError::invalid(scenes[i].0.display(), why)
-                    }
-                    other => CliError::Tamp(other),
-                })
+                .map_err(|e| refused(&scenes[i].0.display().to_string(), e))
             })
             .collect()
     });

@@ -171,7 +171,18 @@ pub fn load(r: &RobotArg) -> Result<Robot, CliError> {
         if migu_robots::robot::SHIPPED.contains(&r.robot.as_str())
             || !(r.robot.contains('/') || r.robot.ends_with(".urdf"))
         {
-            return Robot::named(&r.robot).map_err(CliError::from);
+            let shipped = Robot::named(&r.robot)?;
+            if r.package_dir.is_some() {
+                eprintln!(
+                    "warning: --package-dir resolves a URDF file's meshes; the shipped `{}` has none",
+                    r.robot
+                );
+            }
+            // A shipped model with another configuration: its groups, tool frame, pairs.
+            return match &r.config {
+                Some(c) => Ok(Robot::with_config_file(shipped.model, c)?),
+                None => Ok(shipped),
+            };
         }
         return Err(CliError::read(
             &path,

@@ -23,6 +23,11 @@ pub struct UnknownChoice {
 #[error("{0}")]
 pub struct ReplayError(pub String);
 
+/// A goal literal the final state of a plan cannot be tested against.
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+#[error("cannot evaluate the goal literal {0}: expected (holding o), (on o s) or (near o r)")]
+pub struct UnsupportedLiteral(pub String);
+
 /// What went wrong.
 #[derive(Debug, Error)]
 pub enum TampError {
@@ -50,6 +55,19 @@ pub enum TampError {
     /// The task built from a scene is one the solver cannot take.
     #[error(transparent)]
     Solver(#[from] crate::solver::SolverError),
+    /// A goal literal of the scene that is not one of its domain's: `goal[index]`, the
+    /// column within the literal where it goes wrong, and why.
+    #[error("goal[{index}]: `{literal}`{}: {message}", .column.map_or(String::new(), |c| format!(" (column {c})")))]
+    Goal {
+        /// Which literal of the scene's `goal`.
+        index: usize,
+        /// The literal as written.
+        literal: String,
+        /// The column within it, when the error has one.
+        column: Option<usize>,
+        /// What is wrong.
+        message: String,
+    },
     /// A planning query is malformed (unknown joint, start in collision, ...).
     #[error("{0}")]
     Query(String),

@@ -13,6 +13,7 @@ mod streams;
 mod task;
 mod value;
 mod world;
+mod written;
 
 pub use base::{BasePoseCandidate, BasePoses, BaseSampler, RankingStats};
 pub use grasps::{grasps, pre_grasp};
@@ -22,6 +23,7 @@ pub use replay::{FinalState, REPLAY_RESOLUTION, replay};
 pub use streams::registry;
 pub use task::task;
 pub use value::Value;
+pub use written::{WrittenPlan, WrittenStep, check_written};
 
 use crate::scene::{Scene, half_height};
 use migu_robots::model::Shape;

@@ -87,8 +87,13 @@ pub fn load(path: &std::path::Path) -> Result<MbmFile> {
         path: path.display().to_string(),
         message: e.to_string(),
     })?;
-    let file_name = path.display().to_string();
-    let de = &mut serde_json::Deserializer::from_str(&text);
+    parse(&path.display().to_string(), &text)
+}
+
+/// Reads a MotionBenchMaker problem file's text, named `file_name` in messages.
+pub fn parse(file_name: &str, text: &str) -> Result<MbmFile> {
+    let file_name = file_name.to_string();
+    let de = &mut serde_json::Deserializer::from_str(text);
     let f: File = serde_path_to_error::deserialize(de).map_err(|e| TampError::Scene {
         file: file_name.clone(),
         path: e.path().to_string(),

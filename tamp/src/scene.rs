@@ -46,6 +46,7 @@ impl Pose {
     }
 
     fn check(&self, path: &str) -> std::result::Result<(), (String, String)> {
+        coordinates(&self.xyz, &format!("{path}.xyz"))?;
         if self.rpy.is_some() && self.quaternion.is_some() {
             return Err((
                 path.to_string(),
@@ -78,14 +79,37 @@ impl Pose {
 pub use migu_robots::Shape;
 
 /// Checks a shape's numbers: positive sizes, valid mesh indices.
+/// The largest coordinate a scene may hold (m): beyond it a number is a mistake, and the
+/// collision checker's single precision would lose the millimetre.
+pub const MAX_COORDINATE: f64 = 1.0e4;
+/// The largest size of a shape (m).
+pub const MAX_LENGTH: f64 = 1.0e3;
+/// The smallest size of a shape (m): a tenth of a millimetre, far below any collision
+/// tolerance; a smaller number is a mistake.
+pub const MIN_LENGTH: f64 = 1.0e-4;
+
+/// Refuses coordinates that are not finite or beyond [`MAX_COORDINATE`], naming the field.
+fn coordinates(v: &[f64], path: &str) -> std::result::Result<(), (String, String)> {
+    match v
+        .iter()
+        .find(|x| !(x.is_finite() && x.abs() <= MAX_COORDINATE))
+    {
+        Some(x) => Err((
+            path.to_string(),
+            format!("expected a finite coordinate within ±{MAX_COORDINATE} m, found {x}"),
+        )),
+        None => Ok(()),
+    }
+}
+
 fn check_shape(shape: &Shape, path: &str) -> std::result::Result<(), (String, String)> {
     let pos = |name: &str, v: f64| {
-        if v.is_finite() && v > 0.0 {
+        if v.is_finite() && (MIN_LENGTH..=MAX_LENGTH).contains(&v) {
             Ok(())
         } else {
             Err((
                 format!("{path}.{name}"),
-                format!("expected a positive length, found {v}"),
+                format!("expected a length from {MIN_LENGTH} to {MAX_LENGTH} m, found {v}"),
             ))
         }
     };
@@ -111,6 +135,9 @@ fn check_shape(shape: &Shape, path: &str) -> std::result::Result<(), (String, St
             triangles,
             ..
         } => {
+            for (k, v) in vertices.iter().enumerate() {
+                coordinates(v.coords.as_slice(), &format!("{path}.vertices[{k}]"))?;
+            }
             if triangles.is_empty() {
                 return Err((
                     format!("{path}.triangles"),
@@ -348,6 +375,8 @@ impl Scene {
                     format!("no obstacle is named `{}`", s.on),
                 ));
             }
+            coordinates(&s.min, &format!("{p}.min"))?;
+            coordinates(&s.max, &format!("{p}.max"))?;
             if !(s.min[0] < s.max[0] && s.min[1] < s.max[1]) {
                 return Err((
                     format!("{p}.max"),
@@ -364,6 +393,10 @@ impl Scene {
             }
             h.grasp.check("held.grasp")?;
         }
+        if let Some(f) = &self.floor {
+            coordinates(&f.min, "floor.min")?;
+            coordinates(&f.max, "floor.max")?;
+        }
         if let Some(f) = &self.floor
             && !(f.min[0] < f.max[0] && f.min[1] < f.max[1])
         {
@@ -373,10 +406,11 @@ impl Scene {
             ));
         }
         for (name, p) in &self.points {
-            if !(p.radius.is_finite() && p.radius > 0.0) || p.xyz.iter().any(|v| !v.is_finite()) {
+            coordinates(&p.xyz, &format!("points.{name}.xyz"))?;
+            if !(p.radius.is_finite() && p.radius > 0.0 && p.radius <= MAX_LENGTH) {
                 return Err((
-                    format!("points.{name}"),
-                    "expected a finite position and a positive radius".into(),
+                    format!("points.{name}.radius"),
+                    format!("expected a positive radius of at most {MAX_LENGTH} m"),
                 ));
             }
             if let Some(s) = &p.on
@@ -392,10 +426,10 @@ impl Scene {
             p.check(&format!("cameras.{name}"))?;
         }
         for (name, v) in &self.robot.configuration {
-            if !v.is_finite() {
+            if !(v.is_finite() && v.abs() <= MAX_LENGTH) {
                 return Err((
                     format!("robot.configuration.{name}"),
-                    "expected a finite number".into(),
+                    format!("expected a finite joint position within ±{MAX_LENGTH}"),
                 ));
             }
         }

@@ -76,7 +76,7 @@ fn scene_errors_name_the_field() {
     let cases = [
         (
             text.replace("\"radius\": 0.03", "\"radius\": -0.03"),
-            "obstacles[1].shape.radius: expected a positive length",
+            "obstacles[1].shape.radius: expected a length from 0.0001 to 1000 m",
         ),
         (
             text.replace("\"type\": \"box\"", "\"type\": \"cube\""),

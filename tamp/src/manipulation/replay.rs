@@ -118,7 +118,7 @@ impl FinalState {
         scene: &Scene,
         points: &BTreeMap<String, crate::scene::GoalPoint>,
         literal: &str,
-    ) -> Result<bool, String> {
+    ) -> Result<bool, crate::errors::UnsupportedLiteral> {
         let words: Vec<String> = literal
             .trim_matches(|c| c == '(' || c == ')')
             .split_whitespace()
@@ -157,7 +157,7 @@ impl FinalState {
                     within && on
                 })
             }
-            _ => return Err(format!("cannot evaluate the goal literal {literal}")),
+            _ => return Err(crate::errors::UnsupportedLiteral(literal.to_string())),
         })
     }
 }
@@ -424,7 +424,10 @@ fn replay_steps(
         held: st.held.as_ref().map(|(h, _)| h.clone()),
     };
     for literal in &scene.goal {
-        if !last.satisfies(scene, &scene.points, literal)? {
+        if !last
+            .satisfies(scene, &scene.points, literal)
+            .map_err(|e| e.to_string())?
+        {
             return Err(format!("the goal {literal} does not hold after the plan"));
         }
     }

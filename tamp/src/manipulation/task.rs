@@ -117,6 +117,59 @@ pub fn task(scene: &Scene, spec: DomainSpec, start: &[f64]) -> Result<TampProble
     if scene.goal.is_empty() {
         return Err(TampError::Query("the scene has no goal".into()));
     }
+    // Each literal alone first, so that an error names `goal[i]` and its column, not a
+    // place in generated text.
+    let head = format!(
+        "(define (problem scene) (:domain {})\n(:objects {})\n(:init {})\n(:goal (and\n",
+        domain.name.text,
+        objects.join(" "),
+        init.join(" ")
+    );
+    for (index, literal) in scene.goal.iter().enumerate() {
+        let goal_error = |column: Option<usize>, message: String| TampError::Goal {
+            index,
+            literal: literal.clone(),
+            column,
+            message,
+        };
+        let text = format!("{head}{literal}\n)))\n");
+        let located = |e: migu_pddl::PddlError| match e {
+            migu_pddl::PddlError::Syntax {
+                line,
+                column,
+                message,
+                ..
+            }
+            | migu_pddl::PddlError::Unsupported {
+                line,
+                column,
+                message,
+                ..
+            } => goal_error((line == 4).then_some(column), message),
+            other => goal_error(None, other.to_string()),
+        };
+        let problem = migu_pddl::parse_problem("goal", &text).map_err(located)?;
+        if matches!(&problem.goal, migu_pddl::ast::Condition::And(cs) if cs.is_empty()) {
+            return Err(goal_error(
+                None,
+                "expected a literal such as `(on bottle left)`".into(),
+            ));
+        }
+        migu_pddl::check::check_problem(&domain, &problem).map_err(|e| match located(e) {
+            TampError::Goal {
+                index,
+                literal,
+                column,
+                message,
+            } => TampError::Goal {
+                index,
+                literal,
+                column,
+                message: format!("not a goal of the {} domain: {message}", spec.name),
+            },
+            other => other,
+        })?;
+    }
     let text = format!(
         "(define (problem scene) (:domain {})\n(:objects {})\n(:init {})\n(:goal (and {})))\n",
         domain.name.text,

@@ -4,12 +4,12 @@ use crate::motion::Trajectory;
 use crate::scene::Pose;
 use crate::stream::{Object, StreamError, read_input, read_symbol};
 use nalgebra::Isometry3;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
 /// A value of the manipulation domains.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(tag = "type", rename_all = "snake_case")]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Value {
     /// An object's pose in the world.
     Pose {

@@ -4,7 +4,7 @@
 use migu_robots::robot::Group;
 
 /// One timed sample.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TrajectoryPoint {
     /// Seconds from the start.
     pub time: f64,
@@ -15,7 +15,7 @@ pub struct TrajectoryPoint {
 }
 
 /// A timed joint trajectory.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Trajectory {
     /// Joint names, in the order of positions.
     pub joints: Vec<String>,
