@@ -178,6 +178,11 @@ impl ScriptedAnswers {
             answers: answers.into_iter().collect(),
         }
     }
+
+    /// The answers no question has taken yet.
+    pub fn left(&self) -> usize {
+        self.answers.len()
+    }
 }
 
 impl Answerer for ScriptedAnswers {

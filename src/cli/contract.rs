@@ -74,9 +74,26 @@ pub fn jobs(s: &str) -> Result<usize, String> {
     }
 }
 
-/// Parses a count of at least 1 (`--count`, `--seeds`, `--targets`, `--samples`).
+/// The most runs, tasks or targets a count may ask for: each is held in memory.
+const MAX_COUNT: usize = 1_000_000;
+/// The most configurations a map may be built from (streamed, not held).
+const MAX_SAMPLES: usize = 1_000_000_000;
+
+fn bounded(s: &str, max: usize) -> Result<usize, String> {
+    match s.trim().parse::<usize>() {
+        Ok(n) if (1..=max).contains(&n) => Ok(n),
+        _ => Err(format!("expected a count from 1 to {max}, got `{s}`")),
+    }
+}
+
+/// Parses a count of runs, tasks or targets (`--count`, `--seeds`, `--targets`).
 pub fn count(s: &str) -> Result<usize, String> {
-    jobs(s)
+    bounded(s, MAX_COUNT)
+}
+
+/// Parses a number of sampled configurations (`--samples`).
+pub fn samples(s: &str) -> Result<usize, String> {
+    bounded(s, MAX_SAMPLES)
 }
 
 /// Adds the exit-code table to the help of the program and of every subcommand.

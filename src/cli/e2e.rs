@@ -105,6 +105,7 @@ pub fn run_command(a: &RunArgs) -> Result<ExitCode, CliError> {
     };
     let mut answers = CliAnswers::new(&a.answer);
     let report = run(&scene, &obs, &options, &mut answers)?;
+    answers.warn_left();
     if !a.report.json {
         warn_unread(&report.detail);
     }

@@ -150,6 +150,7 @@ pub fn run(a: &GroundArgs) -> Result<ExitCode, CliError> {
     let mut answers = CliAnswers::new(&a.answer);
     let g = ground(&obs, &settings, &mut answers)?;
     warn_unread(&g);
+    answers.warn_left();
     a.report
         .report(&GroundingSummary::new(&obs, &g, a.spatial), || describe(&g))?;
     Ok(match &g.pending {
@@ -208,6 +209,16 @@ impl Answerer for CliAnswers {
         }
         self.asked.push((q.question.clone(), got));
         got
+    }
+}
+
+impl CliAnswers {
+    /// Warns on stderr when `--answer` gave more answers than questions were asked.
+    pub fn warn_left(&self) {
+        match self.scripted.left() {
+            0 => {}
+            n => eprintln!("warning: {n} of the --answer values were not used: fewer questions were asked"),
+        }
     }
 }
 

@@ -53,7 +53,7 @@ pub struct AcmArgs {
     #[arg(long, value_name = "PATH")]
     out: PathBuf,
     /// Configurations to sample.
-    #[arg(long, default_value_t = 10_000, value_parser = super::contract::count)]
+    #[arg(long, default_value_t = 10_000, value_parser = super::contract::samples)]
     samples: usize,
     /// Seed of the sampler.
     #[arg(long, default_value_t = 0)]
@@ -69,7 +69,7 @@ pub struct IrmArgs {
     #[arg(long, value_name = "PATH")]
     out: PathBuf,
     /// Configurations to sample.
-    #[arg(long, default_value_t = 5_000_000, value_parser = super::contract::count)]
+    #[arg(long, default_value_t = 5_000_000, value_parser = super::contract::samples)]
     samples: usize,
     /// Seed of the sampler.
     #[arg(long, default_value_t = 0)]
