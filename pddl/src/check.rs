@@ -236,6 +236,19 @@ pub fn check_domain(domain: &Domain) -> Result<()> {
     }
     for d in &domain.derived {
         check_signature(&decl, &d.head)?;
+        // Every rule of a derived predicate has the arity it is declared (or first defined) with.
+        if let Some(&arity) = decl.predicates.get(d.head.name.text.as_str())
+            && arity != d.head.params.len()
+        {
+            return Err(decl.err(
+                &d.head.name,
+                format!(
+                    "wrong arity: derived predicate `{}` takes {arity} argument(s), this rule has {}",
+                    d.head.name,
+                    d.head.params.len()
+                ),
+            ));
+        }
         let scope: Vec<&str> = d.head.params.iter().map(|p| p.name.text.as_str()).collect();
         decl.check_condition(&d.body, &scope)?;
     }

@@ -217,7 +217,9 @@ impl CliAnswers {
     pub fn warn_left(&self) {
         match self.scripted.left() {
             0 => {}
-            n => eprintln!("warning: {n} of the --answer values were not used: fewer questions were asked"),
+            n => eprintln!(
+                "warning: {n} of the --answer values were not used: fewer questions were asked"
+            ),
         }
     }
 }

@@ -5,6 +5,7 @@
 //! domain ([`crate::mobile`], the base a planning variable) are two [`DomainSpec`]s over it.
 
 mod base;
+mod disproof;
 mod grasps;
 mod placement;
 mod plan;
@@ -16,6 +17,7 @@ mod world;
 mod written;
 
 pub use base::{BasePoseCandidate, BasePoses, BaseSampler, RankingStats};
+pub use disproof::{arm_reach, disproof};
 pub use grasps::{grasps, pre_grasp};
 pub use placement::footprint;
 pub use plan::{PlanStepOut, PlanningOptions, SceneOutcome, ScenePlan, plan_scene};

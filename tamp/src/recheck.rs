@@ -125,8 +125,8 @@ impl Rechecker {
         None
     }
 
-    /// The first problem of one configuration.
-    pub fn check(&mut self, q: &[f64]) -> Option<String> {
+    /// Every link's world pose at `q`, or why `q` is out of its limits.
+    fn link_poses(&self, q: &[f64]) -> Result<Vec<Isometry3<f64>>, String> {
         let model = &self.robot.model;
         let mut full = self.template.clone();
         let (mut x, mut y, mut yaw) = (
@@ -137,7 +137,7 @@ impl Rechecker {
         let mut planar = false;
         for (v, &value) in self.group.variables.iter().zip(q) {
             if value < v.limits.lower - 1e-9 || value > v.limits.upper + 1e-9 {
-                return Some(format!(
+                return Err(format!(
                     "{} = {value} is outside [{}, {}]",
                     v.name, v.limits.lower, v.limits.upper
                 ));
@@ -157,7 +157,56 @@ impl Rechecker {
         };
         let mut poses = Vec::new();
         model.forward_kinematics(&full, &mut poses);
-        let poses: Vec<Isometry3<f64>> = poses.iter().map(|p| root * p).collect();
+        Ok(poses.iter().map(|p| root * p).collect())
+    }
+
+    /// The deepest contact of the robot at `q` with the world or itself: the two bodies and
+    /// how deep they overlap (m); for saying why a start is refused.
+    pub fn deepest_contact(&self, q: &[f64]) -> Option<(String, String, f64)> {
+        let model = &self.robot.model;
+        let poses = self.link_poses(q).ok()?;
+        let mut deepest: Option<(String, String, f64)> = None;
+        let mut keep = |a: &str, b: &str, d: f64| {
+            if d > deepest.as_ref().map_or(0.0, |x| x.2) {
+                deepest = Some((a.to_string(), b.to_string(), d));
+            }
+        };
+        for (l, shapes) in self.shapes.iter().enumerate() {
+            let p = poses[l].cast::<f32>();
+            for w in &self.world {
+                for (o, s) in shapes.iter() {
+                    keep(
+                        &model.links[l].name,
+                        &w.name,
+                        depth(&(p * o), &**s, &w.shape_pose, &*w.shape),
+                    );
+                }
+            }
+        }
+        if self.self_check {
+            for &(a, b) in &self.pairs {
+                let (pa, pb) = (poses[a].cast::<f32>(), poses[b].cast::<f32>());
+                for (oa, sa) in self.shapes[a].iter() {
+                    for (ob, sb) in self.shapes[b].iter() {
+                        keep(
+                            &model.links[a].name,
+                            &model.links[b].name,
+                            depth(&(pa * oa), &**sa, &(pb * ob), &**sb),
+                        );
+                    }
+                }
+            }
+        }
+        deepest
+    }
+
+    /// The first problem of one configuration.
+    pub fn check(&mut self, q: &[f64]) -> Option<String> {
+        let model = &self.robot.model;
+        let poses = match self.link_poses(q) {
+            Ok(p) => p,
+            Err(why) => return Some(why),
+        };
         let centres: Vec<nalgebra::Point3<f64>> = poses
             .iter()
             .zip(&self.bounds)
@@ -205,6 +254,19 @@ impl Rechecker {
             }
         }
         None
+    }
+}
+
+/// How deep two placed shapes overlap (m; 0 when apart or touching).
+pub(crate) fn depth(
+    pa: &parry3d::math::Isometry<f32>,
+    a: &dyn parry3d::shape::Shape,
+    pb: &parry3d::math::Isometry<f32>,
+    b: &dyn parry3d::shape::Shape,
+) -> f64 {
+    match parry3d::query::contact(pa, a, pb, b, 0.0) {
+        Ok(Some(c)) => f64::from((-c.dist).max(0.0)),
+        _ => 0.0,
     }
 }
 

@@ -93,11 +93,99 @@ fn the_infeasible_scene_ends_with_no_plan_and_its_reason() {
     assert!(!s.feasible);
     match plan_scene(&s, &config(0), &PlanningOptions::default()).unwrap() {
         SceneOutcome::NoPlan(f) => {
-            assert!(f.reason.contains("no symbolic plan"), "{}", f.reason);
-            assert!(f.reason.contains("sample-place"), "{}", f.reason);
+            assert!(
+                f.reason.contains("`crate` does not fit on `coaster`"),
+                "{}",
+                f.reason
+            );
         }
         other => panic!("expected no plan, got {other:?}"),
     }
+}
+
+/// The reason a scene has no plan, which it must have.
+fn no_plan(name: &str) -> String {
+    let s = scene(name);
+    assert!(!s.feasible, "{name} is declared feasible");
+    match plan_scene(&s, &config(0), &PlanningOptions::default()).unwrap() {
+        SceneOutcome::NoPlan(f) => f.reason,
+        other => panic!("{name}: expected no plan, got {other:?}"),
+    }
+}
+
+#[test]
+fn infeasible_scenes_are_proved_with_the_object_and_the_reason() {
+    for (name, words) in [
+        (
+            "26_infeasible_out_of_reach",
+            &["`mug` is out of reach", "from the robot model"][..],
+        ),
+        (
+            "27_infeasible_region_covered",
+            &["`bottle` has no room on `left`"],
+        ),
+        (
+            "28_infeasible_too_wide_to_grasp",
+            &["`tray` cannot be grasped"],
+        ),
+        (
+            "29_infeasible_surface_out_of_reach",
+            &["`far_top` is out of reach for `can`"],
+        ),
+        ("30_infeasible_not_stackable", &["no symbolic plan exists"]),
+        (
+            "31_infeasible_two_in_one_hand",
+            &["no symbolic plan exists"],
+        ),
+    ] {
+        let why = no_plan(name);
+        for w in words {
+            assert!(why.contains(w), "{name}: {why}");
+        }
+    }
+}
+
+#[test]
+fn flat_objects_side_and_low_tables_and_shelves_are_planned() {
+    for name in [
+        "10_side_table_turned",
+        "14_coffee_table",
+        "13_counter",
+        "16_shelf_of_boxes",
+        "17_book_flat",
+        "18_phone_flat",
+        "21_unstack_and_rebuild",
+    ] {
+        let p = solved(name, 0);
+        assert!(!p.steps.is_empty(), "{name}");
+    }
+}
+
+#[test]
+fn a_start_in_collision_is_refused_naming_the_pair_and_the_depth() {
+    let mut s = scene("01_pick_place");
+    for (joint, v) in [
+        ("shoulder_pan_joint", 0.0),
+        ("shoulder_lift_joint", 0.3),
+        ("elbow_flex_joint", 0.0),
+        ("wrist_flex_joint", 0.0),
+    ] {
+        s.robot.configuration.insert(joint.into(), v);
+    }
+    let e = plan_scene(&s, &config(0), &PlanningOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("the start is in collision") && e.contains("`table`"),
+        "{e}"
+    );
+    assert!(e.contains(" mm"), "{e}");
+    let mut s = scene("01_pick_place");
+    s.objects[0].pose.xyz[2] = 0.7;
+    let e = plan_scene(&s, &config(0), &PlanningOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("`bottle` and `table` overlap by"), "{e}");
 }
 
 #[test]

@@ -4,7 +4,16 @@ use migu_robots::model::Shape;
 use nalgebra::{Isometry3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
 /// Widest object the open gripper takes (m).
-const MAX_WIDTH: f64 = 0.095;
+pub(crate) const MAX_WIDTH: f64 = 0.095;
+/// How far the fingers reach past the tool point along the approach (m): half the length of
+/// Fetch's finger pads (the 0.058 m finger boxes of the URDF are centred on the tool point).
+const FINGER_REACH: f64 = 0.029;
+/// Half the height of the palm across the approach (m): the URDF's gripper box is 0.10 m
+/// tall. From the side, the palm sits over the surface the object stands on.
+const PALM_HALF_HEIGHT: f64 = 0.05;
+/// How far the fingers stay above the surface an object stands on (m).
+const SURFACE_CLEARANCE: f64 = 0.005;
+
 /// How far the pre-grasp backs off along the approach (m), and how much it rises.
 const APPROACH: f64 = 0.08;
 const RISE: f64 = 0.03;
@@ -30,48 +39,82 @@ pub fn grasps(shape: &Shape) -> Vec<(Isometry3<f64>, &'static str)> {
     };
     match shape {
         Shape::Box { half_extents: h } => {
-            let top = Vector3::new(0.0, 0.0, (h.z - 0.03).max(0.0));
+            // 3 cm into the top, or, for a flat box, high enough that the fingertips stay
+            // clear of the surface below (a book or a phone lying down, 2 cm and up).
+            let top = Vector3::new(
+                0.0,
+                0.0,
+                (h.z - 0.03).max(FINGER_REACH + SURFACE_CLEARANCE - h.z),
+            );
             for (axis, width) in [(Vector3::x(), 2.0 * h.x), (Vector3::y(), 2.0 * h.y)] {
                 if width <= MAX_WIDTH {
                     push(down, axis, top, "top");
                     push(down, -axis, top, "top");
                 }
             }
+            // From the side, the palm must clear the surface too: a side grasp of a box too
+            // flat for that is left out.
+            let side_z = side_height(h.z);
             for (approach, across, width) in [
                 (Vector3::x(), Vector3::y(), 2.0 * h.y),
                 (Vector3::y(), Vector3::x(), 2.0 * h.x),
             ] {
-                if width <= MAX_WIDTH {
+                if width <= MAX_WIDTH && side_z.is_some() {
                     for s in [1.0, -1.0] {
-                        push(approach * s, across * s, Vector3::zeros(), "side");
+                        let z = side_z.unwrap_or(0.0);
+                        push(approach * s, across * s, Vector3::new(0.0, 0.0, z), "side");
                     }
                 }
             }
         }
         Shape::Cylinder { radius, length } | Shape::Capsule { radius, length } => {
             if 2.0 * radius <= MAX_WIDTH {
-                let top = Vector3::new(0.0, 0.0, (length / 2.0 - 0.03).max(0.0));
+                let half = length / 2.0
+                    + if matches!(shape, Shape::Capsule { .. }) {
+                        *radius
+                    } else {
+                        0.0
+                    };
+                let top = Vector3::new(
+                    0.0,
+                    0.0,
+                    (half - 0.03).max(FINGER_REACH + SURFACE_CLEARANCE - half),
+                );
+                let side = side_height(half);
                 for k in 0..8 {
                     let a = k as f64 * std::f64::consts::FRAC_PI_4;
                     let d = Vector3::new(a.cos(), a.sin(), 0.0);
                     push(down, d, top, "top");
-                    push(d, Vector3::z().cross(&d), Vector3::zeros(), "side");
+                    if let Some(z) = side {
+                        push(d, Vector3::z().cross(&d), Vector3::new(0.0, 0.0, z), "side");
+                    }
                 }
             }
         }
         Shape::Sphere { radius } => {
             if 2.0 * radius <= MAX_WIDTH {
+                let side = side_height(*radius);
                 for k in 0..8 {
                     let a = k as f64 * std::f64::consts::FRAC_PI_4;
                     let d = Vector3::new(a.cos(), a.sin(), 0.0);
                     push(down, d, Vector3::zeros(), "top");
-                    push(d, Vector3::z().cross(&d), Vector3::zeros(), "side");
+                    if let Some(z) = side {
+                        push(d, Vector3::z().cross(&d), Vector3::new(0.0, 0.0, z), "side");
+                    }
                 }
             }
         }
         Shape::Mesh { .. } => {}
     }
     out
+}
+
+/// The height above its centre at which a side grasp holds an object `half` tall (half its
+/// height), so that the palm clears the surface it stands on; `None` when the object is too
+/// low for the tool point to stay a centimetre below its top.
+fn side_height(half: f64) -> Option<f64> {
+    let z = (PALM_HALF_HEIGHT + SURFACE_CLEARANCE - half).max(0.0);
+    (z <= half - 0.01).then_some(z)
 }
 
 /// The pre-grasp tool pose for a grasp tool pose: backed off along the approach, raised.

@@ -108,6 +108,32 @@ impl Placements {
         })
     }
 
+    /// Every placement on a grid of `step` over the region at `yaws` turns, in the world
+    /// frame: for proving that no placement exists (when none of them is free).
+    pub fn grid(&self, step: f64, yaws: usize) -> Vec<Pose> {
+        let n = |lo: f64, hi: f64| ((hi - lo) / step).floor().max(0.0) as usize + 1;
+        if self.lo[0] > self.hi[0] || self.lo[1] > self.hi[1] {
+            return Vec::new();
+        }
+        let (nx, ny) = (n(self.lo[0], self.hi[0]), n(self.lo[1], self.hi[1]));
+        let base_yaw = self.top.rotation.euler_angles().2;
+        let mut out = Vec::with_capacity(nx * ny * yaws);
+        for i in 0..nx {
+            for j in 0..ny {
+                let at = self.top
+                    * Point3::new(
+                        (self.lo[0] + i as f64 * step).min(self.hi[0]),
+                        (self.lo[1] + j as f64 * step).min(self.hi[1]),
+                        self.z,
+                    );
+                for k in 0..yaws {
+                    out.push(yawed(at.coords, base_yaw + k as f64 * PI / yaws as f64));
+                }
+            }
+        }
+        out
+    }
+
     /// The next placement, in the world frame. After the first pass over the lattice, lattice
     /// spots (in a new order each pass) alternate with uniform samples: a spot taken by a
     /// neighbour in one plan may be free in the next.

@@ -5,6 +5,7 @@ use super::replay::FinalState;
 use super::value::Value;
 use super::{BaseSampler, DomainSpec, registry, replay, task};
 use crate::errors::Result;
+use crate::errors::TampError;
 use crate::scene::Scene;
 use crate::solver::{Solved, SolverConfig, SolverStatistics, TampFailure, solve};
 use serde::Serialize;
@@ -54,6 +55,65 @@ pub enum SceneOutcome {
     ReplayFailed(crate::ReplayError),
 }
 
+/// Refuses a scene whose start is in collision, naming the pair and how deep they overlap:
+/// the robot against the world or itself, an object against an obstacle or another object.
+fn check_start(
+    robot: &migu_robots::Robot,
+    scene: &Scene,
+    spec: DomainSpec,
+    checker: &mut crate::Checker,
+    start: &[f64],
+) -> Result<()> {
+    use crate::geometry::WorldShape;
+    let mm = |d: f64| format!("{:.1} mm", 1e3 * d);
+    if let Some(c) = checker.contact(start) {
+        let deepest = crate::recheck::Rechecker::new(robot, scene, spec.arm_group)
+            .ok()
+            .and_then(|r| r.deepest_contact(start));
+        let how = match deepest {
+            Some((a, b, d)) if (a == c.body && b == c.other) || (a == c.other && b == c.body) => {
+                format!("overlap by {}", mm(d))
+            }
+            Some((a, b, d)) => format!("touch (the deepest contact: `{a}` and `{b}`, {})", mm(d)),
+            None => "touch".into(),
+        };
+        return Err(TampError::Query(format!(
+            "robot.configuration: the start is in collision: `{}` and `{}` {how}",
+            c.body, c.other
+        )));
+    }
+    let placed: Vec<(String, WorldShape)> = scene
+        .objects
+        .iter()
+        .filter(|o| scene.held.as_ref().is_none_or(|h| h.object != o.name))
+        .map(|o| {
+            (
+                o.name.clone(),
+                WorldShape::new(&o.name, &o.shape, &o.pose.isometry()),
+            )
+        })
+        .collect();
+    let fixed: Vec<WorldShape> = scene
+        .obstacles
+        .iter()
+        .map(|o| WorldShape::new(&o.name, &o.shape, &o.pose.isometry()))
+        .collect();
+    for (i, (name, a)) in placed.iter().enumerate() {
+        let others = fixed.iter().chain(placed[i + 1..].iter().map(|(_, b)| b));
+        for b in others {
+            let d = crate::recheck::depth(&a.shape_pose, &*a.shape, &b.shape_pose, &*b.shape);
+            if d > super::TOUCH_TOLERANCE {
+                return Err(TampError::Query(format!(
+                    "objects: `{name}` and `{}` overlap by {} at the start",
+                    b.name,
+                    mm(d)
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Plans a scene in the domain it names: the task, the streams, the solver, then the
 /// geometric replay. `Err` is a scene that cannot be planned as given (its start in
 /// collision, a goal the domain cannot express, a stream given a value of the wrong kind).
@@ -64,8 +124,16 @@ pub fn plan_scene(
 ) -> Result<SceneOutcome> {
     let spec = DomainSpec::of(scene);
     let robot = migu_robots::Robot::named(&scene.robot.name)?;
-    let start = crate::Checker::new(&robot, scene, spec.arm_group)?.start();
+    let mut checker = crate::Checker::new(&robot, scene, spec.arm_group)?;
+    let start = checker.start();
+    check_start(&robot, scene, spec, &mut checker, &start)?;
     let task = task(scene, spec, &start)?;
+    if let Some(reason) = super::disproof(&robot, scene, spec) {
+        return Ok(SceneOutcome::NoPlan(TampFailure {
+            reason,
+            statistics: SolverStatistics::default(),
+        }));
+    }
     let reg = registry(&robot, scene, spec, options.base_sampler)?;
     let plan = match solve(&task, &reg, config)? {
         Solved::Plan(p) => p,

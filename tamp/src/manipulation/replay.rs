@@ -110,6 +110,19 @@ pub struct FinalState {
 }
 
 impl FinalState {
+    /// Where the objects are before any plan: the scene's start.
+    pub fn of_start(scene: &Scene) -> FinalState {
+        FinalState {
+            poses: scene
+                .objects
+                .iter()
+                .filter(|o| scene.held.as_ref().is_none_or(|h| h.object != o.name))
+                .map(|o| (o.name.to_lowercase(), o.pose.clone()))
+                .collect(),
+            held: scene.held.as_ref().map(|h| h.object.to_lowercase()),
+        }
+    }
+
     /// Whether a goal literal holds in this state: `(holding o)`, `(on o s)` with `s` a
     /// surface of `scene` or an object, `(near o r)` with `r` one of `points` (distance in
     /// the horizontal plane). Errors name a literal of another form.
@@ -212,11 +225,10 @@ fn replay_steps(
     let mut st = State {
         robot,
         scene,
-        poses: scene
-            .objects
+        poses: FinalState::of_start(scene)
+            .poses
             .iter()
-            .filter(|o| scene.held.as_ref().is_none_or(|h| h.object != o.name))
-            .map(|o| (o.name.to_lowercase(), o.pose.isometry()))
+            .map(|(n, p)| (n.clone(), p.isometry()))
             .collect(),
         held: scene
             .held

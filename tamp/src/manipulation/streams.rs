@@ -155,13 +155,45 @@ fn sample_place(w: &World, c: &Call<'_, Value>) -> Instantiated<Value> {
     let b = w.base_iso(None).translation.vector;
     let robot = nalgebra::Point3::new(w.start_base[0], w.start_base[1], b.z);
     let mut placements = Placements::new(shape, surf, ob, &robot, c.seed);
+    // The fixed obstacles other than the support: a placement inside one is never used, and
+    // a region they cover everywhere holds no placement at all (a proof, not a time-out).
+    let name = i.symbol(0)?;
+    let fixed: Vec<WorldShape> = w
+        .scene
+        .obstacles
+        .iter()
+        .filter(|o| o.name != ob.name)
+        .map(|o| WorldShape::new(&o.name, &o.shape, &o.pose.isometry()))
+        .collect();
+    let shape = shape.clone();
+    let free = move |pose: &Pose| {
+        let placed = WorldShape::new(&name, &shape, &pose.isometry());
+        fixed.iter().all(|f| shapes_clear(&placed, f))
+    };
+    if let Some(p) = &placements
+        && !p.grid(PROOF_GRID, PROOF_YAWS).iter().any(&free)
+    {
+        placements = None;
+    }
     Ok(Box::new(FnGenerator(move || match &mut placements {
-        Some(p) => Batch::one(vec![Value::Pose {
-            pose: p.next_pose(),
-        }]),
+        Some(p) => {
+            for _ in 0..PLACEMENT_TRIES {
+                let pose = p.next_pose();
+                if free(&pose) {
+                    return Batch::one(vec![Value::Pose { pose }]);
+                }
+            }
+            Batch::empty()
+        }
         None => Batch::done(), // the region cannot hold the object
     })))
 }
+
+/// The grid (m) and the turns over which a region is searched for one free placement.
+const PROOF_GRID: f64 = 0.01;
+const PROOF_YAWS: usize = 8;
+/// Placements drawn per call before the stream reports none this time.
+const PLACEMENT_TRIES: usize = 64;
 
 fn sample_stack(w: &World, c: &Call<'_, Value>) -> Instantiated<Value> {
     let i = inputs(c);
