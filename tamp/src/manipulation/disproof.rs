@@ -70,7 +70,7 @@ pub fn arm_reach(robot: &Robot, group: &Group) -> Option<(f64, [Point3<f64>; 2])
 }
 
 /// The distance from `p` to the segment `a`–`b`.
-fn to_segment(p: &Point3<f64>, a: &Point3<f64>, b: &Point3<f64>) -> f64 {
+pub(crate) fn to_segment(p: &Point3<f64>, a: &Point3<f64>, b: &Point3<f64>) -> f64 {
     let ab = b - a;
     let t = if ab.norm_squared() > 0.0 {
         ((p - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0)

@@ -62,8 +62,15 @@ pub fn registry(
         }
     } else {
         let w = world.clone();
+        // The shoulder's reach in the world: a grasp beyond it has no IK, proved at once.
+        let base = scene.robot.base.isometry();
+        let reach = robot
+            .group(spec.arm_group)
+            .ok()
+            .and_then(|g| super::arm_reach(robot, g))
+            .map(|(r, [lo, hi])| (r, base * lo, base * hi));
         reg.stream("inverse-kinematics", 3, 2, move |c| {
-            inverse_kinematics(&w, c)
+            inverse_kinematics(&w, reach, c)
         });
         for (name, holding) in [("plan-free-motion", false), ("plan-holding-motion", true)] {
             let w = world.clone();
@@ -288,19 +295,26 @@ fn sample_near(w: &World, c: &Call<'_, Value>) -> Instantiated<Value> {
 }
 
 /// A straight approach (tabletop): the pre-grasp configuration and the path to the grasp.
-fn inverse_kinematics(w: &Arc<World>, c: &Call<'_, Value>) -> Instantiated<Value> {
+fn inverse_kinematics(
+    w: &Arc<World>,
+    reach: Option<(f64, nalgebra::Point3<f64>, nalgebra::Point3<f64>)>,
+    c: &Call<'_, Value>,
+) -> Instantiated<Value> {
     let i = inputs(c);
     let (o, _) = shape_of(w, &i, 0)?;
     let (p, g) = (i.pose(1)?, i.grasp(2)?);
     let w = w.clone();
     let mut calls = 0u64;
     let seed = c.seed;
+    let tool = p * g.isometry().inverse();
+    let beyond = reach.is_some_and(|(r, lo, hi)| {
+        super::disproof::to_segment(&nalgebra::Point3::from(tool.translation.vector), &lo, &hi) > r
+    });
     Ok(Box::new(FnGenerator(move || {
         calls += 1;
-        if calls > 4 {
+        if calls > 4 || beyond {
             return Batch::done();
         }
-        let tool = p * g.isometry().inverse();
         // IK knows nothing of collisions: a call tries a few restarts until the approach
         // clears the static world, so one unlucky solution does not fail the instance.
         let found = (0..IK_RESTARTS).find_map(|r| {
