@@ -349,6 +349,18 @@ fn odd_arguments_are_bad_input_with_the_flag_named() {
         (vec!["ground", OBSERVATION, "--sigma-u", "inf"], "--sigma-u"),
         (
             vec![
+                "motion",
+                "plan",
+                MOTION_SCENE,
+                "--group",
+                "arm",
+                "--goal",
+                r#"{"shoulder_pan_joint": 9}"#,
+            ],
+            "--goal",
+        ),
+        (
+            vec![
                 "render",
                 SCENE,
                 "--target",

@@ -62,6 +62,16 @@ pub fn motion_plan(a: &MotionPlanArgs) -> Result<ExitCode, CliError> {
                     format!("joint `{name}` is not in group `{}`", checker.group().name),
                 )
             })?;
+        let limits = &checker.group().variables[k].limits;
+        if !(limits.lower..=limits.upper).contains(v) {
+            return Err(CliError::invalid(
+                "--goal",
+                format!(
+                    "`{name}` = {v:?} is outside its limits [{}, {}]",
+                    limits.lower, limits.upper
+                ),
+            ));
+        }
         goal[k] = *v;
     }
     let opts = RrtOptions {

@@ -316,9 +316,7 @@ struct Target {
 }
 
 fn ik(robot: &Robot, a: &IkArgs) -> Result<ExitCode, CliError> {
-    let targets: Vec<Target> = read_stdin_json(
-        r#"a JSON array of {"position": [x, y, z], "quaternion": [qx, qy, qz, qw]}"#,
-    )?;
+    // The arguments first: a bad --group or --link is said before stdin is read.
     let mut group = robot.group(&a.group)?.clone();
     let tool = match &a.link {
         Some(l) => {
@@ -327,6 +325,9 @@ fn ik(robot: &Robot, a: &IkArgs) -> Result<ExitCode, CliError> {
         }
         None => true,
     };
+    let targets: Vec<Target> = read_stdin_json(
+        r#"a JSON array of {"position": [x, y, z], "quaternion": [qx, qy, qz, qw]}"#,
+    )?;
     let chain = Chain::new(robot, &group, tool, &robot.reference);
     let mut solver = IkSolver::new(&chain, &group);
     let opts = IkOptions {
