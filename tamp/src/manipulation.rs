@@ -17,7 +17,7 @@ mod world;
 mod written;
 
 pub use base::{BasePoseCandidate, BasePoses, BaseSampler, RankingStats};
-pub use disproof::{arm_reach, disproof};
+pub use disproof::{ArmReach, arm_reach, disproof};
 pub use grasps::{grasps, pre_grasp};
 pub use placement::footprint;
 pub use plan::{PlanStepOut, PlanningOptions, SceneOutcome, ScenePlan, plan_scene};

@@ -4,7 +4,7 @@
 //! reason names the object and why, where a search would only run out of time.
 
 use super::grasps::grasps;
-use super::placement::{Placements, footprint};
+use super::placement::Placements;
 use super::streams::shapes_clear;
 use super::{DomainSpec, replay::FinalState};
 use crate::geometry::WorldShape;
@@ -12,16 +12,35 @@ use crate::scene::{Pose, Scene};
 use migu_robots::model::{JointKind, Shape};
 use migu_robots::robot::{Group, Variable};
 use migu_robots::{Robot, RobotModel};
-use nalgebra::Point3;
+use nalgebra::{Isometry3, Point3};
 use std::collections::BTreeMap;
 
-/// How far the fingers reach past the tool point (m), as in the grasps.
-const FINGER_REACH: f64 = 0.029;
+/// How far an arm reaches, from its robot model alone.
+#[derive(Debug, Clone, Copy)]
+pub struct ArmReach {
+    /// The most the last moving joint's origin (the wrist) can be from the first rotating
+    /// joint's (the shoulder), m: the joint-origin lengths between them in the URDF.
+    pub length: f64,
+    /// The wrist in the tool frame: a joint's origin is fixed in its child link, and the tool
+    /// rides rigidly on the last one, so a tool pose fixes where the wrist must be.
+    pub wrist_in_tool: Point3<f64>,
+    /// The shoulder (robot frame) with every prismatic variable of the group at its lower and
+    /// at its upper limit.
+    pub shoulder: [Point3<f64>; 2],
+}
 
-/// The most the group reaches from its first rotating joint (m): the lengths of the links
-/// from there to the tool, as the URDF gives them; and that joint's position (robot frame)
-/// with every prismatic variable at its lower and at its upper limit.
-pub fn arm_reach(robot: &Robot, group: &Group) -> Option<(f64, [Point3<f64>; 2])> {
+impl ArmReach {
+    /// How far beyond reach a tool pose lies (m; zero or less when it may be reached), the
+    /// robot's base at `base`: the wrist it needs against the shoulder's travel.
+    pub fn excess(&self, base: &Isometry3<f64>, tool: &Isometry3<f64>) -> f64 {
+        let wrist = tool * self.wrist_in_tool;
+        let [lo, hi] = self.shoulder;
+        to_segment(&wrist, &(base * lo), &(base * hi)) - self.length
+    }
+}
+
+/// The reach of `group`'s arm: from its first rotating joint to its last moving one.
+pub fn arm_reach(robot: &Robot, group: &Group) -> Option<ArmReach> {
     let model: &RobotModel = &robot.model;
     let first = group.variables.iter().find_map(|v| match v.variable {
         Variable::Joint(j)
@@ -34,16 +53,24 @@ pub fn arm_reach(robot: &Robot, group: &Group) -> Option<(f64, [Point3<f64>; 2])
         }
         _ => None,
     })?;
-    // From the tip up to the first rotating joint: every joint origin on the way.
-    let mut length = robot.tool.1.translation.vector.norm() + FINGER_REACH;
+    // Down from the tip through fixed joints to the last moving joint's child link.
+    let mut tool_in_link = robot.tool.1;
     let mut link = group.tip;
-    loop {
+    let last = loop {
         let j = model.links[link].parent_joint?;
-        length += model.joints[j].origin.translation.vector.norm();
-        if j == first {
-            break;
+        if model.joints[j].kind != JointKind::Fixed {
+            break j;
         }
+        tool_in_link = model.joints[j].origin * tool_in_link;
         link = model.joints[j].parent;
+    };
+    let wrist_in_tool = tool_in_link.inverse() * Point3::origin();
+    // From the wrist up to the shoulder: every joint origin on the way.
+    let mut length = 0.0;
+    let mut j = last;
+    while j != first {
+        length += model.joints[j].origin.translation.vector.norm();
+        j = model.links[model.joints[j].parent].parent_joint?;
     }
     let at = |upper: bool| {
         let mut q = robot.reference.clone();
@@ -64,13 +91,29 @@ pub fn arm_reach(robot: &Robot, group: &Group) -> Option<(f64, [Point3<f64>; 2])
         let parent = poses[model.joints[first].parent] * model.joints[first].origin;
         Point3::from(parent.translation.vector)
     };
-    // The first rotating joint's own offset does not add reach: its origin is the centre.
-    length -= model.joints[first].origin.translation.vector.norm();
-    Some((length, [at(false), at(true)]))
+    Some(ArmReach {
+        length,
+        wrist_in_tool,
+        shoulder: [at(false), at(true)],
+    })
+}
+
+/// How far beyond reach the nearest grasp of `shape` at `pose` is (m; ≤ 0: some grasp may
+/// be reached), and `None` for a shape without grasps.
+fn grasp_excess(
+    reach: &ArmReach,
+    base: &Isometry3<f64>,
+    shape: &Shape,
+    pose: &Isometry3<f64>,
+) -> Option<f64> {
+    grasps(shape)
+        .iter()
+        .map(|(g, _)| reach.excess(base, &(pose * g.inverse())))
+        .reduce(f64::min)
 }
 
 /// The distance from `p` to the segment `a`–`b`.
-pub(crate) fn to_segment(p: &Point3<f64>, a: &Point3<f64>, b: &Point3<f64>) -> f64 {
+fn to_segment(p: &Point3<f64>, a: &Point3<f64>, b: &Point3<f64>) -> f64 {
     let ab = b - a;
     let t = if ab.norm_squared() > 0.0 {
         ((p - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0)
@@ -121,40 +164,31 @@ pub fn disproof(robot: &Robot, scene: &Scene, spec: DomainSpec) -> Option<String
             ));
         }
         let held = start.held.as_deref() == Some(o.as_str());
-        if let (false, false, Some((r, [lo, hi]))) = (spec.mobile, held, &reach) {
-            let (lo, hi) = (base * lo, base * hi);
-            let p = Point3::from(pose.xyz);
-            let d = to_segment(&p, &lo, &hi) - footprint(shape).max(shape_half_height(shape));
-            if d > *r {
-                return Some(format!(
-                    "`{o}` is out of reach: it stands {:.2} m from the arm's shoulder, which reaches {:.2} m (from the robot model) and the base does not move",
-                    d, r
-                ));
-            }
+        let fixed_base = reach.filter(|_| !spec.mobile);
+        if let (false, Some(r)) = (held, &fixed_base)
+            && let Some(d) = grasp_excess(r, &base, shape, &pose.isometry())
+            && d > 0.0
+        {
+            return Some(format!(
+                "`{o}` is out of reach: every grasp of it puts the wrist {d:.2} m beyond the {:.2} m the arm reaches from its shoulder (from the robot model), and the base does not move",
+                r.length
+            ));
         }
-        let shoulder = reach
-            .filter(|_| !spec.mobile)
-            .map(|(r, [lo, hi])| (r, base * lo, base * hi));
-        if let Some(why) = no_room(scene, literal, &o, shape, shoulder) {
+        if let Some(why) = no_room(scene, literal, &o, shape, fixed_base.map(|r| (r, base))) {
             return Some(why);
         }
     }
     None
 }
 
-fn shape_half_height(shape: &Shape) -> f64 {
-    crate::scene::half_height(shape)
-}
-
 /// `(on o s)` with `s` a surface that the fixed obstacles cover wherever `o` could stand, or,
-/// with a fixed base (`shoulder`: the reach and the shoulder's segment), that lies wholly
-/// beyond reach.
+/// with a fixed base (its reach and pose), that lies wholly beyond reach.
 fn no_room(
     scene: &Scene,
     literal: &str,
     o: &str,
     shape: &Shape,
-    shoulder: Option<(f64, Point3<f64>, Point3<f64>)>,
+    fixed_base: Option<(ArmReach, Isometry3<f64>)>,
 ) -> Option<String> {
     let words: Vec<String> = literal
         .trim_matches(|c| c == '(' || c == ')')
@@ -185,16 +219,15 @@ fn no_room(
         .map(|x| WorldShape::new(&x.name, &x.shape, &x.pose.isometry()))
         .collect();
     let grid = placements.grid(0.01, 8);
-    if let Some((r, lo, hi)) = shoulder {
+    if let Some((r, base)) = &fixed_base {
         let nearest = grid
             .iter()
-            .map(|p| to_segment(&Point3::from(p.xyz), &lo, &hi))
-            .fold(f64::INFINITY, f64::min)
-            - footprint(shape).max(shape_half_height(shape));
-        if nearest > r {
+            .filter_map(|p| grasp_excess(r, base, shape, &p.isometry()))
+            .fold(f64::INFINITY, f64::min);
+        if nearest > 0.0 && nearest.is_finite() {
             return Some(format!(
-                "`{}` is out of reach for `{o}`: its nearest spot is {nearest:.2} m from the arm's shoulder, which reaches {r:.2} m (from the robot model) and the base does not move",
-                surface.name
+                "`{}` is out of reach for `{o}`: a grasp on its nearest spot puts the wrist {nearest:.2} m beyond the {:.2} m the arm reaches from its shoulder (from the robot model), and the base does not move",
+                surface.name, r.length
             ));
         }
     }

@@ -68,7 +68,7 @@ pub fn registry(
             .group(spec.arm_group)
             .ok()
             .and_then(|g| super::arm_reach(robot, g))
-            .map(|(r, [lo, hi])| (r, base * lo, base * hi));
+            .map(|r| (r, base));
         reg.stream("inverse-kinematics", 3, 2, move |c| {
             inverse_kinematics(&w, reach, c)
         });
@@ -297,7 +297,7 @@ fn sample_near(w: &World, c: &Call<'_, Value>) -> Instantiated<Value> {
 /// A straight approach (tabletop): the pre-grasp configuration and the path to the grasp.
 fn inverse_kinematics(
     w: &Arc<World>,
-    reach: Option<(f64, nalgebra::Point3<f64>, nalgebra::Point3<f64>)>,
+    reach: Option<(super::ArmReach, nalgebra::Isometry3<f64>)>,
     c: &Call<'_, Value>,
 ) -> Instantiated<Value> {
     let i = inputs(c);
@@ -307,9 +307,7 @@ fn inverse_kinematics(
     let mut calls = 0u64;
     let seed = c.seed;
     let tool = p * g.isometry().inverse();
-    let beyond = reach.is_some_and(|(r, lo, hi)| {
-        super::disproof::to_segment(&nalgebra::Point3::from(tool.translation.vector), &lo, &hi) > r
-    });
+    let beyond = reach.is_some_and(|(r, base)| r.excess(&base, &tool) > 0.0);
     Ok(Box::new(FnGenerator(move || {
         calls += 1;
         if calls > 4 || beyond {
