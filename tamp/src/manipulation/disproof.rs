@@ -4,10 +4,8 @@
 //! reason names the object and why, where a search would only run out of time.
 
 use super::grasps::grasps;
-use super::placement::Placements;
-use super::streams::shapes_clear;
+use super::placement::{FixedAround, Placements};
 use super::{DomainSpec, replay::FinalState};
-use crate::geometry::WorldShape;
 use crate::scene::{Pose, Scene};
 use migu_robots::model::{JointKind, Shape};
 use migu_robots::robot::{Group, Variable};
@@ -123,18 +121,13 @@ fn to_segment(p: &Point3<f64>, a: &Point3<f64>, b: &Point3<f64>) -> f64 {
     (p - (a + ab * t)).norm()
 }
 
-/// The objects a goal literal moves, when it does not hold already.
-fn moved_by(scene: &Scene, start: &FinalState, literal: &str) -> Option<String> {
-    let words: Vec<String> = literal
+/// A goal literal's words, lower-case: `(on cup left)` is `on`, `cup`, `left`.
+fn words(literal: &str) -> Vec<String> {
+    literal
         .trim_matches(|c| c == '(' || c == ')')
         .split_whitespace()
         .map(str::to_lowercase)
-        .collect();
-    let object = words.get(1)?.clone();
-    match start.satisfies(scene, &scene.points, literal) {
-        Ok(true) => None,
-        _ => Some(object),
-    }
+        .collect()
 }
 
 /// Why the scene can have no plan, if a cheap argument shows it.
@@ -151,7 +144,12 @@ pub fn disproof(robot: &Robot, scene: &Scene, spec: DomainSpec) -> Option<String
         .and_then(|g| arm_reach(robot, g));
     let base = scene.robot.base.isometry();
     for literal in &scene.goal {
-        let Some(o) = moved_by(scene, &start, literal) else {
+        // Only what the plan must move: a literal true at the start asks nothing.
+        if start.satisfies(scene, &scene.points, literal) == Ok(true) {
+            continue;
+        }
+        let words = words(literal);
+        let Some(o) = words.get(1).cloned() else {
             continue;
         };
         let Some(&(shape, pose)) = objects.get(&o) else {
@@ -174,7 +172,7 @@ pub fn disproof(robot: &Robot, scene: &Scene, spec: DomainSpec) -> Option<String
                 r.length
             ));
         }
-        if let Some(why) = no_room(scene, literal, &o, shape, fixed_base.map(|r| (r, base))) {
+        if let Some(why) = no_room(scene, &words, &o, shape, fixed_base.map(|r| (r, base))) {
             return Some(why);
         }
     }
@@ -185,17 +183,12 @@ pub fn disproof(robot: &Robot, scene: &Scene, spec: DomainSpec) -> Option<String
 /// with a fixed base (its reach and pose), that lies wholly beyond reach.
 fn no_room(
     scene: &Scene,
-    literal: &str,
+    words: &[String],
     o: &str,
     shape: &Shape,
     fixed_base: Option<(ArmReach, Isometry3<f64>)>,
 ) -> Option<String> {
-    let words: Vec<String> = literal
-        .trim_matches(|c| c == '(' || c == ')')
-        .split_whitespace()
-        .map(str::to_lowercase)
-        .collect();
-    let [p, _, s] = words.as_slice() else {
+    let [p, _, s] = words else {
         return None;
     };
     if p != "on" {
@@ -212,16 +205,9 @@ fn no_room(
             surface.name
         ));
     };
-    let fixed: Vec<WorldShape> = scene
-        .obstacles
-        .iter()
-        .filter(|x| x.name != support.name)
-        .map(|x| WorldShape::new(&x.name, &x.shape, &x.pose.isometry()))
-        .collect();
-    let grid = placements.grid(0.01, 8);
     if let Some((r, base)) = &fixed_base {
-        let nearest = grid
-            .iter()
+        let nearest = placements
+            .grid()
             .filter_map(|p| grasp_excess(r, base, shape, &p.isometry()))
             .fold(f64::INFINITY, f64::min);
         if nearest > 0.0 && nearest.is_finite() {
@@ -231,10 +217,8 @@ fn no_room(
             ));
         }
     }
-    let free = grid.iter().any(|pose| {
-        let placed = WorldShape::new(o, shape, &pose.isometry());
-        fixed.iter().all(|f| shapes_clear(&placed, f))
-    });
+    let fixed = FixedAround::new(scene, &support.name);
+    let free = placements.grid().any(|pose| fixed.admits(o, shape, &pose));
     (!free).then(|| {
         format!(
             "`{o}` has no room on `{}`: fixed obstacles cover every spot where it could stand",

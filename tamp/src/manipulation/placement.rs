@@ -4,7 +4,9 @@
 //! block rules out a square twice its width), whereas two independent draws from a lattice
 //! collide only when they pick the same spot, which re-asking the later one repairs.
 
-use crate::scene::{Obstacle, Pose, Surface, half_height};
+use super::streams::shapes_clear;
+use crate::geometry::WorldShape;
+use crate::scene::{Obstacle, Pose, Scene, Surface, half_height};
 use migu_robots::model::Shape;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use rand::seq::SliceRandom;
@@ -22,6 +24,36 @@ pub const SIDE_GAP: f64 = 0.025;
 
 /// Lifted by this much above the support, so a placed object is not in contact.
 pub const CLEARANCE: f64 = 0.001;
+
+/// The grid (m) and the turns over which a region is searched for one free placement.
+pub const PROOF_GRID: f64 = 0.01;
+/// See [`PROOF_GRID`].
+pub const PROOF_YAWS: usize = 8;
+
+/// The fixed obstacles a placement on one support must stay clear of: all but the support.
+pub struct FixedAround {
+    fixed: Vec<WorldShape>,
+}
+
+impl FixedAround {
+    /// The scene's obstacles other than `support`.
+    pub fn new(scene: &Scene, support: &str) -> FixedAround {
+        FixedAround {
+            fixed: scene
+                .obstacles
+                .iter()
+                .filter(|o| o.name != support)
+                .map(|o| WorldShape::new(&o.name, &o.shape, &o.pose.isometry()))
+                .collect(),
+        }
+    }
+
+    /// Whether `shape` (named `name`) at `pose` is clear of every one.
+    pub fn admits(&self, name: &str, shape: &Shape, pose: &Pose) -> bool {
+        let placed = WorldShape::new(name, shape, &pose.isometry());
+        self.fixed.iter().all(|f| shapes_clear(&placed, f))
+    }
+}
 
 /// A seeded sequence of placements of one shape on one region.
 pub struct Placements {
@@ -108,30 +140,29 @@ impl Placements {
         })
     }
 
-    /// Every placement on a grid of `step` over the region at `yaws` turns, in the world
-    /// frame: for proving that no placement exists (when none of them is free).
-    pub fn grid(&self, step: f64, yaws: usize) -> Vec<Pose> {
-        let n = |lo: f64, hi: f64| ((hi - lo) / step).floor().max(0.0) as usize + 1;
-        if self.lo[0] > self.hi[0] || self.lo[1] > self.hi[1] {
-            return Vec::new();
-        }
-        let (nx, ny) = (n(self.lo[0], self.hi[0]), n(self.lo[1], self.hi[1]));
+    /// Every placement on a grid of [`PROOF_GRID`] over the region at [`PROOF_YAWS`] turns,
+    /// in the world frame, made as it is asked for: for proving that no placement exists
+    /// (when none of them is free), which a free region answers at its first.
+    pub fn grid(&self) -> impl Iterator<Item = Pose> + '_ {
+        let n = |lo: f64, hi: f64| ((hi - lo) / PROOF_GRID).floor().max(0.0) as usize + 1;
+        let fits = self.lo[0] <= self.hi[0] && self.lo[1] <= self.hi[1];
+        let (nx, ny) = if fits {
+            (n(self.lo[0], self.hi[0]), n(self.lo[1], self.hi[1]))
+        } else {
+            (0, 0)
+        };
         let base_yaw = self.top.rotation.euler_angles().2;
-        let mut out = Vec::with_capacity(nx * ny * yaws);
-        for i in 0..nx {
-            for j in 0..ny {
-                let at = self.top
-                    * Point3::new(
-                        (self.lo[0] + i as f64 * step).min(self.hi[0]),
-                        (self.lo[1] + j as f64 * step).min(self.hi[1]),
-                        self.z,
-                    );
-                for k in 0..yaws {
-                    out.push(yawed(at.coords, base_yaw + k as f64 * PI / yaws as f64));
-                }
-            }
-        }
-        out
+        (0..nx * ny * PROOF_YAWS).map(move |k| {
+            let (cell, turn) = (k / PROOF_YAWS, k % PROOF_YAWS);
+            let (i, j) = (cell / ny, cell % ny);
+            let at = self.top
+                * Point3::new(
+                    (self.lo[0] + i as f64 * PROOF_GRID).min(self.hi[0]),
+                    (self.lo[1] + j as f64 * PROOF_GRID).min(self.hi[1]),
+                    self.z,
+                );
+            yawed(at.coords, base_yaw + turn as f64 * PI / PROOF_YAWS as f64)
+        })
     }
 
     /// The next placement, in the world frame. After the first pass over the lattice, lattice

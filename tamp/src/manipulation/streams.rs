@@ -5,7 +5,7 @@
 //! tests. A domain registers the ones its stream file declares.
 
 use super::base::{self, BaseSampler};
-use super::placement::{CLEARANCE, Placements, footprint, yawed};
+use super::placement::{CLEARANCE, FixedAround, Placements, footprint, yawed};
 use super::value::{Inputs, Value};
 use super::world::{BASE_GROUP, RESOLUTION, World};
 use super::{DomainSpec, grasps};
@@ -165,20 +165,11 @@ fn sample_place(w: &World, c: &Call<'_, Value>) -> Instantiated<Value> {
     // The fixed obstacles other than the support: a placement inside one is never used, and
     // a region they cover everywhere holds no placement at all (a proof, not a time-out).
     let name = i.symbol(0)?;
-    let fixed: Vec<WorldShape> = w
-        .scene
-        .obstacles
-        .iter()
-        .filter(|o| o.name != ob.name)
-        .map(|o| WorldShape::new(&o.name, &o.shape, &o.pose.isometry()))
-        .collect();
+    let fixed = FixedAround::new(&w.scene, &ob.name);
     let shape = shape.clone();
-    let free = move |pose: &Pose| {
-        let placed = WorldShape::new(&name, &shape, &pose.isometry());
-        fixed.iter().all(|f| shapes_clear(&placed, f))
-    };
+    let free = move |pose: &Pose| fixed.admits(&name, &shape, pose);
     if let Some(p) = &placements
-        && !p.grid(PROOF_GRID, PROOF_YAWS).iter().any(&free)
+        && !p.grid().any(|pose| free(&pose))
     {
         placements = None;
     }
@@ -196,9 +187,6 @@ fn sample_place(w: &World, c: &Call<'_, Value>) -> Instantiated<Value> {
     })))
 }
 
-/// The grid (m) and the turns over which a region is searched for one free placement.
-const PROOF_GRID: f64 = 0.01;
-const PROOF_YAWS: usize = 8;
 /// Placements drawn per call before the stream reports none this time.
 const PLACEMENT_TRIES: usize = 64;
 
