@@ -271,6 +271,9 @@ pub struct Problem {
     pub metric: Option<Metric>,
     /// Where the problem was read from.
     pub source: Arc<Source>,
+    /// What was repaired while reading (parentheses left open at the end), each with its
+    /// file, line and column: for the caller to show.
+    pub warnings: Vec<String>,
 }
 
 impl Domain {

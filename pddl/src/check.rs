@@ -352,3 +352,43 @@ fn collect_atoms<'a>(c: &'a Condition, f: &mut dyn FnMut(&'a Atom)) {
         Condition::Equals(..) | Condition::Compare(..) => {}
     }
 }
+
+/// Drops the `:init` facts that name an object the problem and domain never declare, each
+/// with a warning (file, line and column) in `problem.warnings`, as published files
+/// sometimes hold a typo there; the checker would refuse the problem otherwise. Returns the
+/// new warnings.
+pub fn repair_problem(domain: &Domain, problem: &mut Problem) -> Vec<String> {
+    let known: FxHashSet<String> = domain
+        .constants
+        .iter()
+        .chain(&problem.objects)
+        .map(|t| t.name.text.clone())
+        .collect();
+    let mut warnings = Vec::new();
+    let source = problem.source.clone();
+    problem.init.retain(|item| {
+        let atom = match item {
+            InitItem::Fact(a) | InitItem::Value(a, _) => a,
+        };
+        let unknown = atom.args.iter().find_map(|t| match t {
+            Term::Const(c) if !known.contains(&c.text) => Some(c),
+            _ => None,
+        });
+        match unknown {
+            Some(c) => {
+                let text = source
+                    .text
+                    .get(atom.span.start..atom.span.end)
+                    .unwrap_or(atom.predicate.text.as_str());
+                warnings.push(format!(
+                    "{}: `{c}` is not an object of the problem; the fact `{text}` is dropped",
+                    source.location(c.span)
+                ));
+                false
+            }
+            None => true,
+        }
+    });
+    problem.warnings.extend(warnings.iter().cloned());
+    warnings
+}

@@ -85,11 +85,48 @@ fn wrong_kind(name: &str, wanted: &str, got: &PddlFile) -> PddlError {
 
 /// Reads one `(define ...)` form from a source.
 pub fn parse_file(source: Arc<Source>) -> Result<PddlFile> {
-    let forms = parse_sexprs(&source)?;
+    let (source, forms, repair) = match parse_sexprs(&source) {
+        Ok(forms) => (source, forms, None),
+        Err(e) => match lenient::close_at_end(&source) {
+            Some((repaired, warning)) => {
+                let forms = parse_sexprs(&repaired)?;
+                (repaired, forms, Some(warning))
+            }
+            None => return Err(e),
+        },
+    };
+    let mut file = read_form(source, &forms)?;
+    if let Some(w) = repair {
+        file.warnings_mut().insert(0, w);
+    }
+    Ok(file)
+}
+
+impl PddlFile {
+    /// What was repaired while reading, each with its file, line and column.
+    pub fn warnings(&self) -> &[String] {
+        match self {
+            PddlFile::Domain(d) => &d.warnings,
+            PddlFile::Problem(p) => &p.warnings,
+            PddlFile::Stream(s) => &s.warnings,
+        }
+    }
+
+    fn warnings_mut(&mut self) -> &mut Vec<String> {
+        match self {
+            PddlFile::Domain(d) => &mut d.warnings,
+            PddlFile::Problem(p) => &mut p.warnings,
+            PddlFile::Stream(s) => &mut s.warnings,
+        }
+    }
+}
+
+/// The one `(define ...)` form of a file as a domain, problem or stream file.
+fn read_form(source: Arc<Source>, forms: &[Sexpr]) -> Result<PddlFile> {
     let r = Reader {
         source: source.clone(),
     };
-    let form = match forms.as_slice() {
+    let form = match forms {
         [one] => one,
         [] => {
             return Err(source.error(

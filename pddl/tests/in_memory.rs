@@ -40,6 +40,7 @@ fn problem_built_in_code_is_solved() {
         goal,
         metric: None,
         source: Source::memory(),
+        warnings: Vec::new(),
     };
     let plan = solve(&domain, &problem, &SearchConfig::default())
         .unwrap()
@@ -80,6 +81,7 @@ fn undefined_object_in_code_is_an_error_not_a_panic() {
         goal: Condition::truth(),
         metric: None,
         source: Source::memory(),
+        warnings: Vec::new(),
     };
     let err = solve(&domain, &problem, &SearchConfig::default()).unwrap_err();
     assert!(err.to_string().contains("undefined object `zz`"), "{err}");

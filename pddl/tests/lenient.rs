@@ -100,3 +100,60 @@ fn a_stream_function_without_arguments_needs_no_domain() {
         .to_string();
     assert!(e.contains("expected a domain"), "{e}");
 }
+
+/// The published TAMP benchmark's files: types used undeclared, a problem cut short of its
+/// last `)`, an init fact naming an object that does not exist.
+const STACKING: &str = "(define (domain stacking)
+  (:requirements :strips)
+  (:predicates (on-surface ?x - objs ?s - surface) (holding ?x - objs) (clear ?x - objs))
+  (:action pickup
+    :parameters (?ob - objs ?s - surface)
+    :precondition (and (clear ?ob) (on-surface ?ob ?s))
+    :effect (and (holding ?ob) (not (on-surface ?ob ?s)))))";
+
+const CUT_SHORT: &str = "(define (problem two) (:domain stacking)
+  (:objects table - surface a b - objs)
+  (:init (on-surface a table) (on-surface b table) (clear a) (clear d))
+  (:goal (holding a))
+";
+
+#[test]
+fn undeclared_types_open_parentheses_and_unknown_init_objects_are_repaired_with_warnings() {
+    let d = parse_domain("stacking.pddl", STACKING).unwrap();
+    let w = d.warnings.join("\n");
+    assert_eq!(d.warnings.len(), 2, "{w}");
+    assert!(
+        w.contains("stacking.pddl:3:33: type `objs` is used without a `:types` declaration"),
+        "{w}"
+    );
+    assert!(w.contains("type `surface`"), "{w}");
+    let mut p = parse_problem("two.pddl", CUT_SHORT).unwrap();
+    assert_eq!(p.warnings.len(), 1, "{:?}", p.warnings);
+    assert!(
+        p.warnings[0].contains("two.pddl:1:1: the file ends with 1 `(` not closed"),
+        "{:?}",
+        p.warnings
+    );
+    assert!(migu_pddl::check::check_problem(&d, &p).is_err());
+    let dropped = migu_pddl::check::repair_problem(&d, &mut p);
+    assert_eq!(dropped.len(), 1, "{dropped:?}");
+    assert!(
+        dropped[0].contains(
+            "two.pddl:3:69: `d` is not an object of the problem; the fact `(clear d)` is dropped"
+        ),
+        "{dropped:?}"
+    );
+    migu_pddl::check::check_problem(&d, &p).unwrap();
+    let plan = solve(&d, &p, &SearchConfig::default()).unwrap();
+    assert!(
+        matches!(plan.outcome, migu_pddl::SearchOutcome::Plan { ref operators, .. } if operators.len() == 1)
+    );
+}
+
+#[test]
+fn a_stray_closing_parenthesis_is_still_refused() {
+    let e = parse_problem("bad.pddl", "(define (problem x) (:domain d)))").unwrap_err();
+    assert!(e.to_string().contains("unexpected `)`"), "{e}");
+    let e = parse_problem("bad.pddl", "(define (problem x) (:domain d) (:init (on a").unwrap_err();
+    assert!(!e.to_string().is_empty());
+}

@@ -77,12 +77,7 @@ pub fn run(cmd: PddlCommand) -> Result<ExitCode, CliError> {
 /// Reads a PDDL file of any kind, printing what was repaired while reading on stderr.
 fn read(path: &Path) -> Result<PddlFile, CliError> {
     let file = read_file(path)?;
-    let warnings = match &file {
-        PddlFile::Domain(d) => &d.warnings,
-        PddlFile::Stream(s) => &s.warnings,
-        PddlFile::Problem(_) => return Ok(file),
-    };
-    for w in warnings {
+    for w in file.warnings() {
         eprintln!("warning: {w}");
     }
     Ok(file)
@@ -108,6 +103,20 @@ pub fn load_problem(path: &Path) -> Result<migu_pddl::ast::Problem, CliError> {
             "expected a problem file `(define (problem ...))`",
         )),
     }
+}
+
+/// A domain and a problem, the problem's facts about undeclared objects dropped with a
+/// warning on stderr.
+pub fn load_pair(
+    domain: &Path,
+    problem: &Path,
+) -> Result<(migu_pddl::ast::Domain, migu_pddl::ast::Problem), CliError> {
+    let d = load_domain(domain)?;
+    let mut p = load_problem(problem)?;
+    for w in check::repair_problem(&d, &mut p) {
+        eprintln!("warning: {w}");
+    }
+    Ok((d, p))
 }
 
 /// The domain file of a problem laid out as in the IPC suites: `domain.pddl` beside it,
@@ -205,7 +214,7 @@ const DEMO_PROBLEM: (&str, &str) = (
 fn plan(args: &PlanArgs) -> Result<ExitCode, CliError> {
     let parse_start = std::time::Instant::now();
     let (domain, problem) = match (&args.domain, &args.problem) {
-        (Some(d), Some(p)) => (load_domain(d)?, load_problem(p)?),
+        (Some(d), Some(p)) => load_pair(d, p)?,
         _ => {
             eprintln!(
                 "no files given: solving the built-in demo {} with {}",
@@ -280,8 +289,7 @@ fn uses_costs(domain: &migu_pddl::ast::Domain, problem: &migu_pddl::ast::Problem
 }
 
 fn validate(domain: &Path, problem: &Path, plan: &Path) -> Result<ExitCode, CliError> {
-    let d = load_domain(domain)?;
-    let p = load_problem(problem)?;
+    let (d, p) = load_pair(domain, problem)?;
     let text = std::fs::read_to_string(plan).map_err(|e| CliError::read(plan, e))?;
     let steps = parse_plan(&plan.display().to_string(), &text)?;
     match migu_pddl::validate::validate(&d, &p, &steps)? {

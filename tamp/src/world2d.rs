@@ -214,6 +214,7 @@ impl World2d {
                 }),
             }),
             source: Source::memory(),
+            warnings: Vec::new(),
         };
         Ok(TampProblem {
             domain,

@@ -125,7 +125,44 @@ pub(super) fn repair_domain(d: &mut Domain) -> Vec<String> {
         });
     }
     d.functions.extend(added);
+    warnings.extend(declare_used_types(d));
     warnings.extend(bind_free_variables(d));
+    warnings
+}
+
+/// A type used in a declaration but never declared becomes a type of its own under
+/// `object`, from its first use, as the planners that run the published benchmark files do.
+fn declare_used_types(d: &mut Domain) -> Vec<String> {
+    let mut warnings = Vec::new();
+    let declared = |d: &Domain, t: &str| t == "object" || d.types.iter().any(|x| x.name.text == t);
+    let mut used: Vec<crate::ast::Name> = Vec::new();
+    {
+        let typed = d
+            .types
+            .iter()
+            .chain(&d.constants)
+            .chain(d.predicates.iter().flat_map(|p| &p.params))
+            .chain(d.functions.iter().flat_map(|p| &p.params))
+            .chain(d.actions.iter().flat_map(|a| &a.params))
+            .chain(d.derived.iter().flat_map(|r| &r.head.params));
+        for t in typed {
+            for ty in &t.types {
+                if !declared(d, &ty.text) && !used.iter().any(|u| u.text == ty.text) {
+                    used.push(ty.clone());
+                }
+            }
+        }
+    }
+    for ty in used {
+        warnings.push(format!(
+            "{}: type `{ty}` is used without a `:types` declaration; declared as a type of `object`",
+            d.source.location(ty.span)
+        ));
+        d.types.push(Typed {
+            name: ty,
+            types: vec![crate::ast::Name::new("object")],
+        });
+    }
     warnings
 }
 
@@ -198,4 +235,53 @@ pub(super) fn bind_free_variables(d: &mut Domain) -> Vec<String> {
         r.body = Condition::Exists(vars, Box::new(r.body.clone()));
     }
     warnings
+}
+
+/// The `(` left open at the end of a text, outermost first (comments skipped): what a file
+/// cut short of its closing parentheses is missing, as published files sometimes are.
+pub(super) fn unclosed(text: &str) -> Vec<usize> {
+    let mut open = Vec::new();
+    let mut comment = false;
+    for (i, c) in text.char_indices() {
+        match c {
+            '\n' => comment = false,
+            _ if comment => {}
+            ';' => comment = true,
+            '(' => open.push(i),
+            ')' => {
+                open.pop();
+            }
+            _ => {}
+        }
+    }
+    open
+}
+
+/// The text closed at its end when it is well formed but for closing parentheses, with the
+/// warning to show; `None` when something else is wrong (the reader then reports it).
+pub(super) fn close_at_end(source: &Source) -> Option<(std::sync::Arc<Source>, String)> {
+    let open = unclosed(&source.text);
+    let first = *open.first()?;
+    let mut text = source.text.clone();
+    if !text.ends_with('\n') {
+        text.push('\n');
+    }
+    text.push_str(&")".repeat(open.len()));
+    text.push('\n');
+    let repaired = Source::new(source.name.clone(), text);
+    crate::sexpr::parse_sexprs(&repaired).ok()?;
+    let (line, column) = source.line_column(first);
+    let n = open.len();
+    Some((
+        repaired,
+        format!(
+            "{}:{line}:{column}: the file ends with {n} `(` not closed (the outermost opened here); {} added at the end",
+            source.name,
+            if n == 1 {
+                "one `)` is".to_string()
+            } else {
+                format!("{n} `)` are")
+            }
+        ),
+    ))
 }

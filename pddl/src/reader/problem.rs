@@ -18,6 +18,7 @@ impl Reader {
             goal: Condition::truth(),
             metric: None,
             source: self.source.clone(),
+            warnings: Vec::new(),
         };
         for s in sections {
             let (key, body) = self.section(s)?;

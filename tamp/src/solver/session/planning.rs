@@ -122,6 +122,7 @@ impl<V: Clone + 'static> Session<'_, V> {
             goal: rewrite_condition(&p.goal, &self.oracle_names()),
             metric: None,
             source: p.source.clone(),
+            warnings: Vec::new(),
         }
     }
 
