@@ -1,5 +1,6 @@
 //! Every input format the program reads, mutated 10,000 ways each: scene JSON, observation
-//! JSON, URDF, robot configuration, MotionBenchMaker JSON and plan JSON. Each mutated file is
+//! JSON, TAMP-benchmark scene XML, URDF, robot configuration, MotionBenchMaker JSON and plan
+//! JSON. Each mutated file is
 //! either refused with an error that names the file (and the field or position), or accepted
 //! and then used as the program would use it (planned, grounded, checked, replayed) without a
 //! panic. A plan found for a mutated scene must pass the independent replay.
@@ -35,6 +36,34 @@ const SCENES: [&str; 3] = [
 const OBSERVATION: &str = include_str!("../domains/observations/near_here/observation.json");
 const OBSERVATION_DIR: &str = "domains/observations/near_here";
 const URDF: &str = include_str!("../robots/fetch/fetch.urdf");
+const BENCHMARK_XML: &str = include_str!("../domains/tmp_benchmark/stack/stack_xml/stack2.xml");
+
+/// A copy of the benchmark-format stacking problem whose XML each case overwrites: the
+/// folder's name (which every error names) and the XML's path.
+fn benchmark_copy() -> (&'static str, &'static Path) {
+    static COPY: OnceLock<(tempfile::TempDir, String, std::path::PathBuf)> = OnceLock::new();
+    let (_, name, xml) = COPY.get_or_init(|| {
+        let dir = tempfile::tempdir().unwrap();
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("domains/tmp_benchmark/stack");
+        for f in ["stack.pddl", "stack_pb_2.pddl"] {
+            std::fs::copy(root.join(f), dir.path().join(f)).unwrap();
+        }
+        for sub in ["stack_meshes", "stack_xml"] {
+            std::fs::create_dir(dir.path().join(sub)).unwrap();
+        }
+        for f in ["table.obj", "tray.obj", "cube.obj"] {
+            std::fs::copy(
+                root.join("stack_meshes").join(f),
+                dir.path().join("stack_meshes").join(f),
+            )
+            .unwrap();
+        }
+        let name = dir.path().display().to_string();
+        let xml = dir.path().join("stack_xml/stack2.xml");
+        (dir, name, xml)
+    });
+    (name.as_str(), xml.as_path())
+}
 const CONFIG: &str = include_str!("../robots/fetch/config.json");
 
 /// The error names the file it is about.
@@ -184,6 +213,34 @@ proptest! {
                 }
             }
             Err(e) => refused(e, "o.json"),
+        }
+    }
+
+    #[test]
+    fn mutated_benchmark_scenes_are_refused_or_read(t in text_mutation(), u in proptest::option::of(text_mutation()), k in any::<u64>()) {
+        let (dir, xml) = benchmark_copy();
+        let mut text = mutation::apply_text(BENCHMARK_XML, &t);
+        if let Some(u) = &u {
+            text = mutation::apply_text(&text, u);
+        }
+        std::fs::write(xml, &text).unwrap();
+        let files = migu_tamp::benchmark::BenchmarkFiles::discover(xml, None, None).unwrap();
+        match migu_tamp::benchmark::load(&files, &Default::default()) {
+            Ok(b) => {
+                b.scene.validate().unwrap();
+                if k % 16 == 0 {
+                    match plan_scene(&b.scene, &quick(k), &PlanningOptions::default()) {
+                        Ok(SceneOutcome::ReplayFailed(why)) => panic!("a plan failed the replay: {why}"),
+                        Ok(SceneOutcome::Plan(p)) => {
+                            let check = b.check_plan(&p);
+                            assert!(check.valid || check.reason.is_some());
+                        }
+                        Ok(_) => {}
+                        Err(e) => assert!(!e.to_string().is_empty()),
+                    }
+                }
+            }
+            Err(e) => refused(e, dir),
         }
     }
 

@@ -7,7 +7,7 @@
   (:requirements :strips :equality :derived-predicates :negative-preconditions)
   (:predicates
     ; static, from the scene or certified by streams
-    (Graspable ?o) (Surface ?s) (Stackable ?o ?s) (Support ?o ?s) (Point ?r)
+    (Graspable ?o) (Surface ?s) (Single ?s) (Stackable ?o ?s) (Support ?o ?s) (Point ?r)
     (Pose ?o ?p) (Grasp ?o ?g) (BConf ?q) (Traj ?t)
     (Supported ?o ?p ?s) (SupportedBy ?o ?p ?o2 ?p2) (NearPose ?o ?p ?r)
     (Kin ?o ?p ?g ?q ?t)
@@ -16,7 +16,8 @@
     ; fluents
     (AtPose ?o ?p) (AtGrasp ?o ?g) (HandEmpty) (AtBConf ?q) (CanMove)
     ; derived
-    (On ?o ?s) (Holding ?o) (Near ?o ?r) (Covered ?o) (Resting ?o ?p) (UnsafePose ?o ?p) (UnsafeTraj ?t))
+    (On ?o ?s) (Holding ?o) (Near ?o ?r) (Covered ?o) (Resting ?o ?p) (Taken ?o ?p)
+    (UnsafePose ?o ?p) (UnsafeTraj ?t))
 
   (:action move_base
     :parameters (?q1 ?q2 ?t)
@@ -39,7 +40,7 @@
   (:action place
     :parameters (?o ?p ?g ?q ?t)
     :precondition (and (Kin ?o ?p ?g ?q ?t) (AtGrasp ?o ?g) (AtBConf ?q) (Resting ?o ?p)
-                       (not (UnsafePose ?o ?p)) (not (UnsafeTraj ?t)))
+                       (not (UnsafePose ?o ?p)) (not (Taken ?o ?p)) (not (UnsafeTraj ?t)))
     :effect (and (AtPose ?o ?p) (HandEmpty) (CanMove) (not (AtGrasp ?o ?g))))
 
   (:derived (On ?o ?s)
@@ -47,6 +48,10 @@
         (exists (?p ?p2) (and (SupportedBy ?o ?p ?s ?p2) (AtPose ?o ?p) (AtPose ?s ?p2)))))
   (:derived (Covered ?o)
     (exists (?o2 ?p2 ?p) (and (SupportedBy ?o2 ?p2 ?o ?p) (AtPose ?o2 ?p2) (AtPose ?o ?p))))
+  ; A surface that is a single point holds one object: another standing there takes it.
+  (:derived (Taken ?o ?p)
+    (exists (?s ?o2 ?p2) (and (Single ?s) (Supported ?o ?p ?s) (Supported ?o2 ?p2 ?s)
+                              (AtPose ?o2 ?p2) (not (= ?o ?o2)))))
   (:derived (Resting ?o ?p)
     (or (exists (?s) (Supported ?o ?p ?s))
         (exists (?r) (NearPose ?o ?p ?r))

@@ -39,9 +39,21 @@ fn replace(from: &str, to: &str) -> String {
 
 #[test]
 fn unclosed_parenthesis_points_at_end_of_file() {
-    let e = domain_error(&DOMAIN[..DOMAIN.len() - 1]);
+    // Two `)` short: more than the `(define` open, a mistake to report.
+    let cut = DOMAIN.trim_end();
+    let e = domain_error(&cut[..cut.len() - 2]);
     assert!(e.starts_with("d.pddl:9:"), "{e}");
     assert!(e.contains("not closed"), "{e}");
+    // Only the `(define` left open (as published TAMP-benchmark files are): closed, with a
+    // warning at the `(define`.
+    let d = parse_domain("d.pddl", &cut[..cut.len() - 1]).unwrap();
+    assert!(
+        d.warnings
+            .iter()
+            .any(|w| w.starts_with("d.pddl:1:1: the file ends with 1 `(` not closed")),
+        "{:?}",
+        d.warnings
+    );
 }
 
 #[test]

@@ -40,10 +40,7 @@ pub fn link_shapes(model: &RobotModel, link: usize) -> LinkShapes {
                     vertices,
                     triangles,
                     ..
-                } => {
-                    let v: Vec<_> = vertices.iter().map(|p| p.cast::<f32>()).collect();
-                    SharedShape::trimesh(v, triangles.clone()).ok()?
-                }
+                } => crate::solid::mesh_shape(vertices, triangles)?,
             };
             // parry's cylinders and capsules are along y; URDF's along z.
             let fix = match &c.shape {
@@ -81,11 +78,12 @@ pub fn shapes_within(
     margin: Real,
 ) -> bool {
     let close = || parry3d::query::distance(pa, a, pb, b).map_or(true, |d| d <= margin);
-    if margin > 0.0 {
+    let surfaces = if margin > 0.0 {
         close()
     } else {
         parry3d::query::intersection_test(pa, a, pb, b).unwrap_or(true) && close()
-    }
+    };
+    surfaces || crate::solid::inside_either(pa, a, pb, b)
 }
 
 /// Whether two placed links' geometries intersect.

@@ -11,6 +11,7 @@ pub mod irm;
 pub mod model;
 mod names;
 pub mod robot;
+pub mod solid;
 pub mod spheres;
 pub mod urdf;
 

@@ -4,7 +4,7 @@
 use super::CliError;
 use super::output::ReportArgs;
 use clap::Args;
-use migu_tamp::manipulation::{BasePoses, BaseSampler, grasps};
+use migu_tamp::manipulation::{BasePoses, BaseSampler, object_grasps};
 use migu_tamp::scene::Scene;
 use serde::Serialize;
 use std::path::PathBuf;
@@ -66,7 +66,7 @@ pub fn run(a: &BasePosesArgs) -> Result<ExitCode, CliError> {
             migu_robots::Robot::named(&scene.robot.name).map_err(migu_tamp::TampError::from)?;
         let step = BasePoses::new(&robot, &scene)?;
         for o in &scene.objects {
-            for (g, _) in grasps(&o.shape) {
+            for (g, _) in object_grasps(o) {
                 // Each object-grasp pair its own draw (the same for both samplers).
                 pair += 1;
                 let seed = a.seed ^ pair.wrapping_mul(0x9e37_79b9_7f4a_7c15);

@@ -105,18 +105,12 @@ pub fn load_problem(path: &Path) -> Result<migu_pddl::ast::Problem, CliError> {
     }
 }
 
-/// A domain and a problem, the problem's facts about undeclared objects dropped with a
-/// warning on stderr.
+/// A domain and a problem.
 pub fn load_pair(
     domain: &Path,
     problem: &Path,
 ) -> Result<(migu_pddl::ast::Domain, migu_pddl::ast::Problem), CliError> {
-    let d = load_domain(domain)?;
-    let mut p = load_problem(problem)?;
-    for w in check::repair_problem(&d, &mut p) {
-        eprintln!("warning: {w}");
-    }
-    Ok((d, p))
+    Ok((load_domain(domain)?, load_problem(problem)?))
 }
 
 /// The domain file of a problem laid out as in the IPC suites: `domain.pddl` beside it,

@@ -6,6 +6,7 @@ use super::e2e::PlannerArgs;
 use super::output::{ReportArgs, emit_json};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
+use migu_tamp::benchmark::{BenchmarkFiles, BenchmarkProblem};
 use migu_tamp::manipulation::{
     BaseSampler, PlanningOptions, SceneOutcome, ScenePlan, Value, plan_scene,
 };
@@ -23,12 +24,79 @@ const DEMO: &str = include_str!("../../domains/tabletop/scenes/01_pick_place.jso
 /// Arguments of `migu plan`.
 #[derive(Debug, Args)]
 pub struct PlanArgs {
-    /// The scene file; without it, a built-in demo (pick a bottle, place it on the left).
+    /// The scene file (`.json`), or a TAMP-benchmark scene (`.xml`, with its PDDL and meshes
+    /// found beside it); without it, a built-in demo (pick a bottle, place it on the left).
     scene: Option<PathBuf>,
+    #[command(flatten)]
+    benchmark: BenchmarkArgs,
     #[command(flatten)]
     report: ReportArgs,
     #[command(flatten)]
     planner: PlannerArgs,
+}
+
+/// How a TAMP-benchmark problem's files are found, when not as published.
+#[derive(Debug, Clone, Default, Args)]
+pub struct BenchmarkArgs {
+    /// The benchmark problem's PDDL domain (by default the domain file beside the XML or one
+    /// folder up).
+    #[arg(long, value_name = "PDDL")]
+    domain: Option<PathBuf>,
+    /// The benchmark problem's PDDL problem (by default the one whose name ends as the
+    /// XML's does: `hanoi_pb_3.pddl` for `hanoi3.xml`).
+    #[arg(long, value_name = "PDDL")]
+    problem: Option<PathBuf>,
+    /// A PDDL object's scene object, when the names do not match by themselves
+    /// (`--name d1=disc1`; repeatable).
+    #[arg(long = "name", value_name = "PDDL=XML", value_parser = name_pair)]
+    names: Vec<(String, String)>,
+    /// Also write the scene the benchmark problem becomes (JSON), to inspect or edit.
+    #[arg(long, value_name = "PATH")]
+    write_scene: Option<PathBuf>,
+}
+
+fn name_pair(s: &str) -> Result<(String, String), String> {
+    match s.split_once('=') {
+        Some((p, x)) if !p.trim().is_empty() && !x.trim().is_empty() => {
+            Ok((p.trim().to_lowercase(), x.trim().to_string()))
+        }
+        _ => Err(format!("expected PDDL=XML, such as d1=disc1, found `{s}`")),
+    }
+}
+
+/// Whether a path is a TAMP-benchmark scene (by its extension).
+pub fn is_benchmark(path: &Path) -> bool {
+    path.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("xml"))
+}
+
+/// Reads a TAMP-benchmark problem, its warnings and the robot's placement on stderr.
+pub fn load_benchmark(
+    path: &Path,
+    args: &BenchmarkArgs,
+    quiet: bool,
+) -> Result<BenchmarkProblem, CliError> {
+    let files = BenchmarkFiles::discover(path, args.domain.as_deref(), args.problem.as_deref())
+        .map_err(migu_tamp::TampError::from)?;
+    let names = args.names.iter().cloned().collect();
+    let b = migu_tamp::benchmark::load(&files, &names).map_err(migu_tamp::TampError::from)?;
+    if let Some(out) = &args.write_scene {
+        let text = serde_json::to_string_pretty(&b.scene)?;
+        super::output::write_atomic(out, text.as_bytes())?;
+    }
+    if !quiet {
+        for w in &b.warnings {
+            eprintln!("warning: {w}");
+        }
+        eprintln!(
+            "{}: {} and {}; {}",
+            path.display(),
+            files.domain.display(),
+            files.problem.display(),
+            b.placement
+        );
+    }
+    Ok(b)
 }
 
 fn load(path: Option<&Path>) -> Result<(String, Scene), CliError> {
@@ -98,20 +166,50 @@ fn describe(name: &str, p: &ScenePlan, seconds: f64) -> String {
 
 /// Runs `migu plan`: exit 0 with a plan, 1 without one.
 pub fn plan(a: &PlanArgs) -> Result<ExitCode, CliError> {
-    let (name, scene) = load(a.scene.as_deref())?;
+    let benchmark = match a.scene.as_deref() {
+        Some(p) if is_benchmark(p) => Some(load_benchmark(p, &a.benchmark, false)?),
+        _ => None,
+    };
+    let (name, scene) = match &benchmark {
+        Some(b) => (
+            a.scene
+                .as_deref()
+                .map(|p| p.display().to_string())
+                .unwrap_or_default(),
+            b.scene.clone(),
+        ),
+        None => load(a.scene.as_deref())?,
+    };
     let t = Instant::now();
     let solver = a.planner.solver();
-    let outcome =
+    let mut outcome =
         plan_scene(&scene, &solver, &a.planner.planning()).map_err(|e| refused(&name, e))?;
+    // A benchmark plan is also re-checked against the benchmark's own PDDL model.
+    let check = match (&benchmark, &outcome) {
+        (Some(b), SceneOutcome::Plan(p)) => Some(b.check_plan(p)),
+        _ => None,
+    };
+    if let Some(c) = check.as_ref().filter(|c| !c.valid) {
+        outcome = SceneOutcome::ReplayFailed(migu_tamp::ReplayError(format!(
+            "the benchmark's PDDL model refuses it: {}",
+            c.reason.clone().unwrap_or_default()
+        )));
+    }
     let seconds = t.elapsed().as_secs_f64();
     let (report, code) = match &outcome {
         SceneOutcome::Plan(p) => {
-            let json = serde_json::json!({
+            let mut json = serde_json::json!({
                 "scene": name, "status": "planned", "domain": p.domain,
                 "algorithm": solver.algorithm, "seed": solver.seed,
                 "steps": p.steps, "cost": p.cost, "statistics": p.statistics,
                 "replay": "passed",
             });
+            if let (Some(b), Some(c)) = (&benchmark, &check) {
+                json["benchmark"] = serde_json::json!({
+                    "instance": b.name, "placement": b.placement, "warnings": b.warnings,
+                    "names": b.names, "init": b.init, "plan": c.steps, "valid": c.valid,
+                });
+            }
             (json, ExitCode::SUCCESS)
         }
         SceneOutcome::NoPlan(f) => {
@@ -132,7 +230,19 @@ pub fn plan(a: &PlanArgs) -> Result<ExitCode, CliError> {
     };
     // Only a replayed plan is written; `--json` reports the outcome either way.
     match &outcome {
-        SceneOutcome::Plan(p) => a.report.report(&report, || describe(&name, p, seconds))?,
+        SceneOutcome::Plan(p) => a.report.report(&report, || {
+            let mut text = describe(&name, p, seconds);
+            if let Some(c) = &check {
+                text += &format!(
+                    "in the benchmark's actions ({} steps, valid against its PDDL model from the geometric start):\n",
+                    c.steps.len()
+                );
+                for (i, s) in c.steps.iter().enumerate() {
+                    text += &format!("{:3}. {s}\n", i + 1);
+                }
+            }
+            text
+        })?,
         _ if a.report.json => emit_json(&report)?,
         _ => {}
     }
@@ -142,7 +252,8 @@ pub fn plan(a: &PlanArgs) -> Result<ExitCode, CliError> {
 /// Arguments of `migu suite`.
 #[derive(Debug, Args)]
 pub struct SuiteArgs {
-    /// Folder searched for scene files (`*.json`), or one scene file.
+    /// Folder searched for scene files (`*.json`) and TAMP-benchmark scenes (`*.xml`, their
+    /// PDDL and meshes found beside them), or one such file.
     dir: PathBuf,
     /// Runs per scene (seeds 0..K).
     #[arg(long, default_value_t = 10, value_parser = contract::count)]
@@ -181,6 +292,8 @@ struct Run {
     recheck_failure: bool,
     seconds: f64,
     steps: usize,
+    /// The plan's length in the TAMP benchmark's own actions (benchmark problems only).
+    actions: Option<usize>,
     evaluations: usize,
 }
 
@@ -195,6 +308,12 @@ struct SceneRow {
     recheck_failures: usize,
     median_s: f64,
     max_s: f64,
+    /// Median plan length of the solved runs (the domain's actions).
+    median_steps: f64,
+    /// Median plan length in the TAMP benchmark's own actions (benchmark problems only).
+    median_actions: Option<f64>,
+    /// Median stream evaluations per run.
+    median_stream_calls: f64,
     /// The distinct reasons runs ended without a plan.
     no_plan_reasons: Vec<String>,
 }
@@ -212,7 +331,7 @@ fn scenes_in(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
     for p in entries {
         if p.is_dir() {
             scenes_in(&p, out)?;
-        } else if p.extension().is_some_and(|e| e == "json") {
+        } else if p.extension().is_some_and(|e| e == "json") || is_benchmark(&p) {
             out.push(p);
         }
     }
@@ -239,13 +358,21 @@ pub fn suite(a: &SuiteArgs) -> Result<ExitCode, CliError> {
     if paths.is_empty() {
         return Err(CliError::invalid(
             a.dir.display(),
-            "no scene files (*.json) in this folder",
+            "no scene files (*.json) or TAMP-benchmark scenes (*.xml) in this folder",
         ));
     }
-    let scenes: Vec<(PathBuf, Scene)> = paths
-        .into_iter()
-        .map(|p| Scene::load(&p).map(|s| (p, s)))
-        .collect::<Result<_, _>>()?;
+    let mut scenes: Vec<(PathBuf, Scene)> = Vec::new();
+    let mut benchmarks: Vec<Option<BenchmarkProblem>> = Vec::new();
+    for p in paths {
+        if is_benchmark(&p) {
+            let b = load_benchmark(&p, &BenchmarkArgs::default(), false)?;
+            scenes.push((p, b.scene.clone()));
+            benchmarks.push(Some(b));
+        } else {
+            scenes.push((p.clone(), Scene::load(&p)?));
+            benchmarks.push(None);
+        }
+    }
     let jobs: Vec<(usize, SolverAlgorithm, u64)> = (0..scenes.len())
         .flat_map(|i| {
             algorithms
@@ -269,15 +396,33 @@ pub fn suite(a: &SuiteArgs) -> Result<ExitCode, CliError> {
                     base_sampler: a.base_sampler,
                 };
                 let out = plan_scene(&scenes[i].1, &config(seed, a.time_limit, al), &options);
+                // A benchmark plan is also re-checked against the benchmark's PDDL model.
+                let check = match (&benchmarks[i], &out) {
+                    (Some(b), Ok(SceneOutcome::Plan(p))) => Some(b.check_plan(p)),
+                    _ => None,
+                };
                 bar.inc(1);
                 let seconds = t.elapsed().as_secs_f64();
                 out.map(|o| match o {
+                    SceneOutcome::Plan(_) if check.as_ref().is_some_and(|c| !c.valid) => Run {
+                        solved: false,
+                        reason: check.as_ref().map(|c| {
+                            format!(
+                                "the benchmark's PDDL model refuses the plan: {}",
+                                c.reason.clone().unwrap_or_default()
+                            )
+                        }),
+                        recheck_failure: true,
+                        seconds,
+                        ..Run::default()
+                    },
                     SceneOutcome::Plan(p) => Run {
                         solved: true,
                         reason: None,
                         recheck_failure: false,
                         seconds,
                         steps: p.steps.len(),
+                        actions: check.as_ref().map(|c| c.steps.len()),
                         evaluations: p.statistics.evaluations.values().map(|e| e.0).sum(),
                     },
                     SceneOutcome::NoPlan(f) => Run {
@@ -285,16 +430,15 @@ pub fn suite(a: &SuiteArgs) -> Result<ExitCode, CliError> {
                         reason: Some(f.reason.clone()),
                         recheck_failure: false,
                         seconds,
-                        steps: 0,
                         evaluations: f.statistics.evaluations.values().map(|e| e.0).sum(),
+                        ..Run::default()
                     },
                     SceneOutcome::ReplayFailed(why) => Run {
                         solved: false,
                         reason: Some(format!("replay failed: {why}")),
                         recheck_failure: true,
                         seconds,
-                        steps: 0,
-                        evaluations: 0,
+                        ..Run::default()
                     },
                 })
                 .map_err(|e| refused(&scenes[i].0.display().to_string(), e))
@@ -304,8 +448,16 @@ pub fn suite(a: &SuiteArgs) -> Result<ExitCode, CliError> {
     bar.finish_and_clear();
     let mut rows = Vec::new();
     let mut table = format!(
-        "{:<42} {:<11} {:>8} {:>9} {:>8} {:>6} {:>7} {:>8}\n",
-        "scene", "algorithm", "ok/runs", "median s", "worst s", "steps", "evals", "recheck"
+        "{:<42} {:<11} {:>8} {:>9} {:>8} {:>6} {:>7} {:>7} {:>8}\n",
+        "scene",
+        "algorithm",
+        "ok/runs",
+        "median s",
+        "worst s",
+        "steps",
+        "actions",
+        "evals",
+        "recheck"
     );
     let mut all_right = true;
     for (i, (path, scene)) in scenes.iter().enumerate() {
@@ -349,10 +501,30 @@ pub fn suite(a: &SuiteArgs) -> Result<ExitCode, CliError> {
                 recheck_failures: failures,
                 median_s: median(times.clone()),
                 max_s: times.iter().copied().fold(0.0, f64::max),
+                median_steps: median(
+                    mine.iter()
+                        .filter(|r| r.solved)
+                        .map(|r| r.steps as f64)
+                        .collect(),
+                ),
+                median_actions: mine.iter().any(|r| r.actions.is_some()).then(|| {
+                    median(
+                        mine.iter()
+                            .filter_map(|r| r.actions)
+                            .map(|n| n as f64)
+                            .collect(),
+                    )
+                }),
+                median_stream_calls: median(mine.iter().map(|r| r.evaluations as f64).collect()),
             };
             let solved: Vec<&Run> = mine.iter().filter(|r| r.solved).collect();
+            let actions: Vec<f64> = solved
+                .iter()
+                .filter_map(|r| r.actions)
+                .map(|n| n as f64)
+                .collect();
             table.push_str(&format!(
-                "{:<42} {:<11} {:>8} {:>9.3} {:>8.3} {:>6} {:>7} {:>8}\n",
+                "{:<42} {:<11} {:>8} {:>9.3} {:>8.3} {:>6} {:>7} {:>7} {:>8}\n",
                 path.file_name()
                     .map_or(String::new(), |f| f.to_string_lossy().to_string()),
                 format!("{al:?}").to_lowercase(),
@@ -360,6 +532,11 @@ pub fn suite(a: &SuiteArgs) -> Result<ExitCode, CliError> {
                 row.median_s,
                 row.max_s,
                 median(solved.iter().map(|r| r.steps as f64).collect()),
+                if actions.is_empty() {
+                    "-".to_string()
+                } else {
+                    median(actions.clone()).to_string()
+                },
                 median(mine.iter().map(|r| r.evaluations as f64).collect()),
                 failures
             ));

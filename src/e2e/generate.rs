@@ -13,16 +13,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 /// The tabletop start of the arm (tucked beside the torso, as the fixed scenes use).
-pub const START: [(&str, f64); 8] = [
-    ("torso_lift_joint", 0.2),
-    ("shoulder_pan_joint", 1.32),
-    ("shoulder_lift_joint", 1.4),
-    ("upperarm_roll_joint", -0.2),
-    ("elbow_flex_joint", 1.72),
-    ("forearm_roll_joint", 0.0),
-    ("wrist_flex_joint", 1.66),
-    ("wrist_roll_joint", 0.0),
-];
+pub use migu_tamp::tabletop::FETCH_TUCKED as START;
 
 const CATEGORIES: [(&str, Shape); 5] = [
     (
@@ -77,16 +68,18 @@ fn movable(
     attributes: &[(&str, serde_json::Value)],
 ) -> Movable {
     Movable {
-        name: name.into(),
-        shape: shape.clone(),
-        pose: Pose {
-            xyz: [xy[0], xy[1], TOP + half_height(shape)],
-            ..Default::default()
-        },
         attributes: attributes
             .iter()
             .map(|(k, v)| (k.to_string(), v.clone()))
             .collect(),
+        ..Movable::new(
+            name,
+            shape.clone(),
+            Pose {
+                xyz: [xy[0], xy[1], TOP + half_height(shape)],
+                ..Default::default()
+            },
+        )
     }
 }
 
@@ -285,6 +278,8 @@ pub fn tabletop_task(
         on: "table".into(),
         min: [-0.38, y.0],
         max: [-0.17, y.1],
+        z: None,
+        holds: Default::default(),
     };
     let scene = Scene {
         domain: Default::default(),

@@ -25,7 +25,9 @@ pub struct ReplayError(pub String);
 
 /// A goal literal the final state of a plan cannot be tested against.
 #[derive(Debug, Clone, PartialEq, Eq, Error)]
-#[error("cannot evaluate the goal literal {0}: expected (holding o), (on o s) or (near o r)")]
+#[error(
+    "cannot evaluate the goal literal {0}: expected (holding o), (on o s) or (near o r), or and/or/not of them"
+)]
 pub struct UnsupportedLiteral(pub String);
 
 /// What went wrong.
@@ -71,4 +73,7 @@ pub enum TampError {
     /// A planning query is malformed (unknown joint, start in collision, ...).
     #[error("{0}")]
     Query(String),
+    /// A problem of the published TAMP benchmark that cannot be read or planned as given.
+    #[error(transparent)]
+    Benchmark(#[from] crate::benchmark::BenchmarkError),
 }

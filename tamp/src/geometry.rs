@@ -81,9 +81,8 @@ impl WorldShape {
                 triangles,
                 ..
             } => {
-                let v: Vec<Point3<f32>> = vertices.iter().map(|p| p.cast::<f32>()).collect();
-                let shape = SharedShape::trimesh(v, triangles.clone())
-                    .unwrap_or_else(|_| SharedShape::ball(0.0));
+                let shape = migu_robots::solid::mesh_shape(vertices, triangles)
+                    .unwrap_or_else(|| SharedShape::ball(0.0));
                 (shape, Primitive::Mesh, Isometry3::identity())
             }
         };
@@ -141,6 +140,7 @@ impl WorldShape {
                     &*self.shape,
                 )
                 .unwrap_or(true)
+                    || migu_robots::solid::contains(&self.shape_pose, &*self.shape, c)
             }
         }
     }

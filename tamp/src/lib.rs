@@ -1,6 +1,7 @@
 #![doc = include_str!("../README.md")]
 #![warn(missing_docs)]
 
+pub mod benchmark;
 pub mod collision;
 pub mod errors;
 pub mod geometry;

@@ -7,7 +7,7 @@
 mod base;
 mod disproof;
 mod grasps;
-mod placement;
+pub(crate) mod placement;
 mod plan;
 mod replay;
 mod streams;
@@ -18,7 +18,7 @@ mod written;
 
 pub use base::{BasePoseCandidate, BasePoses, BaseSampler, RankingStats};
 pub use disproof::{ArmReach, arm_reach, disproof};
-pub use grasps::{grasps, pre_grasp};
+pub use grasps::{TEMPLATE_TURNS, grasps, object_grasps, pre_grasp};
 pub use placement::footprint;
 pub use plan::{PlanStepOut, PlanningOptions, SceneOutcome, ScenePlan, plan_scene};
 pub use replay::{FinalState, REPLAY_RESOLUTION, replay};
@@ -27,7 +27,7 @@ pub use task::task;
 pub use value::Value;
 pub use written::{WrittenPlan, WrittenStep, check_written};
 
-use crate::scene::{Scene, half_height};
+use crate::scene::{Scene, base_of};
 use migu_robots::model::Shape;
 use nalgebra::Isometry3;
 
@@ -62,17 +62,17 @@ impl DomainSpec {
 
 /// Where an object rests: on a surface (its name) or on another object.
 pub fn support_of(scene: &Scene, shape: &Shape, pose: &Isometry3<f64>) -> Option<String> {
-    let hh = half_height(shape);
-    let z = pose.translation.z - hh;
+    let z = pose.translation.z - base_of(shape);
     for s in &scene.surfaces {
         let Some((surf, obstacle)) = scene.surface(&s.name) else {
             continue;
         };
         let top = obstacle.pose.isometry();
         let local = top.inverse() * nalgebra::Point3::from(pose.translation.vector);
-        let top_z = top.translation.z + half_height(&obstacle.shape);
-        let inside = (surf.min[0]..=surf.max[0]).contains(&(local.x))
-            && (surf.min[1]..=surf.max[1]).contains(&(local.y));
+        let top_z = (top * nalgebra::Point3::new(local.x, local.y, surf.plane(obstacle))).z;
+        let (lo, hi) = surf.origin_region(0.0);
+        let inside = (lo[0] - 1e-6..=hi[0] + 1e-6).contains(&(local.x))
+            && (lo[1] - 1e-6..=hi[1] + 1e-6).contains(&(local.y));
         if inside && (z - top_z).abs() < 2e-3 {
             return Some(s.name.clone());
         }
@@ -80,18 +80,17 @@ pub fn support_of(scene: &Scene, shape: &Shape, pose: &Isometry3<f64>) -> Option
     None
 }
 
-/// Whether an object at `p` rests on another at `below` (centred within 2 cm, its bottom at
-/// most 2 mm above the other's top).
+/// Whether an object at `p` rests on `below` standing at `below_pose`: its origin within
+/// 2 cm of where `below` stacks objects, at most 2 mm above it.
 pub fn rests_on(
     shape: &Shape,
     p: &Isometry3<f64>,
-    below_shape: &Shape,
-    below: &Isometry3<f64>,
+    below: &crate::scene::Movable,
+    below_pose: &Isometry3<f64>,
 ) -> bool {
-    let gap = p.translation.z - half_height(shape) - below.translation.z - half_height(below_shape);
-    let dxy = (p.translation.vector - below.translation.vector)
-        .xy()
-        .norm();
+    let at = below.stack_point(below_pose);
+    let gap = p.translation.z - base_of(shape) - at.z;
+    let dxy = (p.translation.vector - at.coords).xy().norm();
     (-1e-4..=2e-3).contains(&gap) && dxy < 0.02
 }
 

@@ -257,16 +257,31 @@ impl Rechecker {
     }
 }
 
-/// How deep two placed shapes overlap (m; 0 when apart or touching).
+/// How deep two placed shapes overlap (m; 0 when apart or touching). One wholly inside a
+/// triangle mesh counts as deep as the smaller's bounding radius; a pair parry cannot
+/// measure counts as deep when its intersection test says they meet.
 pub(crate) fn depth(
     pa: &parry3d::math::Isometry<f32>,
     a: &dyn parry3d::shape::Shape,
     pb: &parry3d::math::Isometry<f32>,
     b: &dyn parry3d::shape::Shape,
 ) -> f64 {
+    let swallowed = || {
+        migu_robots::solid::inside_either(pa, a, pb, b).then(|| {
+            f64::from(
+                a.compute_local_bounding_sphere()
+                    .radius()
+                    .min(b.compute_local_bounding_sphere().radius()),
+            )
+        })
+    };
     match parry3d::query::contact(pa, a, pb, b, 0.0) {
-        Ok(Some(c)) => f64::from((-c.dist).max(0.0)),
-        _ => 0.0,
+        Ok(Some(c)) if c.dist < 0.0 => f64::from(-c.dist),
+        Ok(_) => swallowed().unwrap_or(0.0),
+        Err(_) => match parry3d::query::intersection_test(pa, a, pb, b) {
+            Ok(false) => 0.0,
+            _ => swallowed().unwrap_or(1.0),
+        },
     }
 }
 

@@ -197,6 +197,45 @@ pub struct Surface {
     pub min: [f64; 2],
     /// Upper corner of the region (x, y) in the obstacle's frame.
     pub max: [f64; 2],
+    /// Height of the placement plane in the obstacle's frame (by default its top).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub z: Option<f64>,
+    /// What of a placed object must lie in the region: its whole footprint (the default),
+    /// or its origin (the TAMP benchmark's stable-placement regions, which may be a point).
+    #[serde(default, skip_serializing_if = "Holds::is_footprint")]
+    pub holds: Holds,
+}
+
+/// What of a placed object a support region must hold.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Holds {
+    /// The object's footprint at any yaw: the region is where the object may stand.
+    #[default]
+    Footprint,
+    /// The object's origin: the region is where its frame may be (a point region pins it).
+    Origin,
+}
+
+impl Holds {
+    fn is_footprint(&self) -> bool {
+        *self == Holds::Footprint
+    }
+}
+
+/// A grasp as a template: the tool frame in the object's frame, and an axis (in the object's
+/// frame, through its origin) about which the template may turn freely.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GraspTemplate {
+    /// The tool frame (x the approach, y the closing direction) in the object's frame.
+    pub tool: Pose,
+    /// The axis of free rotation, if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub axis: Option<[f64; 3]>,
+    /// A label: `top`, `side` or another word.
+    #[serde(default)]
+    pub kind: String,
 }
 
 /// An object the robot may move.
@@ -212,6 +251,41 @@ pub struct Movable {
     /// Free-form attributes (colour, category, ...) for grounding.
     #[serde(default)]
     pub attributes: BTreeMap<String, serde_json::Value>,
+    /// Its grasps as templates; by default grasps come from the shape.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub grasps: Vec<GraspTemplate>,
+    /// Where an object stacked on this one has its origin, in this one's frame (by default
+    /// centred on its top).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stack_at: Option<[f64; 3]>,
+    /// The surfaces and objects it may be placed on (by default every surface, and the
+    /// boxes marked `stackable`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rests_on: Option<Vec<String>>,
+}
+
+impl Movable {
+    /// An object with no grasp templates, stacking point or placement rule of its own.
+    pub fn new(name: impl Into<String>, shape: Shape, pose: Pose) -> Movable {
+        Movable {
+            name: name.into(),
+            shape,
+            pose,
+            attributes: BTreeMap::new(),
+            grasps: Vec::new(),
+            stack_at: None,
+            rests_on: None,
+        }
+    }
+
+    /// Where an object stacked on this one at `pose` has its origin, in the world.
+    pub fn stack_point(&self, pose: &Isometry3<f64>) -> nalgebra::Point3<f64> {
+        let local = self
+            .stack_at
+            .map(nalgebra::Point3::from)
+            .unwrap_or_else(|| nalgebra::Point3::new(0.0, 0.0, top_of(&self.shape)));
+        pose * local
+    }
 }
 
 /// The object in the gripper at the start.
@@ -365,6 +439,21 @@ impl Scene {
             unique(&o.name, p.clone())?;
             check_shape(&o.shape, &format!("{p}.shape"))?;
             o.pose.check(&format!("{p}.pose"))?;
+            for (k, g) in o.grasps.iter().enumerate() {
+                g.tool.check(&format!("{p}.grasps[{k}].tool"))?;
+                if let Some(a) = g.axis {
+                    let n = a.iter().map(|v| v * v).sum::<f64>().sqrt();
+                    if !(n.is_finite() && n > 1e-9) {
+                        return Err((
+                            format!("{p}.grasps[{k}].axis"),
+                            "expected a non-zero finite axis".into(),
+                        ));
+                    }
+                }
+            }
+            if let Some(at) = o.stack_at {
+                coordinates(&at, &format!("{p}.stack_at"))?;
+            }
         }
         for (i, s) in self.surfaces.iter().enumerate() {
             let p = format!("surfaces[{i}]");
@@ -377,11 +466,36 @@ impl Scene {
             }
             coordinates(&s.min, &format!("{p}.min"))?;
             coordinates(&s.max, &format!("{p}.max"))?;
-            if !(s.min[0] < s.max[0] && s.min[1] < s.max[1]) {
+            if let Some(z) = s.z {
+                coordinates(&[z], &format!("{p}.z"))?;
+            }
+            let ordered = match s.holds {
+                Holds::Footprint => s.min[0] < s.max[0] && s.min[1] < s.max[1],
+                Holds::Origin => s.min[0] <= s.max[0] && s.min[1] <= s.max[1],
+            };
+            if !ordered {
                 return Err((
                     format!("{p}.max"),
-                    "expected max above min in x and y".into(),
+                    match s.holds {
+                        Holds::Footprint => "expected max above min in x and y".into(),
+                        Holds::Origin => "expected max at or above min in x and y".into(),
+                    },
                 ));
+            }
+        }
+        for (i, o) in self.objects.iter().enumerate() {
+            for (k, r) in o.rests_on.iter().flatten().enumerate() {
+                let known = self.surfaces.iter().any(|s| &s.name == r)
+                    || self
+                        .objects
+                        .iter()
+                        .any(|x| &x.name == r && x.name != o.name);
+                if !known {
+                    return Err((
+                        format!("objects[{i}].rests_on[{k}]"),
+                        format!("no surface or other object is named `{r}`"),
+                    ));
+                }
             }
         }
         if let Some(h) = &self.held {
@@ -458,6 +572,43 @@ impl Scene {
         let s = self.surfaces.iter().find(|s| s.name == name)?;
         Some((s, self.obstacles.iter().find(|o| o.name == s.on)?))
     }
+
+    /// Whether `object` may be placed on `support` (a surface or another object).
+    pub fn may_rest_on(&self, object: &Movable, support: &str) -> bool {
+        match &object.rests_on {
+            Some(list) => list.iter().any(|r| r.eq_ignore_ascii_case(support)),
+            None => {
+                self.surfaces
+                    .iter()
+                    .any(|s| s.name.eq_ignore_ascii_case(support))
+                    || self.objects.iter().any(|o2| {
+                        o2.name.eq_ignore_ascii_case(support)
+                            && o2.name != object.name
+                            && o2.attributes.get("stackable").and_then(|v| v.as_bool())
+                                == Some(true)
+                            && matches!(o2.shape, Shape::Box { .. })
+                    })
+            }
+        }
+    }
+}
+
+impl Surface {
+    /// The height of the placement plane in the obstacle's frame.
+    pub fn plane(&self, obstacle: &Obstacle) -> f64 {
+        self.z.unwrap_or_else(|| top_of(&obstacle.shape))
+    }
+
+    /// The region an object's origin may take, given the radius of its footprint.
+    pub fn origin_region(&self, footprint: f64) -> ([f64; 2], [f64; 2]) {
+        match self.holds {
+            Holds::Footprint => (
+                [self.min[0] + footprint, self.min[1] + footprint],
+                [self.max[0] - footprint, self.max[1] - footprint],
+            ),
+            Holds::Origin => (self.min, self.max),
+        }
+    }
 }
 
 /// The radius of a sphere around a shape's origin that holds it.
@@ -470,6 +621,23 @@ pub fn bounding_radius(shape: &Shape) -> f64 {
         Shape::Mesh { vertices, .. } => {
             vertices.iter().map(|v| v.coords.norm()).fold(0.0, f64::max)
         }
+    }
+}
+
+/// The highest point of a shape above its origin (the top of a centred primitive).
+pub fn top_of(shape: &Shape) -> f64 {
+    match shape {
+        Shape::Mesh { vertices, .. } => vertices.iter().map(|v| v.z).fold(f64::MIN, f64::max),
+        s => half_height(s),
+    }
+}
+
+/// How far a shape reaches below its origin: where its origin is above the plane it stands
+/// on (half the height of a centred primitive, zero for a mesh whose origin is its bottom).
+pub fn base_of(shape: &Shape) -> f64 {
+    match shape {
+        Shape::Mesh { vertices, .. } => -vertices.iter().map(|v| v.z).fold(f64::MAX, f64::min),
+        s => half_height(s),
     }
 }
 

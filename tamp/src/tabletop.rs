@@ -12,3 +12,16 @@ pub const DOMAIN: DomainSpec = DomainSpec {
     arm_group: "arm_with_torso",
     mobile: false,
 };
+
+/// Fetch's arm tucked beside the torso, the torso a little up: the start of the tabletop
+/// scenes, clear of a table in front.
+pub const FETCH_TUCKED: [(&str, f64); 8] = [
+    ("torso_lift_joint", 0.2),
+    ("shoulder_pan_joint", 1.32),
+    ("shoulder_lift_joint", 1.4),
+    ("upperarm_roll_joint", -0.2),
+    ("elbow_flex_joint", 1.72),
+    ("forearm_roll_joint", 0.0),
+    ("wrist_flex_joint", 1.66),
+    ("wrist_roll_joint", 0.0),
+];

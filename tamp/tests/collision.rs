@@ -190,12 +190,9 @@ fn held_object_moves_with_the_gripper() {
     let rod = Shape::Box {
         half_extents: [0.15, 0.01, 0.01].into(),
     };
-    scene.objects.push(Movable {
-        name: "rod".into(),
-        shape: rod,
-        pose: Pose::default(),
-        attributes: Default::default(),
-    });
+    scene
+        .objects
+        .push(Movable::new("rod", rod, Pose::default()));
     let mut free = scene.clone();
     free.objects.clear();
     assert!(
@@ -497,14 +494,13 @@ fn segments_agree_with_single_checks(scene: &Scene, group: &str, length: f64, se
 #[test]
 fn batched_segment_checks_agree_on_the_table_scene_with_a_held_object() {
     let mut scene = shipped_scene("table_box");
-    scene.objects.push(Movable {
-        name: "rod".into(),
-        shape: Shape::Box {
+    scene.objects.push(Movable::new(
+        "rod",
+        Shape::Box {
             half_extents: [0.12, 0.015, 0.015].into(),
         },
-        pose: Pose::default(),
-        attributes: Default::default(),
-    });
+        Pose::default(),
+    ));
     segments_agree_with_single_checks(&scene, "arm_with_torso", 0.6, 3);
     scene.held = Some(Held {
         object: "rod".into(),

@@ -130,10 +130,14 @@ pub(super) fn repair_domain(d: &mut Domain) -> Vec<String> {
     warnings
 }
 
-/// A type used in a declaration but never declared becomes a type of its own under
-/// `object`, from its first use, as the planners that run the published benchmark files do.
+/// In a domain without a `:types` section, a type used in a declaration becomes a type of
+/// its own under `object`, from its first use, as the planners that run the published TAMP
+/// benchmark's files do. With a `:types` section an unknown type stays a mistake.
 fn declare_used_types(d: &mut Domain) -> Vec<String> {
     let mut warnings = Vec::new();
+    if !d.types.is_empty() {
+        return warnings;
+    }
     let declared = |d: &Domain, t: &str| t == "object" || d.types.iter().any(|x| x.name.text == t);
     let mut used: Vec<crate::ast::Name> = Vec::new();
     {
@@ -237,31 +241,50 @@ pub(super) fn bind_free_variables(d: &mut Domain) -> Vec<String> {
     warnings
 }
 
-/// The `(` left open at the end of a text, outermost first (comments skipped): what a file
-/// cut short of its closing parentheses is missing, as published files sometimes are.
-pub(super) fn unclosed(text: &str) -> Vec<usize> {
-    let mut open = Vec::new();
+/// The parentheses of a text outside `;` comments, with their offsets.
+fn parentheses(text: &str) -> impl Iterator<Item = (usize, char)> + '_ {
     let mut comment = false;
-    for (i, c) in text.char_indices() {
+    text.char_indices().filter(move |&(_, c)| {
         match c {
             '\n' => comment = false,
             _ if comment => {}
             ';' => comment = true,
-            '(' => open.push(i),
-            ')' => {
-                open.pop();
-            }
+            '(' | ')' => return true,
             _ => {}
+        }
+        false
+    })
+}
+
+/// The `(` left open at the end of a text, outermost first (comments skipped): what a file
+/// cut short of its closing parentheses is missing, as published files sometimes are.
+pub(super) fn unclosed(text: &str) -> Vec<usize> {
+    let mut open = Vec::new();
+    for (i, c) in parentheses(text) {
+        if c == '(' {
+            open.push(i);
+        } else {
+            open.pop();
         }
     }
     open
+}
+
+/// Where the first `(` outside a comment is.
+fn first_paren(text: &str) -> Option<usize> {
+    parentheses(text).find(|&(_, c)| c == '(').map(|(i, _)| i)
 }
 
 /// The text closed at its end when it is well formed but for closing parentheses, with the
 /// warning to show; `None` when something else is wrong (the reader then reports it).
 pub(super) fn close_at_end(source: &Source) -> Option<(std::sync::Arc<Source>, String)> {
     let open = unclosed(&source.text);
-    let first = *open.first()?;
+    // Only the `(define` itself left open: anything deeper is a real mistake, and closing it
+    // at the end would nest what follows.
+    let first = match open.as_slice() {
+        [only] if first_paren(&source.text) == Some(*only) => *only,
+        _ => return None,
+    };
     let mut text = source.text.clone();
     if !text.ends_with('\n') {
         text.push('\n');

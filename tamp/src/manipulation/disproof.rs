@@ -3,11 +3,11 @@
 //! surface whose free area after the fixed obstacles holds no placement of the object. Each
 //! reason names the object and why, where a search would only run out of time.
 
-use super::grasps::grasps;
+use super::grasps::object_grasps;
 use super::placement::{FixedAround, Placements};
 use super::{DomainSpec, replay::FinalState};
-use crate::scene::{Pose, Scene};
-use migu_robots::model::{JointKind, Shape};
+use crate::scene::{Movable, Scene};
+use migu_robots::model::JointKind;
 use migu_robots::robot::{Group, Variable};
 use migu_robots::{Robot, RobotModel};
 use nalgebra::{Isometry3, Point3};
@@ -34,6 +34,16 @@ impl ArmReach {
         let wrist = tool * self.wrist_in_tool;
         let [lo, hi] = self.shoulder;
         to_segment(&wrist, &(base * lo), &(base * hi)) - self.length
+    }
+
+    /// How far beyond reach of the tool a point is whatever the tool's orientation (m;
+    /// ≤ 0: it may be reached): the wrist reaches `length` from the shoulder, the tool
+    /// point rides a fixed distance beyond it.
+    pub fn beyond(&self, base: &Isometry3<f64>, point: &Point3<f64>) -> f64 {
+        let [lo, hi] = self.shoulder;
+        to_segment(point, &(base * lo), &(base * hi))
+            - self.length
+            - self.wrist_in_tool.coords.norm()
     }
 }
 
@@ -101,10 +111,10 @@ pub fn arm_reach(robot: &Robot, group: &Group) -> Option<ArmReach> {
 fn grasp_excess(
     reach: &ArmReach,
     base: &Isometry3<f64>,
-    shape: &Shape,
+    object: &Movable,
     pose: &Isometry3<f64>,
 ) -> Option<f64> {
-    grasps(shape)
+    object_grasps(object)
         .iter()
         .map(|(g, _)| reach.excess(base, &(pose * g.inverse())))
         .reduce(f64::min)
@@ -133,10 +143,10 @@ fn words(literal: &str) -> Vec<String> {
 /// Why the scene can have no plan, if a cheap argument shows it.
 pub fn disproof(robot: &Robot, scene: &Scene, spec: DomainSpec) -> Option<String> {
     let start = FinalState::of_start(scene);
-    let objects: BTreeMap<String, (&Shape, &Pose)> = scene
+    let objects: BTreeMap<String, &Movable> = scene
         .objects
         .iter()
-        .map(|o| (o.name.to_lowercase(), (&o.shape, &o.pose)))
+        .map(|o| (o.name.to_lowercase(), o))
         .collect();
     let reach = robot
         .group(spec.arm_group)
@@ -152,10 +162,11 @@ pub fn disproof(robot: &Robot, scene: &Scene, spec: DomainSpec) -> Option<String
         let Some(o) = words.get(1).cloned() else {
             continue;
         };
-        let Some(&(shape, pose)) = objects.get(&o) else {
+        let Some(&object) = objects.get(&o) else {
             continue;
         };
-        if grasps(shape).is_empty() {
+        let pose = &object.pose;
+        if object_grasps(object).is_empty() {
             return Some(format!(
                 "`{o}` cannot be grasped: no side of it is narrower than the gripper opens ({:.1} cm)",
                 100.0 * super::grasps::MAX_WIDTH
@@ -164,7 +175,7 @@ pub fn disproof(robot: &Robot, scene: &Scene, spec: DomainSpec) -> Option<String
         let held = start.held.as_deref() == Some(o.as_str());
         let fixed_base = reach.filter(|_| !spec.mobile);
         if let (false, Some(r)) = (held, &fixed_base)
-            && let Some(d) = grasp_excess(r, &base, shape, &pose.isometry())
+            && let Some(d) = grasp_excess(r, &base, object, &pose.isometry())
             && d > 0.0
         {
             return Some(format!(
@@ -172,7 +183,7 @@ pub fn disproof(robot: &Robot, scene: &Scene, spec: DomainSpec) -> Option<String
                 r.length
             ));
         }
-        if let Some(why) = no_room(scene, &words, &o, shape, fixed_base.map(|r| (r, base))) {
+        if let Some(why) = no_room(scene, &words, &o, object, fixed_base.map(|r| (r, base))) {
             return Some(why);
         }
     }
@@ -185,9 +196,10 @@ fn no_room(
     scene: &Scene,
     words: &[String],
     o: &str,
-    shape: &Shape,
+    object: &Movable,
     fixed_base: Option<(ArmReach, Isometry3<f64>)>,
 ) -> Option<String> {
+    let shape = &object.shape;
     let [p, _, s] = words else {
         return None;
     };
@@ -208,7 +220,7 @@ fn no_room(
     if let Some((r, base)) = &fixed_base {
         let nearest = placements
             .grid()
-            .filter_map(|p| grasp_excess(r, base, shape, &p.isometry()))
+            .filter_map(|p| grasp_excess(r, base, object, &p.isometry()))
             .fold(f64::INFINITY, f64::min);
         if nearest > 0.0 && nearest.is_finite() {
             return Some(format!(

@@ -109,12 +109,58 @@ pub fn grasps(shape: &Shape) -> Vec<(Isometry3<f64>, &'static str)> {
     out
 }
 
+/// Turns of a grasp template about its free axis (a full turn in equal steps).
+pub const TEMPLATE_TURNS: usize = 16;
+
+/// The grasps of an object: its templates, each turned about its free axis in
+/// [`TEMPLATE_TURNS`] steps, or, without templates, those of its shape ([`grasps`]). Each
+/// is the object's pose in the tool frame.
+pub fn object_grasps(o: &crate::scene::Movable) -> Vec<(Isometry3<f64>, &'static str)> {
+    if o.grasps.is_empty() {
+        return grasps(&o.shape);
+    }
+    let mut out = Vec::new();
+    for t in &o.grasps {
+        let kind = match t.kind.as_str() {
+            "top" => "top",
+            "side" => "side",
+            _ => "template",
+        };
+        let tool = t.tool.isometry();
+        match t.axis {
+            Some(a) => {
+                let axis = nalgebra::Unit::new_normalize(Vector3::from(a));
+                for k in 0..TEMPLATE_TURNS {
+                    let angle = k as f64 * std::f64::consts::TAU / TEMPLATE_TURNS as f64;
+                    let turn = UnitQuaternion::from_axis_angle(&axis, angle);
+                    out.push((
+                        (Isometry3::from_parts(Translation3::identity(), turn) * tool).inverse(),
+                        kind,
+                    ));
+                }
+            }
+            None => out.push((tool.inverse(), kind)),
+        }
+    }
+    out
+}
+
 /// The height above its centre at which a side grasp holds an object `half` tall (half its
 /// height), so that the palm clears the surface it stands on; `None` when the object is too
 /// low for the tool point to stay a centimetre below its top.
 fn side_height(half: f64) -> Option<f64> {
     let z = (PALM_HALF_HEIGHT + SURFACE_CLEARANCE - half).max(0.0);
     (z <= half - 0.01).then_some(z)
+}
+
+/// How far the second pre-grasp is straight above the grasp (m): enough to lift an object
+/// off a peg in its hole or a neighbour's handle (6 cm in the TAMP benchmark's Hanoi).
+const LIFT: f64 = 0.09;
+
+/// The pre-grasp straight above a grasp tool pose, the tool turned the same way: the way out
+/// when backing off along the approach is blocked.
+pub fn lifted_pre_grasp(tool: &Isometry3<f64>) -> Isometry3<f64> {
+    Translation3::new(0.0, 0.0, LIFT) * tool
 }
 
 /// The pre-grasp tool pose for a grasp tool pose: backed off along the approach, raised.

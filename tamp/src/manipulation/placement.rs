@@ -6,7 +6,7 @@
 
 use super::streams::shapes_clear;
 use crate::geometry::WorldShape;
-use crate::scene::{Obstacle, Pose, Scene, Surface, half_height};
+use crate::scene::{Holds, Obstacle, Pose, Scene, Surface, base_of};
 use migu_robots::model::Shape;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use rand::seq::SliceRandom;
@@ -65,6 +65,8 @@ pub struct Placements {
     lo: [f64; 2],
     hi: [f64; 2],
     rng: ChaCha8Rng,
+    /// The turn (relative to the region) to keep, when the object's own turn matters.
+    keep_turn: Option<f64>,
 }
 
 impl Placements {
@@ -78,9 +80,7 @@ impl Placements {
         robot: &Point3<f64>,
         seed: u64,
     ) -> Option<Self> {
-        let r = footprint(shape);
-        let lo = [surface.min[0] + r, surface.min[1] + r];
-        let hi = [surface.max[0] - r, surface.max[1] - r];
+        let (lo, hi) = surface.origin_region(footprint(shape));
         let (hx, hy) = aligned_half_extents(shape);
         let top = support.pose.isometry();
         let near = top.inverse() * robot;
@@ -88,13 +88,33 @@ impl Placements {
             0.5 * (surface.min[0] + surface.max[0]),
             0.5 * (surface.min[1] + surface.max[1]),
         ];
-        // Spots along one axis, `gap` apart, from the end nearest the robot.
+        // Spots along one axis, `gap` apart, from the end nearest the robot: footprints
+        // within the region, or origins within it (one spot for a point).
         let spots = |axis: usize, h: f64, gap: f64| -> Vec<f64> {
-            let (min, max) = (surface.min[axis], surface.max[axis]);
-            let n = ((max - min + gap) / (2.0 * h + gap) + 1e-9).floor() as usize;
+            let pitch = 2.0 * h + gap;
+            let (min, max, first, n) = match surface.holds {
+                Holds::Footprint => {
+                    let (min, max) = (surface.min[axis], surface.max[axis]);
+                    (
+                        min,
+                        max,
+                        h,
+                        ((max - min + gap) / pitch + 1e-9).floor() as usize,
+                    )
+                }
+                Holds::Origin => {
+                    let (min, max) = (lo[axis], hi[axis]);
+                    (
+                        min,
+                        max,
+                        0.0,
+                        ((max - min) / pitch + 1e-9).floor() as usize + 1,
+                    )
+                }
+            };
             (0..n)
                 .map(|i| {
-                    let d = h + i as f64 * (2.0 * h + gap);
+                    let d = first + i as f64 * pitch;
                     if near[axis] <= centre[axis] {
                         min + d
                     } else {
@@ -130,14 +150,27 @@ impl Placements {
         }
         Some(Placements {
             top,
-            z: half_height(&support.shape) + half_height(shape) + CLEARANCE,
+            z: surface.plane(support) + base_of(shape) + CLEARANCE,
             cells,
             next: 0,
             calls: 0,
             lo,
             hi,
             rng,
+            keep_turn: None,
         })
+    }
+
+    /// The placements turned as the object stands at world heading `yaw`, and on a point
+    /// region turns near it, nearest first: grasps from templates are fixed in the object's
+    /// frame, so its own turn keeps the grasp it was picked with facing the robot.
+    pub fn turned(mut self, yaw: f64) -> Self {
+        let turn = yaw - self.top.rotation.euler_angles().2;
+        for c in &mut self.cells {
+            c.2 = turn;
+        }
+        self.keep_turn = Some(turn);
+        self
     }
 
     /// Every placement on a grid of [`PROOF_GRID`] over the region at [`PROOF_YAWS`] turns,
@@ -173,7 +206,13 @@ impl Placements {
         let first_pass = self.next < self.cells.len();
         let uniform = self.cells.is_empty() || (!first_pass && fits && self.calls % 2 == 1);
         self.calls += 1;
-        let (x, y, yaw) = if uniform {
+        let point = self.lo == self.hi;
+        let (x, y, yaw) = if let (true, false, Some(turn)) = (point, first_pass, self.keep_turn) {
+            // 0, +1, -1, +2, ... sixteenths of a turn from the kept one.
+            let k = (self.calls - 1) as f64;
+            let step = ((k + 1.0) / 2.0).floor() * if self.calls % 2 == 0 { 1.0 } else { -1.0 };
+            (self.lo[0], self.lo[1], turn + step * PI / 8.0)
+        } else if uniform {
             (
                 self.rng.random_range(self.lo[0]..=self.hi[0]),
                 self.rng.random_range(self.lo[1]..=self.hi[1]),
@@ -244,6 +283,8 @@ mod tests {
             on: "plate_board".into(),
             min: [-half, -half],
             max: [half, half],
+            z: None,
+            holds: Default::default(),
         };
         (s, ob)
     }

@@ -125,8 +125,44 @@ impl FinalState {
 
     /// Whether a goal literal holds in this state: `(holding o)`, `(on o s)` with `s` a
     /// surface of `scene` or an object, `(near o r)` with `r` one of `points` (distance in
-    /// the horizontal plane). Errors name a literal of another form.
+    /// the horizontal plane), and `and`, `or` and `not` of those. Errors name a literal of
+    /// another form.
     pub fn satisfies(
+        &self,
+        scene: &Scene,
+        points: &BTreeMap<String, crate::scene::GoalPoint>,
+        literal: &str,
+    ) -> Result<bool, crate::errors::UnsupportedLiteral> {
+        let text = literal.trim();
+        let inner = text
+            .strip_prefix('(')
+            .and_then(|t| t.strip_suffix(')'))
+            .map(str::trim);
+        if let Some(body) = inner {
+            let head: String = body
+                .chars()
+                .take_while(|c| !c.is_whitespace() && *c != '(')
+                .collect::<String>()
+                .to_lowercase();
+            if matches!(head.as_str(), "and" | "or" | "not") {
+                let parts = sub_expressions(&body[head.len()..])
+                    .ok_or_else(|| crate::errors::UnsupportedLiteral(literal.to_string()))?;
+                let mut values = Vec::with_capacity(parts.len());
+                for p in parts {
+                    values.push(self.satisfies(scene, points, p)?);
+                }
+                return match (head.as_str(), values.as_slice()) {
+                    ("and", v) => Ok(v.iter().all(|&b| b)),
+                    ("or", v) => Ok(v.iter().any(|&b| b)),
+                    ("not", [v]) => Ok(!v),
+                    _ => Err(crate::errors::UnsupportedLiteral(literal.to_string())),
+                };
+            }
+        }
+        self.satisfies_atom(scene, points, literal)
+    }
+
+    fn satisfies_atom(
         &self,
         scene: &Scene,
         points: &BTreeMap<String, crate::scene::GoalPoint>,
@@ -137,13 +173,8 @@ impl FinalState {
             .split_whitespace()
             .map(|w| w.to_lowercase())
             .collect();
-        let shape = |o: &str| {
-            scene
-                .objects
-                .iter()
-                .find(|m| m.name.to_lowercase() == o)
-                .map(|m| &m.shape)
-        };
+        let movable = |o: &str| scene.objects.iter().find(|m| m.name.to_lowercase() == o);
+        let shape = |o: &str| movable(o).map(|m| &m.shape);
         let pose = |o: &str| self.poses.get(o).map(Pose::isometry);
         Ok(match words.as_slice() {
             [p, o] if p == "holding" => self.held.as_deref() == Some(o.as_str()),
@@ -152,8 +183,8 @@ impl FinalState {
                     super::support_of(scene, sh, &shift_down(&at))
                         .is_some_and(|x| x.to_lowercase() == *s)
                         || pose(s)
-                            .zip(shape(s))
-                            .is_some_and(|(below, bs)| super::rests_on(sh, &at, bs, &below))
+                            .zip(movable(s))
+                            .is_some_and(|(below, bm)| super::rests_on(sh, &at, bm, &below))
                 }
                 _ => false,
             },
@@ -221,6 +252,11 @@ fn replay_steps(
         .objects
         .iter()
         .map(|o| (o.name.to_lowercase(), o.shape.clone()))
+        .collect();
+    let movables: BTreeMap<String, &crate::scene::Movable> = scene
+        .objects
+        .iter()
+        .map(|o| (o.name.to_lowercase(), o))
         .collect();
     let mut st = State {
         robot,
@@ -394,19 +430,14 @@ fn replay_steps(
                 .ok_or_else(|| at(format!("unknown object `{o}`")))?;
             let placed = WorldShape::new(&o, shape, &p);
             for (other, pose) in &st.poses {
-                let s2 = &shapes[other];
-                let w2 = WorldShape::new(other, s2, pose);
-                // Signed: negative is the depth of interpenetration.
-                let d = parry3d::query::contact(
+                let w2 = WorldShape::new(other, &shapes[other], pose);
+                let into = crate::recheck::depth(
                     &placed.shape_pose,
                     placed.shape.as_ref(),
                     &w2.shape_pose,
                     w2.shape.as_ref(),
-                    0.0,
-                )
-                .map_or(-1.0, |c| c.map_or(f32::INFINITY, |c| c.dist));
-                let into = d <= -(super::TOUCH_TOLERANCE as f32);
-                if into && !super::rests_on(shape, &p, s2, pose) {
+                ) >= super::TOUCH_TOLERANCE;
+                if into && !super::rests_on(shape, &p, movables[other], pose) {
                     return Err(at(format!("`{o}` is placed into `{other}`")));
                 }
             }
@@ -414,7 +445,7 @@ fn replay_steps(
                 || st
                     .poses
                     .iter()
-                    .any(|(other, pose)| super::rests_on(shape, &p, &shapes[other], pose));
+                    .any(|(other, pose)| super::rests_on(shape, &p, movables[other], pose));
             if !supported {
                 return Err(at(format!("`{o}` is placed on nothing")));
             }
@@ -447,6 +478,32 @@ fn replay_steps(
 }
 
 /// The pose lowered by the placement clearance (to test it against its support).
+/// The parenthesised expressions of a text, in order (`None` when the parentheses do not
+/// balance or something else stands between them).
+fn sub_expressions(text: &str) -> Option<Vec<&str>> {
+    let mut out = Vec::new();
+    let (mut depth, mut start) = (0usize, None);
+    for (i, c) in text.char_indices() {
+        match c {
+            '(' => {
+                if depth == 0 {
+                    start = Some(i);
+                }
+                depth += 1;
+            }
+            ')' => {
+                depth = depth.checked_sub(1)?;
+                if depth == 0 {
+                    out.push(&text[start?..=i]);
+                }
+            }
+            c if depth == 0 && !c.is_whitespace() => return None,
+            _ => {}
+        }
+    }
+    (depth == 0).then_some(out)
+}
+
 fn shift_down(p: &Isometry3<f64>) -> Isometry3<f64> {
     let mut q = *p;
     q.translation.z -= super::placement::CLEARANCE;

@@ -8,12 +8,12 @@ use super::base::{self, BaseSampler};
 use super::placement::{CLEARANCE, FixedAround, Placements, footprint, yawed};
 use super::value::{Inputs, Value};
 use super::world::{BASE_GROUP, RESOLUTION, World};
-use super::{DomainSpec, grasps};
+use super::{DomainSpec, object_grasps};
 use crate::collision::Checker;
 use crate::geometry::WorldShape;
 use crate::motion::{RrtOptions, plan_with, time_parameterize};
 use crate::recheck::Rechecker;
-use crate::scene::{Pose, Scene, half_height};
+use crate::scene::{Pose, Scene, base_of};
 use crate::stream::{Batch, Call, FluentFact, FnGenerator, Generator, Instantiated, Registry};
 use migu_robots::Robot;
 use nalgebra::Vector3;
@@ -132,9 +132,28 @@ fn shape_of<'w>(
 }
 
 fn sample_grasp(w: &World, c: &Call<'_, Value>) -> Instantiated<Value> {
-    let (_, shape) = shape_of(w, &inputs(c), 0)?;
-    let mut list = grasps(shape);
+    let i = inputs(c);
+    let (name, _) = shape_of(w, &i, 0)?;
+    let object = w
+        .scene
+        .objects
+        .iter()
+        .find(|m| m.name.to_lowercase() == name)
+        .ok_or_else(|| i.unknown(format!("`{name}` is not a movable object of the scene")))?;
+    let mut list = object_grasps(object);
     list.shuffle(&mut ChaCha8Rng::seed_from_u64(c.seed));
+    if !object.grasps.is_empty() {
+        // A template turned about its axis gives grasps from every side: those that
+        // approach away from the robot's base (from where it stands at the start) first.
+        let base = w.base_iso(None).translation.vector;
+        let at = object.pose.isometry();
+        let toward = (at.translation.vector - base).xy();
+        let facing = |g: &nalgebra::Isometry3<f64>| {
+            let approach = (at * g.inverse()).rotation * Vector3::x();
+            -approach.xy().dot(&toward) / toward.norm().max(1e-9)
+        };
+        list.sort_by(|a, b| facing(&a.0).total_cmp(&facing(&b.0)));
+    }
     Ok(listed(
         list.into_iter()
             .map(|(g, kind)| {
@@ -162,6 +181,15 @@ fn sample_place(w: &World, c: &Call<'_, Value>) -> Instantiated<Value> {
     let b = w.base_iso(None).translation.vector;
     let robot = nalgebra::Point3::new(w.start_base[0], w.start_base[1], b.z);
     let mut placements = Placements::new(shape, surf, ob, &robot, c.seed);
+    // Template grasps are fixed in the object's frame: keep its turn.
+    if let Some(m) =
+        w.scene.objects.iter().find(|m| {
+            m.name.to_lowercase() == i.symbol(0).unwrap_or_default() && !m.grasps.is_empty()
+        })
+    {
+        let yaw = m.pose.isometry().rotation.euler_angles().2;
+        placements = placements.map(|p| p.turned(yaw));
+    }
     // The fixed obstacles other than the support: a placement inside one is never used, and
     // a region they cover everywhere holds no placement at all (a proof, not a time-out).
     let name = i.symbol(0)?;
@@ -193,14 +221,19 @@ const PLACEMENT_TRIES: usize = 64;
 fn sample_stack(w: &World, c: &Call<'_, Value>) -> Instantiated<Value> {
     let i = inputs(c);
     let (_, shape) = shape_of(w, &i, 0)?;
-    let (_, below) = shape_of(w, &i, 1)?;
+    let (below_name, _) = shape_of(w, &i, 1)?;
+    let below = w
+        .scene
+        .objects
+        .iter()
+        .find(|m| m.name.to_lowercase() == below_name)
+        .ok_or_else(|| {
+            i.unknown(format!(
+                "`{below_name}` is not a movable object of the scene"
+            ))
+        })?;
     let p = i.pose(2)?;
-    let at = p.translation.vector
-        + Vector3::new(
-            0.0,
-            0.0,
-            half_height(below) + half_height(shape) + CLEARANCE,
-        );
+    let at = below.stack_point(&p).coords + Vector3::new(0.0, 0.0, base_of(shape) + CLEARANCE);
     let yaw0 = p.rotation.euler_angles().2;
     Ok(listed(
         (0..4)
@@ -258,11 +291,8 @@ fn sample_near(w: &World, c: &Call<'_, Value>) -> Instantiated<Value> {
                     && l.y - r >= surf.min[1]
                     && l.y + r <= surf.max[1]
                 {
-                    let local = Vector3::new(
-                        l.x,
-                        l.y,
-                        half_height(&ob.shape) + half_height(&shape) + CLEARANCE,
-                    );
+                    let local =
+                        Vector3::new(l.x, l.y, surf.plane(ob) + base_of(&shape) + CLEARANCE);
                     let at = top * nalgebra::Point3::from(local);
                     let yaw = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
                     let pose = yawed(at.coords, yaw);
@@ -302,30 +332,43 @@ fn inverse_kinematics(
             return Batch::done();
         }
         // IK knows nothing of collisions: a call tries a few restarts until the approach
-        // clears the static world, so one unlucky solution does not fail the instance.
-        let found = (0..IK_RESTARTS).find_map(|r| {
-            let s = seed
-                .wrapping_add(calls.wrapping_mul(0x9e37_79b9))
-                .wrapping_add(r.wrapping_mul(0x85eb_ca6b));
-            w.approach(None, &o, &tool, &g, s, 40)
-        });
-        let Some((q_pre, q_grasp)) = found else {
-            return Batch::empty();
-        };
-        Batch::one(vec![
-            Value::Conf { q: q_pre.clone() },
-            Value::Traj {
-                group: w.spec.arm_group.into(),
-                base: None,
-                path: vec![q_pre, q_grasp],
-                approach: true,
-                // Carried on the way out after a pick, on the way in before a place.
-                attached: Some((o.clone(), g.clone())),
-                target: Some(o.clone()),
-                timed: None,
-                among: BTreeMap::new(),
-            },
-        ])
+        // clears the static world, so one unlucky solution does not fail the instance. A
+        // call offers both ways out: backing off along the approach, and lifting straight
+        // up first (an object on a peg or around a neighbour's handle leaves only that).
+        // From above, backing off is already lifting: one way out.
+        let from_above = (tool.rotation * nalgebra::Vector3::x()).z < -0.85;
+        let outputs: Vec<Vec<Value>> = [false, true]
+            .into_iter()
+            .filter(|&lifted| !(lifted && from_above))
+            .filter_map(|lifted| {
+                (0..IK_RESTARTS).find_map(|r| {
+                    let s = seed
+                        .wrapping_add(calls.wrapping_mul(0x9e37_79b9))
+                        .wrapping_add(r.wrapping_mul(0x85eb_ca6b));
+                    w.approach(None, &o, &tool, &g, s, lifted)
+                })
+            })
+            .map(|(q_pre, q_grasp)| {
+                vec![
+                    Value::Conf { q: q_pre.clone() },
+                    Value::Traj {
+                        group: w.spec.arm_group.into(),
+                        base: None,
+                        path: vec![q_pre, q_grasp],
+                        approach: true,
+                        // Carried on the way out after a pick, on the way in before a place.
+                        attached: Some((o.clone(), g.clone())),
+                        target: Some(o.clone()),
+                        timed: None,
+                        among: BTreeMap::new(),
+                    },
+                ]
+            })
+            .collect();
+        Batch {
+            outputs,
+            exhausted: false,
+        }
     })))
 }
 
@@ -560,21 +603,6 @@ fn fluent_poses(fluents: &[FluentFact<Value>]) -> BTreeMap<String, Pose> {
 
 /// Whether two placed shapes are clear of each other (touching within a millimetre allowed).
 pub fn shapes_clear(a: &WorldShape, b: &WorldShape) -> bool {
-    match parry3d::query::contact(
-        &a.shape_pose,
-        a.shape.as_ref(),
-        &b.shape_pose,
-        b.shape.as_ref(),
-        0.0,
-    ) {
-        Ok(Some(c)) => c.dist > -(super::TOUCH_TOLERANCE as f32),
-        Ok(None) => true,
-        Err(_) => !parry3d::query::intersection_test(
-            &a.shape_pose,
-            a.shape.as_ref(),
-            &b.shape_pose,
-            b.shape.as_ref(),
-        )
-        .unwrap_or(true),
-    }
+    crate::recheck::depth(&a.shape_pose, &*a.shape, &b.shape_pose, &*b.shape)
+        < super::TOUCH_TOLERANCE
 }

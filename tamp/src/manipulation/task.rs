@@ -7,7 +7,6 @@ use super::{DomainSpec, rests_on, support_of};
 use crate::errors::{Result, TampError};
 use crate::scene::Scene;
 use crate::solver::TampProblem;
-use migu_robots::model::Shape;
 use std::collections::BTreeMap;
 
 fn pddl_error(file: &str, e: impl std::fmt::Display) -> TampError {
@@ -47,6 +46,9 @@ pub fn task(scene: &Scene, spec: DomainSpec, start: &[f64]) -> Result<TampProble
     for s in &scene.surfaces {
         objects.push(lower(&s.name));
         init.push(format!("(Surface {})", lower(&s.name)));
+        if s.holds == crate::scene::Holds::Origin && s.min == s.max {
+            init.push(format!("(Single {})", lower(&s.name)));
+        }
     }
     for (name, p) in &scene.points {
         objects.push(lower(name));
@@ -66,11 +68,12 @@ pub fn task(scene: &Scene, spec: DomainSpec, start: &[f64]) -> Result<TampProble
         objects.push(n.clone());
         init.push(format!("(Graspable {n})"));
         for s in &scene.surfaces {
-            init.push(format!("(Stackable {n} {})", lower(&s.name)));
+            if scene.may_rest_on(o, &s.name) {
+                init.push(format!("(Stackable {n} {})", lower(&s.name)));
+            }
         }
         for o2 in &scene.objects {
-            let carries = o2.attributes.get("stackable").and_then(|v| v.as_bool()) == Some(true);
-            if o2.name != o.name && carries && matches!(o2.shape, Shape::Box { .. }) {
+            if o2.name != o.name && scene.may_rest_on(o, &o2.name) {
                 init.push(format!("(Support {n} {})", lower(&o2.name)));
             }
         }
@@ -106,8 +109,7 @@ pub fn task(scene: &Scene, spec: DomainSpec, start: &[f64]) -> Result<TampProble
     // Objects resting on objects at the start.
     for o in &scene.objects {
         for o2 in &scene.objects {
-            if o.name != o2.name
-                && rests_on(&o.shape, &o.pose.isometry(), &o2.shape, &o2.pose.isometry())
+            if o.name != o2.name && rests_on(&o.shape, &o.pose.isometry(), o2, &o2.pose.isometry())
             {
                 let (a, b) = (lower(&o.name), lower(&o2.name));
                 init.push(format!("(SupportedBy {a} p0-{a} {b} p0-{b})"));

@@ -3,7 +3,7 @@
 //! approach to a grasp, and checkers of the robot among the static obstacles.
 
 use super::DomainSpec;
-use super::grasps::pre_grasp;
+use super::grasps::{lifted_pre_grasp, pre_grasp};
 use crate::collision::{Checker, planar};
 use crate::scene::{Held, Movable, Pose, Scene};
 use migu_robots::model::Shape;
@@ -16,6 +16,9 @@ use std::sync::Mutex;
 /// Path checks in the streams (largest joint step, rad): the replay's resolution, so a path
 /// the streams accept is not refused later for a graze between samples.
 pub(crate) const RESOLUTION: f64 = super::replay::REPLAY_RESOLUTION;
+
+/// IK restarts for a pre-grasp (each from a seeded random configuration).
+const APPROACH_IK_ATTEMPTS: usize = 40;
 
 /// The group of the base alone, and of the base with torso and arm.
 pub(crate) const BASE_GROUP: &str = "base";
@@ -151,7 +154,8 @@ impl World {
 
     /// A pre-grasp and a grasp configuration for `tool`, joined by a straight approach that
     /// clears the static world, the object `o` carried along it too (up to just short of
-    /// contact, as the replay checks it).
+    /// contact, as the replay checks it): backed off along the approach, or straight above
+    /// the grasp when `lifted`.
     pub fn approach(
         &self,
         base: Option<[f64; 3]>,
@@ -159,9 +163,14 @@ impl World {
         tool: &Isometry3<f64>,
         grasp: &Pose,
         seed: u64,
-        attempts: usize,
+        lifted: bool,
     ) -> Option<(Vec<f64>, Vec<f64>)> {
-        let q_pre = self.ik(base, &pre_grasp(tool), seed, None, attempts)?;
+        let pre = if lifted {
+            lifted_pre_grasp(tool)
+        } else {
+            pre_grasp(tool)
+        };
+        let q_pre = self.ik(base, &pre, seed, None, APPROACH_IK_ATTEMPTS)?;
         self.approach_from(base, o, tool, grasp, q_pre, seed)
     }
 
@@ -187,8 +196,19 @@ impl World {
         let carried = self.scene_with(&BTreeMap::new(), Some((o, grasp)));
         let (_, near) = self.checked(base, &super::short_of_contact(&q_pre, &q_grasp));
         let mut checker = Checker::new(&self.robot, &carried, group).ok()?;
-        (checker.is_valid(&near) && checker.segment_valid(&near, &pre, RESOLUTION))
-            .then_some((q_pre, q_grasp))
+        if !(checker.is_valid(&near) && checker.segment_valid(&near, &pre, RESOLUTION)) {
+            return None;
+        }
+        // The empty hand waits at the pre-grasp beside the object where it stands, before a
+        // pick and after a place: clear of it there (straight above a tall object it is not).
+        let mut at = BTreeMap::new();
+        at.insert(
+            o.to_string(),
+            Pose::from_isometry(&(tool * grasp.isometry())),
+        );
+        let standing = self.scene_at(base, &at, None);
+        let mut past = Checker::new(&self.robot, &standing, group).ok()?;
+        past.is_valid(&pre).then_some((q_pre, q_grasp))
     }
 
     /// The scene with movables at the given poses and, optionally, an object held.
@@ -197,24 +217,20 @@ impl World {
         scene.objects = poses
             .iter()
             .filter_map(|(name, pose)| {
-                Some(Movable {
-                    name: name.clone(),
-                    shape: self.shapes.get(name)?.clone(),
-                    pose: pose.clone(),
-                    attributes: Default::default(),
-                })
+                Some(Movable::new(
+                    name.clone(),
+                    self.shapes.get(name)?.clone(),
+                    pose.clone(),
+                ))
             })
             .collect();
         scene.held = None;
         if let Some((o, g)) = held
             && let Some(shape) = self.shapes.get(o)
         {
-            scene.objects.push(Movable {
-                name: o.to_string(),
-                shape: shape.clone(),
-                pose: Pose::default(),
-                attributes: Default::default(),
-            });
+            scene
+                .objects
+                .push(Movable::new(o, shape.clone(), Pose::default()));
             scene.held = Some(Held {
                 object: o.to_string(),
                 grasp: g.clone(),

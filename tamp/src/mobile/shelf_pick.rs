@@ -49,13 +49,15 @@ fn boxed(name: &str, at: [f64; 3], half: [f64; 3], yaw: f64) -> Obstacle {
 
 fn cylinder(name: &str, at: [f64; 3], radius: f64, length: f64, category: &str) -> Movable {
     Movable {
-        name: name.into(),
-        shape: Shape::Cylinder { radius, length },
-        pose: Pose {
-            xyz: at,
-            ..Default::default()
-        },
         attributes: [("category".to_string(), category.into())].into(),
+        ..Movable::new(
+            name,
+            Shape::Cylinder { radius, length },
+            Pose {
+                xyz: at,
+                ..Default::default()
+            },
+        )
     }
 }
 
@@ -158,6 +160,8 @@ pub fn shelf_pick(seed: u64, index: usize, options: &ShelfPickOptions) -> crate:
             on: name.clone(),
             min: [-depth + 0.04, -half_width + 0.06],
             max: [depth - 0.04, half_width - 0.06],
+            z: None,
+            holds: Default::default(),
         });
         boards.push(z);
         z += rng.random_range(0.25..0.45);
@@ -217,6 +221,8 @@ pub fn shelf_pick(seed: u64, index: usize, options: &ShelfPickOptions) -> crate:
         on: "table".into(),
         min: [-0.35, -0.35],
         max: [0.35, 0.35],
+        z: None,
+        holds: Default::default(),
     });
     let mut scene = Scene {
         domain: DomainName::Mobile,

@@ -1,0 +1,6 @@
+(define (problem stack2)
+   (:domain stacking)
+   (:objects table green-tray - surface a b - objs)
+   (:init (on-surface a table) (on-surface b green-tray) (clear a) (clear b) (arm-empty))
+   (:goal (or (and (on-surface a table) (on b a))
+              (and (on-surface a green-tray) (on b a)))))

@@ -1,0 +1,191 @@
+//! Closed triangle meshes as solids. parry's queries on a triangle mesh see only its
+//! surface, so a shape wholly inside a mesh (two identical objects at one spot, a block
+//! sunk in a table) would pass as free. A convex mesh becomes a convex polyhedron, solid
+//! for every query; any other becomes an oriented triangle mesh whose inside is found by
+//! its pseudo-normals, and [`inside_either`] completes a surface query with it.
+
+use nalgebra::Point3;
+use parry3d::math::{Isometry, Real};
+use parry3d::query::PointQuery;
+use parry3d::shape::{ConvexPolyhedron, Shape, SharedShape, TriMeshFlags};
+use std::collections::HashMap;
+use std::hash::{Hash, Hasher};
+use std::sync::{Mutex, OnceLock};
+
+/// How much of its convex hull a mesh may leave empty and still be taken as convex
+/// (relative volume): rounding in exported files, not a concavity.
+const CONVEX_TOLERANCE: f64 = 1e-3;
+
+/// The signed volume of a triangle mesh (positive when its triangles wind outward).
+pub fn signed_volume(vertices: &[Point3<f64>], triangles: &[[u32; 3]]) -> f64 {
+    triangles
+        .iter()
+        .filter_map(|t| {
+            let [a, b, c] = t.map(|i| vertices.get(i as usize));
+            Some(a?.coords.dot(&b?.coords.cross(&c?.coords)) / 6.0)
+        })
+        .sum()
+}
+
+fn build(vertices: &[Point3<f64>], triangles: &[[u32; 3]]) -> Option<SharedShape> {
+    let points: Vec<Point3<Real>> = vertices.iter().map(|p| p.cast::<Real>()).collect();
+    let volume = signed_volume(vertices, triangles);
+    if let Some(hull) = ConvexPolyhedron::from_convex_hull(&points) {
+        let hull_volume = f64::from(hull.mass_properties(1.0).mass());
+        if hull_volume > 0.0 && (hull_volume - volume.abs()).abs() <= CONVEX_TOLERANCE * hull_volume
+        {
+            return Some(SharedShape::new(hull));
+        }
+    }
+    // Outward winding, for the pseudo-normals to tell inside from outside.
+    let oriented: Vec<[u32; 3]> = if volume < 0.0 {
+        triangles.iter().map(|&[a, b, c]| [a, c, b]).collect()
+    } else {
+        triangles.to_vec()
+    };
+    let flags = TriMeshFlags::ORIENTED
+        | TriMeshFlags::MERGE_DUPLICATE_VERTICES
+        | TriMeshFlags::DELETE_DEGENERATE_TRIANGLES
+        | TriMeshFlags::DELETE_DUPLICATE_TRIANGLES;
+    SharedShape::trimesh_with_flags(points.clone(), oriented.clone(), flags)
+        .or_else(|_| SharedShape::trimesh(points, oriented))
+        .ok()
+}
+
+/// The parry shape of a closed mesh, made once per distinct mesh: a convex polyhedron when
+/// the mesh is convex, else an oriented triangle mesh. `None` for a mesh parry refuses
+/// (no triangle left).
+pub fn mesh_shape(vertices: &[Point3<f64>], triangles: &[[u32; 3]]) -> Option<SharedShape> {
+    static CACHE: OnceLock<Mutex<HashMap<u64, Option<SharedShape>>>> = OnceLock::new();
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    for v in vertices {
+        v.coords.iter().for_each(|c| c.to_bits().hash(&mut h));
+    }
+    triangles.hash(&mut h);
+    let key = h.finish();
+    let cache = CACHE.get_or_init(Default::default);
+    if let Some(s) = cache.lock().expect("mesh cache").get(&key) {
+        return s.clone();
+    }
+    let shape = build(vertices, triangles);
+    cache.lock().expect("mesh cache").insert(key, shape.clone());
+    shape
+}
+
+/// A point of a shape in its own frame: a vertex of a triangle mesh (on its surface), else a
+/// point inside (the centre of its bounding box for convex shapes).
+pub fn reference_point(shape: &dyn Shape) -> Point3<Real> {
+    match shape.as_trimesh() {
+        Some(m) => m.vertices().first().copied().unwrap_or_else(Point3::origin),
+        None => shape.compute_local_aabb().center(),
+    }
+}
+
+/// Whether the world point `p` is inside `shape` at `pose` (solid for oriented meshes).
+pub fn contains(pose: &Isometry<Real>, shape: &dyn Shape, p: &Point3<Real>) -> bool {
+    let local = pose.inverse_transform_point(p);
+    match shape.as_trimesh() {
+        Some(m) if m.pseudo_normals().is_some() => m.contains_local_point(&local),
+        Some(_) => false,
+        None => shape.contains_local_point(&local),
+    }
+}
+
+/// Whether one of two shapes lies wholly inside the other when one is a triangle mesh: the
+/// case a surface query misses. Exact given that their surfaces do not cross.
+pub fn inside_either(
+    pa: &Isometry<Real>,
+    a: &dyn Shape,
+    pb: &Isometry<Real>,
+    b: &dyn Shape,
+) -> bool {
+    if a.as_trimesh().is_none() && b.as_trimesh().is_none() {
+        return false;
+    }
+    contains(pa, a, &(pb * reference_point(b))) || contains(pb, b, &(pa * reference_point(a)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A ring: a square tube with a square hole, 8 outer and 8 inner vertices.
+    fn ring() -> (Vec<Point3<f64>>, Vec<[u32; 3]>) {
+        let mut v = Vec::new();
+        for z in [0.0, 0.1] {
+            for r in [0.2, 0.1] {
+                for (x, y) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+                    v.push(Point3::new(x * r, y * r, z));
+                }
+            }
+        }
+        // index: z-level * 8 + (outer 0 / inner 4) + corner
+        let idx = |z: u32, inner: u32, c: u32| z * 8 + inner * 4 + (c % 4);
+        let mut t = Vec::new();
+        for c in 0..4 {
+            // outer wall (outward), inner wall (toward the hole)
+            t.push([idx(0, 0, c), idx(0, 0, c + 1), idx(1, 0, c + 1)]);
+            t.push([idx(0, 0, c), idx(1, 0, c + 1), idx(1, 0, c)]);
+            t.push([idx(0, 1, c), idx(1, 1, c + 1), idx(0, 1, c + 1)]);
+            t.push([idx(0, 1, c), idx(1, 1, c), idx(1, 1, c + 1)]);
+            // top (up) and bottom (down)
+            t.push([idx(1, 0, c), idx(1, 0, c + 1), idx(1, 1, c + 1)]);
+            t.push([idx(1, 0, c), idx(1, 1, c + 1), idx(1, 1, c)]);
+            t.push([idx(0, 0, c), idx(0, 1, c + 1), idx(0, 0, c + 1)]);
+            t.push([idx(0, 0, c), idx(0, 1, c), idx(0, 1, c + 1)]);
+        }
+        (v, t)
+    }
+
+    #[test]
+    fn a_ring_is_solid_in_its_wall_and_empty_in_its_hole() {
+        let (v, t) = ring();
+        let volume = signed_volume(&v, &t);
+        assert!((volume - 0.1 * (0.16 - 0.04)).abs() < 1e-9, "{volume}");
+        let s = mesh_shape(&v, &t).unwrap();
+        assert!(s.as_trimesh().is_some(), "a ring is not convex");
+        let id = Isometry::identity();
+        assert!(contains(&id, &*s, &Point3::new(0.15, 0.0, 0.05)));
+        assert!(!contains(&id, &*s, &Point3::new(0.0, 0.0, 0.05)));
+        assert!(!contains(&id, &*s, &Point3::new(0.3, 0.0, 0.05)));
+        // A small cube inside the wall touches no triangle but is inside the ring.
+        let cube = SharedShape::cuboid(0.01, 0.01, 0.01);
+        let at = Isometry::translation(0.15, 0.0, 0.05);
+        assert!(!parry3d::query::intersection_test(&at, &*cube, &id, &*s).unwrap());
+        assert!(inside_either(&at, &*cube, &id, &*s));
+        let hole = Isometry::translation(0.0, 0.0, 0.05);
+        assert!(!inside_either(&hole, &*cube, &id, &*s));
+        // The same ring twice at one spot.
+        assert!(
+            inside_either(&id, &*s, &id, &*s) || {
+                parry3d::query::intersection_test(&id, &*s, &id, &*s).unwrap()
+            }
+        );
+    }
+
+    #[test]
+    fn a_box_mesh_is_convex_and_its_winding_does_not_matter() {
+        let (v, mut t) = ring();
+        // The outer box alone: 8 vertices, 12 triangles, wound inward.
+        let v: Vec<Point3<f64>> = v
+            .iter()
+            .map(|p| Point3::new(p.x * 3.0, p.y * 3.0, p.z))
+            .collect();
+        t.clear();
+        let faces = [
+            [0u32, 1, 2, 3],
+            [8, 11, 10, 9],
+            [0, 8, 9, 1],
+            [1, 9, 10, 2],
+            [2, 10, 11, 3],
+            [3, 11, 8, 0],
+        ];
+        for [a, b, c, d] in faces {
+            t.push([a, b, c]);
+            t.push([a, c, d]);
+        }
+        let s = mesh_shape(&v, &t).unwrap();
+        assert!(s.as_convex_polyhedron().is_some());
+        assert!(s.contains_point(&Isometry::identity(), &Point3::new(0.0, 0.0, 0.05)));
+    }
+}

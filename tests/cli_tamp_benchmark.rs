@@ -1,0 +1,201 @@
+//! Problems in the TAMP benchmark's format (Lagriffoul et al. 2018), this project's own
+//! (`domains/tmp_benchmark/make_problems.py`): read as published, planned, and re-checked
+//! against the benchmark's own PDDL model in its own actions; broken files refused with
+//! the file, line and column.
+
+use serde_json::Value;
+use std::path::Path;
+use std::process::{Command, Output};
+
+const STACK: &str = "domains/tmp_benchmark/stack/stack_xml/stack2.xml";
+const RINGS: &str = "domains/tmp_benchmark/rings/rings_xml/rings2.xml";
+
+fn migu(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_migu"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdin(std::process::Stdio::null())
+        .output()
+        .unwrap()
+}
+
+/// A JSON array of strings.
+fn strings(v: &Value) -> Vec<&str> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s.as_str().unwrap())
+        .collect()
+}
+
+fn planned(xml: &str, seed: &str) -> Value {
+    let out = migu(&["plan", xml, "--json", "--seed", seed, "--time-limit", "120"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn a_stacking_problem_is_planned_and_checked_in_the_benchmarks_own_actions() {
+    let v = planned(STACK, "0");
+    assert_eq!(v["status"], "planned");
+    assert_eq!(v["domain"], "tabletop");
+    let b = &v["benchmark"];
+    assert_eq!(b["valid"], true, "{b}");
+    // b starts on the tray and must end on a: picked from the tray, stacked on a.
+    let plan = strings(&b["plan"]);
+    assert_eq!(plan, ["(pickup b green-tray)", "(stack b a)"], "{b}");
+    assert_eq!(b["names"]["a"], "block_a");
+    assert_eq!(b["names"]["green-tray"], "green_tray");
+    let init = strings(&b["init"]);
+    for fact in [
+        "(on-surface a table)",
+        "(on-surface b green-tray)",
+        "(clear a)",
+        "(arm-empty)",
+    ] {
+        assert!(init.contains(&fact), "{init:?}");
+    }
+    // The types the domain uses undeclared are reported, not refused.
+    let warnings = b["warnings"].to_string();
+    assert!(
+        warnings.contains("type `objs` is used without a `:types` declaration"),
+        "{warnings}"
+    );
+}
+
+#[test]
+fn the_same_seed_gives_the_same_plan() {
+    let a = planned(STACK, "3");
+    let b = planned(STACK, "3");
+    assert_eq!(a["steps"], b["steps"]);
+}
+
+#[test]
+fn rings_on_pegs_are_moved_by_hanois_own_rule() {
+    let v = planned(RINGS, "0");
+    let b = &v["benchmark"];
+    assert_eq!(b["valid"], true, "{b}");
+    let plan = strings(&b["plan"]);
+    // Two discs from peg1 to peg3, the small one never under the large: three moves.
+    assert_eq!(plan.len(), 3, "{plan:?}");
+    assert!(plan.iter().all(|s| s.starts_with("(move ")), "{plan:?}");
+    assert_eq!(
+        plan,
+        [
+            "(move d1 d2 peg2)",
+            "(move d2 peg1 peg3)",
+            "(move d1 peg2 d2)"
+        ]
+    );
+    // Each place of the plan in the scene's own actions: a disc on a peg or on the other.
+    let steps = v["steps"].as_array().unwrap();
+    assert!(steps.iter().any(|s| s["action"] == "place"));
+}
+
+#[test]
+fn a_suite_takes_benchmark_scenes_and_counts_their_actions() {
+    let out = migu(&[
+        "suite",
+        STACK,
+        "--seeds",
+        "2",
+        "--json",
+        "--time-limit",
+        "60",
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let row = &v["scenes"][0];
+    assert_eq!(row["solved"], 2);
+    assert_eq!(row["recheck_failures"], 0);
+    assert_eq!(row["median_actions"], 2.0);
+}
+
+/// Copies the stacking problem into a folder, with `edit` applied to its XML.
+fn broken(edit: impl Fn(&str) -> String) -> (tempfile::TempDir, std::path::PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("domains/tmp_benchmark/stack");
+    for f in ["stack.pddl", "stack_pb_2.pddl"] {
+        std::fs::copy(root.join(f), dir.path().join(f)).unwrap();
+    }
+    std::fs::create_dir(dir.path().join("stack_meshes")).unwrap();
+    for f in ["table.obj", "tray.obj", "cube.obj"] {
+        std::fs::copy(
+            root.join("stack_meshes").join(f),
+            dir.path().join("stack_meshes").join(f),
+        )
+        .unwrap();
+    }
+    std::fs::create_dir(dir.path().join("stack_xml")).unwrap();
+    let xml = std::fs::read_to_string(root.join("stack_xml/stack2.xml")).unwrap();
+    let path = dir.path().join("stack_xml/stack2.xml");
+    std::fs::write(&path, edit(&xml)).unwrap();
+    (dir, path)
+}
+
+fn refused(path: &Path) -> String {
+    let out = migu(&["plan", path.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    stderr
+}
+
+#[test]
+fn broken_benchmark_files_are_refused_with_where_and_why() {
+    // A pose that is not a rotation.
+    let (_d, p) = broken(|x| {
+        x.replacen(
+            "<pose>1.000 -0.000 0.000 0.750",
+            "<pose>2.000 -0.000 0.000 0.750",
+            1,
+        )
+    });
+    let e = refused(&p);
+    assert!(
+        e.contains("stack2.xml:") && e.contains("expected a rotation in <pose>"),
+        "{e}"
+    );
+    // Eleven numbers where twelve belong.
+    let (_d, p) = broken(|x| {
+        x.replacen(
+            "0.000 0.000 1.000 0.000</pose>",
+            "0.000 0.000 1.000</pose>",
+            1,
+        )
+    });
+    assert!(
+        std::fs::read_to_string(&p)
+            .unwrap()
+            .contains("1.000</pose>")
+    );
+    let e = refused(&p);
+    assert!(e.contains("expected 12 numbers in <pose>, found 11"), "{e}");
+    // A mesh that is not there.
+    let (_d, p) = broken(|x| x.replacen("<geom>tray.obj</geom>", "<geom>plate.obj</geom>", 1));
+    let e = refused(&p);
+    assert!(
+        e.contains("the mesh `plate.obj` of `green_tray` is in none of"),
+        "{e}"
+    );
+    // Not XML at all, and cut short.
+    let (_d, p) = broken(|x| x[..x.len() / 2].to_string());
+    let e = refused(&p);
+    assert!(e.contains("stack2.xml:"), "{e}");
+    // A stable pose the planner cannot take (lying on its side).
+    let (_d, p) = broken(|x| {
+        x.replacen(
+            "<sop><template>1.0 0.0 0.0 0.0 1.0 0.0 0.0 0.0 1.0</template>",
+            "<sop><template>1.0 0.0 0.0 0.0 0.0 -1.0 0.0 1.0 0.0</template>",
+            1,
+        )
+    });
+    let e = refused(&p);
+    assert!(e.contains("stable pose other than upright"), "{e}");
+}
