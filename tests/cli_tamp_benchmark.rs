@@ -199,3 +199,27 @@ fn broken_benchmark_files_are_refused_with_where_and_why() {
     let e = refused(&p);
     assert!(e.contains("stable pose other than upright"), "{e}");
 }
+
+#[test]
+fn two_objects_put_in_one_place_are_separated_with_a_warning() {
+    // block_a given block_b's pose, on the tray: the published clutter problem has two such.
+    let (_d, p) = broken(|x| {
+        let b = "1.000 -0.000 0.000 0.650 0.000 1.000 0.000 0.250 0.000 0.000 1.000 0.726";
+        x.replacen(
+            "1.000 -0.000 0.000 0.650 0.000 1.000 0.000 -0.150 0.000 0.000 1.000 0.722",
+            b,
+            1,
+        )
+    });
+    let out = migu(&["plan", p.to_str().unwrap(), "--json"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("`b` stands where `a` stands at the start; moved"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("on `green-tray` to the nearest free spot"),
+        "{stderr}"
+    );
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+}

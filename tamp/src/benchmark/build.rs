@@ -412,6 +412,7 @@ pub(super) fn build(
             ..Movable::new(name, shape, Pose::from_isometry(&pose))
         });
     }
+    separate(&mut scene, &files.xml.display().to_string(), &mut warnings);
     // The goal, its conjuncts one literal each.
     let in_problem = |e: BenchmarkError| {
         BenchmarkError::Unsupported(format!("{}: {e}", files.problem.display()))
@@ -487,6 +488,67 @@ pub(super) fn build(
         placement,
         vocabulary,
     })
+}
+
+/// How far an object put in the same place as another is moved to free it (m), at most.
+const MAX_SEPARATION: f64 = 0.3;
+
+/// Moves an object that the file puts where another already stands (the published clutter
+/// problem has two such pairs) to the nearest free spot on the same support, with a warning.
+fn separate(scene: &mut Scene, file: &str, warnings: &mut Vec<String>) {
+    use crate::geometry::WorldShape;
+    let placed = |o: &Movable| WorldShape::new(&o.name, &o.shape, &o.pose.isometry());
+    let overlaps = |a: &WorldShape, b: &WorldShape| {
+        crate::recheck::depth(&a.shape_pose, &*a.shape, &b.shape_pose, &*b.shape)
+            > crate::manipulation::TOUCH_TOLERANCE
+    };
+    for i in 1..scene.objects.len() {
+        let shape = placed(&scene.objects[i]);
+        let Some(other) = scene.objects[..i]
+            .iter()
+            .find(|o| overlaps(&shape, &placed(o)))
+        else {
+            continue;
+        };
+        let other = other.name.clone();
+        let o = scene.objects[i].clone();
+        let at = o.pose.isometry();
+        let Some(support) = crate::manipulation::support_of(scene, &o.shape, &at) else {
+            continue;
+        };
+        // Rings of spots a centimetre apart, nearest first.
+        let step = 0.01;
+        let rings = (MAX_SEPARATION / step) as i32;
+        let found = (1..=rings).find_map(|r| {
+            (0..8 * r).find_map(|k| {
+                let a = std::f64::consts::TAU * f64::from(k) / f64::from(8 * r);
+                let mut p = at;
+                p.translation.x += f64::from(r) * step * a.cos();
+                p.translation.y += f64::from(r) * step * a.sin();
+                let moved = Movable {
+                    pose: Pose::from_isometry(&p),
+                    ..o.clone()
+                };
+                let w = placed(&moved);
+                let free = scene
+                    .objects
+                    .iter()
+                    .enumerate()
+                    .all(|(j, x)| j == i || !overlaps(&w, &placed(x)));
+                let same = crate::manipulation::support_of(scene, &o.shape, &p).as_deref()
+                    == Some(support.as_str());
+                (free && same).then_some((p, f64::from(r) * step))
+            })
+        });
+        if let Some((p, d)) = found {
+            warnings.push(format!(
+                "{file}: `{}` stands where `{other}` stands at the start; moved {:.0} mm on `{support}` to the nearest free spot",
+                o.name,
+                1e3 * d
+            ));
+            scene.objects[i].pose = Pose::from_isometry(&p);
+        }
+    }
 }
 
 /// Puts Fetch where the benchmark puts its robot: the base pose's x, y and heading, on the
