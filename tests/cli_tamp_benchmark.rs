@@ -188,6 +188,19 @@ fn broken_benchmark_files_are_refused_with_where_and_why() {
     let (_d, p) = broken(|x| x[..x.len() / 2].to_string());
     let e = refused(&p);
     assert!(e.contains("stack2.xml:"), "{e}");
+    // A benchmark flag given with a scene that is not a benchmark problem.
+    let out = migu(&[
+        "plan",
+        "domains/tabletop/scenes/01_pick_place.json",
+        "--name",
+        "a=b",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        e.contains("--name: applies to a TAMP-benchmark scene"),
+        "{e}"
+    );
     // A stable pose the planner cannot take (lying on its side).
     let (_d, p) = broken(|x| {
         x.replacen(

@@ -55,6 +55,25 @@ pub struct BenchmarkArgs {
     write_scene: Option<PathBuf>,
 }
 
+impl BenchmarkArgs {
+    /// Refuses these flags for a scene that is not a TAMP-benchmark problem, naming the flag.
+    fn refuse_unused(&self) -> Result<(), CliError> {
+        let given = [
+            ("--domain", self.domain.is_some()),
+            ("--problem", self.problem.is_some()),
+            ("--name", !self.names.is_empty()),
+            ("--write-scene", self.write_scene.is_some()),
+        ];
+        match given.iter().find(|(_, set)| *set) {
+            Some((flag, _)) => Err(CliError::invalid(
+                flag,
+                "applies to a TAMP-benchmark scene (`.xml`) only",
+            )),
+            None => Ok(()),
+        }
+    }
+}
+
 fn name_pair(s: &str) -> Result<(String, String), String> {
     match s.split_once('=') {
         Some((p, x)) if !p.trim().is_empty() && !x.trim().is_empty() => {
@@ -168,7 +187,10 @@ fn describe(name: &str, p: &ScenePlan, seconds: f64) -> String {
 pub fn plan(a: &PlanArgs) -> Result<ExitCode, CliError> {
     let benchmark = match a.scene.as_deref() {
         Some(p) if is_benchmark(p) => Some(load_benchmark(p, &a.benchmark, false)?),
-        _ => None,
+        _ => {
+            a.benchmark.refuse_unused()?;
+            None
+        }
     };
     let (name, scene) = match &benchmark {
         Some(b) => (
