@@ -14,6 +14,7 @@ mod pddl;
 mod plan;
 mod robots;
 mod robots_irm;
+mod view;
 
 pub use errors::CliError;
 
@@ -59,6 +60,8 @@ enum Command {
     /// Robot models: info, forward and inverse kinematics, inverse reachability.
     #[command(subcommand)]
     Robots(robots::RobotsCommand),
+    /// A plan, an end-to-end run or a motion as one offline HTML page that replays it in 3D.
+    View(view::ViewArgs),
 }
 
 #[derive(Debug, Subcommand)]
@@ -101,5 +104,6 @@ pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
         Command::Bench(BenchCommand::E2e(a)) => e2e::bench_e2e(&a),
         Command::Run(a) => e2e::run_command(&a),
         Command::Render(a) => e2e::render_command(&a),
+        Command::View(a) => view::run(&a),
     }
 }

@@ -74,6 +74,10 @@ pub struct RunArgs {
     /// The report (belief, decision, questions, goal, plan) as JSON.
     #[command(flatten)]
     report: ReportArgs,
+    /// Also write the run as a page: the grounding (pointing ray, candidates by belief,
+    /// questions and answers) and the plan replayed in 3D (one offline HTML file).
+    #[arg(long, value_name = "HTML")]
+    view: Option<PathBuf>,
     #[command(flatten)]
     planner: PlannerArgs,
     #[command(flatten)]
@@ -109,7 +113,14 @@ pub fn run_command(a: &RunArgs) -> Result<ExitCode, CliError> {
     if !a.report.json {
         warn_unread(&report.detail);
     }
-    a.report.report(&report, || {
+    // The report names its inputs, so that `migu view` finds the scene.
+    let mut json = serde_json::to_value(&report)?;
+    json["scene"] = a.scene.display().to_string().into();
+    json["observation"] = a.observation.display().to_string().into();
+    if let Some(html) = &a.view {
+        super::view::write_page_of(&json, &scene, &a.scene.display().to_string(), html)?;
+    }
+    a.report.report(&json, || {
         let mut text = describe(&report.detail);
         if let Some(goal) = &report.goal {
             for (name, p) in &goal.points {

@@ -35,6 +35,9 @@ pub struct MotionPlanArgs {
     time_limit: f64,
     #[command(flatten)]
     report: ReportArgs,
+    /// Also write the motion as a page that replays it in 3D (one offline HTML file).
+    #[arg(long, value_name = "HTML")]
+    view: Option<PathBuf>,
 }
 
 /// Runs `migu motion plan`.
@@ -82,9 +85,13 @@ pub fn motion_plan(a: &MotionPlanArgs) -> Result<ExitCode, CliError> {
     match plan_with(&mut checker, &robot, &scene, &start, &[goal], &opts) {
         Ok(m) => {
             let report = serde_json::json!({
+                "scene": a.scene.display().to_string(),
                 "group": checker.group().name, "path": m.path, "trajectory": m.trajectory,
                 "duration_s": m.trajectory.duration(), "statistics": m.stats,
             });
+            if let Some(html) = &a.view {
+                super::view::write_page_of(&report, &scene, &a.scene.display().to_string(), html)?;
+            }
             a.report.report(&report, || {
                 format!(
                     "{}: path of {} waypoints for `{}`, {:.2} s long, planned in {:.1} ms; re-check passed\n",

@@ -31,6 +31,9 @@ pub struct PlanArgs {
     benchmark: BenchmarkArgs,
     #[command(flatten)]
     report: ReportArgs,
+    /// Also write the plan as a page that replays it in 3D (one offline HTML file).
+    #[arg(long, value_name = "HTML")]
+    view: Option<PathBuf>,
     #[command(flatten)]
     planner: PlannerArgs,
 }
@@ -118,10 +121,15 @@ pub fn load_benchmark(
     Ok(b)
 }
 
+/// The built-in demo scene.
+pub fn demo_scene() -> Result<Scene, CliError> {
+    Ok(Scene::from_json("<demo>", DEMO)?)
+}
+
 fn load(path: Option<&Path>) -> Result<(String, Scene), CliError> {
     match path {
         Some(p) => Ok((p.display().to_string(), Scene::load(p)?)),
-        None => Ok(("<demo>".into(), Scene::from_json("<demo>", DEMO)?)),
+        None => Ok(("<demo>".into(), demo_scene()?)),
     }
 }
 
@@ -250,7 +258,10 @@ pub fn plan(a: &PlanArgs) -> Result<ExitCode, CliError> {
             (json, ExitCode::from(NO_RESULT))
         }
     };
-    // Only a replayed plan is written; `--json` reports the outcome either way.
+    // Only a replayed plan is written (and viewed); `--json` reports the outcome either way.
+    if let (SceneOutcome::Plan(_), Some(html)) = (&outcome, &a.view) {
+        super::view::write_page_of(&report, &scene, &name, html)?;
+    }
     match &outcome {
         SceneOutcome::Plan(p) => a.report.report(&report, || {
             let mut text = describe(&name, p, seconds);

@@ -12,6 +12,7 @@ mod plan;
 mod replay;
 mod streams;
 mod task;
+mod timeline;
 mod value;
 mod world;
 mod written;
@@ -24,8 +25,11 @@ pub use plan::{PlanStepOut, PlanningOptions, SceneOutcome, ScenePlan, plan_scene
 pub use replay::{FinalState, REPLAY_RESOLUTION, replay};
 pub use streams::registry;
 pub use task::task;
+pub use timeline::{
+    APPROACH_SLOWDOWN, TimedAction, Timeline, TimelineSample, timeline, trajectory_timeline,
+};
 pub use value::Value;
-pub use written::{WrittenPlan, WrittenStep, check_written};
+pub use written::{WrittenPlan, WrittenStep, check_written, timeline_written};
 
 use crate::scene::{Scene, base_of};
 use migu_robots::model::Shape;

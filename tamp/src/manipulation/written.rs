@@ -3,6 +3,7 @@
 //! earlier version.
 
 use super::replay::FinalState;
+use super::timeline::Timeline;
 use super::value::Value;
 use super::{DomainSpec, replay};
 use crate::errors::{ReplayError, Result, TampError};
@@ -105,6 +106,7 @@ impl WrittenPlan {
                         group,
                         path: wps,
                         base,
+                        timed,
                         ..
                     } => {
                         let n = dims(group).ok_or_else(|| {
@@ -115,6 +117,9 @@ impl WrittenPlan {
                         })?;
                         for (k, w) in wps.iter().enumerate() {
                             finite(w, n, &format!("{path}.path[{k}]"))?;
+                        }
+                        if let Some(t) = timed {
+                            t.check(n).map_err(|m| bad(format!("{path}.timed"), m))?;
                         }
                         if let Some(b) = base {
                             finite(b, 3, &format!("{path}.base"))?;
@@ -154,15 +159,13 @@ impl WrittenPlan {
     }
 }
 
-/// Re-checks a written plan against `scene` by the independent replay (every path among the
-/// objects where they stand, at the replay's resolution, and the scene's goal at the end).
-/// `Err` is a plan that cannot be read as one of this scene's domain; `Ok(Err)` one the
-/// replay rejects.
-pub fn check_written(
+/// A written plan as the replay takes it, with the robot and the arm group's start, after
+/// checking it is of the scene's domain.
+fn prepared(
     scene: &Scene,
     plan: &WrittenPlan,
     file: &str,
-) -> Result<std::result::Result<FinalState, ReplayError>> {
+) -> Result<(Robot, DomainSpec, Vec<f64>, TampSolution<Value>)> {
     let spec = DomainSpec::of(scene);
     if let Some(d) = &plan.domain
         && d != spec.name
@@ -179,5 +182,36 @@ pub fn check_written(
     let robot = Robot::named(&scene.robot.name)?;
     let start = crate::Checker::new(&robot, scene, spec.arm_group)?.start();
     let solution = plan.solution(file, &robot, spec)?;
+    Ok((robot, spec, start, solution))
+}
+
+/// Re-checks a written plan against `scene` by the independent replay (every path among the
+/// objects where they stand, at the replay's resolution, and the scene's goal at the end).
+/// `Err` is a plan that cannot be read as one of this scene's domain; `Ok(Err)` one the
+/// replay rejects.
+pub fn check_written(
+    scene: &Scene,
+    plan: &WrittenPlan,
+    file: &str,
+) -> Result<std::result::Result<FinalState, ReplayError>> {
+    let (robot, spec, start, solution) = prepared(scene, plan, file)?;
     Ok(replay(&robot, scene, spec, &start, &solution))
+}
+
+/// The timeline of a written plan in `scene`, sampled `rate` times a second (see
+/// [`timeline`](super::timeline::timeline)); it does not re-check the plan.
+pub fn timeline_written(
+    scene: &Scene,
+    plan: &WrittenPlan,
+    file: &str,
+    rate: f64,
+) -> Result<Timeline> {
+    let (robot, spec, start, solution) = prepared(scene, plan, file)?;
+    super::timeline::timeline(&robot, scene, spec, &start, &solution, rate).map_err(|m| {
+        TampError::Scene {
+            file: file.to_string(),
+            path: "steps".into(),
+            message: m,
+        }
+    })
 }

@@ -28,6 +28,83 @@ impl Trajectory {
     pub fn duration(&self) -> f64 {
         self.points.last().map_or(0.0, |p| p.time)
     }
+
+    /// The positions at `time` (clamped to the trajectory), by cubic Hermite interpolation
+    /// between the samples' positions and velocities: exact for the trapezoidal profiles
+    /// [`time_parameterize`] makes, whose pieces are at most quadratic.
+    pub fn sample(&self, time: f64) -> Vec<f64> {
+        let pts = &self.points;
+        let Some(first) = pts.first() else {
+            return Vec::new();
+        };
+        if time <= first.time || pts.len() == 1 {
+            return first.positions.clone();
+        }
+        let k = pts.partition_point(|p| p.time <= time);
+        if k >= pts.len() {
+            return pts[pts.len() - 1].positions.clone();
+        }
+        let (a, b) = (&pts[k - 1], &pts[k]);
+        let h = b.time - a.time;
+        if h <= 0.0 {
+            return b.positions.clone();
+        }
+        let s = (time - a.time) / h;
+        let (s2, s3) = (s * s, s * s * s);
+        let (h00, h10, h01, h11) = (
+            2.0 * s3 - 3.0 * s2 + 1.0,
+            s3 - 2.0 * s2 + s,
+            -2.0 * s3 + 3.0 * s2,
+            s3 - s2,
+        );
+        (0..a.positions.len())
+            .map(|j| {
+                h00 * a.positions[j]
+                    + h10 * h * a.velocities[j]
+                    + h01 * b.positions[j]
+                    + h11 * h * b.velocities[j]
+            })
+            .collect()
+    }
+
+    /// Refuses a trajectory that cannot be sampled: `Err` names the sample and what is
+    /// wrong (not `n` positions and velocities, numbers not finite, time going back).
+    pub fn check(&self, n: usize) -> Result<(), String> {
+        if self.joints.len() != n {
+            return Err(format!(
+                "joints: expected {n} names, found {}",
+                self.joints.len()
+            ));
+        }
+        let mut last = 0.0;
+        for (i, p) in self.points.iter().enumerate() {
+            let at = |m: String| Err(format!("points[{i}]: {m}"));
+            if p.positions.len() != n || p.velocities.len() != n {
+                return at(format!("expected {n} positions and {n} velocities"));
+            }
+            let finite = |v: &[f64]| v.iter().all(|x| x.is_finite() && x.abs() <= 1e4);
+            if !finite(&p.positions) || !finite(&p.velocities) {
+                return at("expected finite positions and velocities".into());
+            }
+            // A day at most: a plan is not longer, and the samples stay countable.
+            if !(p.time.is_finite() && p.time >= last && p.time <= 86_400.0) {
+                return at(format!("time {} goes back or beyond a day", p.time));
+            }
+            last = p.time;
+        }
+        Ok(())
+    }
+
+    /// The same path `factor` times slower (times multiplied, velocities divided).
+    pub fn slowed(mut self, factor: f64) -> Trajectory {
+        for p in &mut self.points {
+            p.time *= factor;
+            for v in &mut p.velocities {
+                *v /= factor;
+            }
+        }
+        self
+    }
 }
 
 /// Times a path of group positions. Acceleration limits are `acceleration_scale` times the
@@ -110,4 +187,50 @@ pub fn time_parameterize(group: &Group, path: &[Vec<f64>], acceleration_scale: f
     }
     points.dedup_by(|b, a| (b.time - a.time).abs() < 1e-12);
     Trajectory { joints, points }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Sampling runs through every waypoint, stays between consecutive waypoints, and moves
+    /// no joint faster than its limit between samples 1 ms apart.
+    #[test]
+    fn sampling_follows_the_profile_within_the_limits() {
+        let robot = migu_robots::Robot::fetch().unwrap();
+        let group = robot.group("arm").unwrap();
+        let n = group.variables.len();
+        let path = vec![vec![0.0; n], vec![0.5; n], vec![-0.2; n]];
+        let traj = time_parameterize(group, &path, 2.0);
+        let vmax: Vec<f64> = group.variables.iter().map(|v| v.limits.velocity).collect();
+        let mut waypoint_times = vec![0.0];
+        let mut t: f64 = 0.0;
+        for w in path.windows(2) {
+            let at = traj
+                .points
+                .iter()
+                .find(|p| p.time > t + 1e-9 && p.positions == w[1])
+                .expect("every waypoint is a sample");
+            t = at.time;
+            waypoint_times.push(t);
+        }
+        for (w, &tw) in path.iter().zip(&waypoint_times) {
+            let q = traj.sample(tw);
+            assert!(q.iter().zip(w).all(|(a, b)| (a - b).abs() < 1e-9));
+        }
+        let steps = (traj.duration() * 1000.0).ceil() as usize;
+        let mut last = traj.sample(0.0);
+        for k in 1..=steps {
+            let q = traj.sample(k as f64 / 1000.0);
+            for j in 0..n {
+                assert!((q[j] - last[j]).abs() <= vmax[j] * 1e-3 * (1.0 + 1e-6) + 1e-12);
+                assert!((-0.2 - 1e-9..=0.5 + 1e-9).contains(&q[j]));
+            }
+            last = q;
+        }
+        assert_eq!(traj.sample(traj.duration() + 1.0), path[2]);
+        let slow = traj.clone().slowed(4.0);
+        assert!((slow.duration() - 4.0 * traj.duration()).abs() < 1e-9);
+        assert_eq!(slow.sample(4.0 * waypoint_times[1]), path[1]);
+    }
 }
