@@ -10,6 +10,8 @@ mod bodies;
 mod errors;
 mod grounding;
 mod html;
+pub mod report;
+pub mod svg;
 
 pub use bodies::{Bodies, Body, Part, Role};
 pub use errors::{Result, ViewError};

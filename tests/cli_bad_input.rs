@@ -150,6 +150,15 @@ fn file_inputs(f: &Files) -> Vec<Vec<String>> {
             "/tmp/migu-render-unused",
         ],
         vec!["ground", "{}"],
+        vec!["view", "{}", "--out", "/tmp/migu-view-unused.html"],
+        vec![
+            "view",
+            &plan,
+            "--scene",
+            "{}",
+            "--out",
+            "/tmp/migu-view-unused.html",
+        ],
         vec!["pddl", "parse", "{}"],
         vec!["pddl", "plan", "{}", PROBLEM],
         vec!["pddl", "plan", DOMAIN, "{}"],
@@ -289,7 +298,25 @@ fn an_output_that_cannot_be_written_exits_4_naming_the_path() {
         with(strings(&["ground", "generate", "--count", "1"])),
         with(strings(&["render", SCENE, "--target", "bottle"])),
     ];
-    for args in cmds {
+    // The pages: `--view`, `--report` and `view --out`.
+    let plan = s(&f.plan);
+    let pages: Vec<Vec<String>> = vec![
+        strings(&["view", &plan, "--out", "{}"]),
+        strings(&["plan", SCENE, "--view", "{}"]),
+        strings(&["suite", SCENE, "--seeds", "1", "--report", "{}"]),
+        strings(&["pddl", "bench", &s(&f.pddl_dir), "--report", "{}"]),
+        strings(&["bench", "mbm", &s(&f.mbm), "--report", "{}"]),
+        strings(&[
+            "bench",
+            "e2e",
+            &s(&f.e2e_dir),
+            "--time-limit",
+            "5",
+            "--report",
+            "{}",
+        ]),
+    ];
+    for args in cmds.into_iter().chain(pages) {
         let args: Vec<&str> = args.iter().map(String::as_str).collect();
         expect(&args, &f.unwritable, 4);
     }

@@ -1,6 +1,7 @@
 //! Every input format the program reads, mutated 10,000 ways each: scene JSON, observation
 //! JSON, TAMP-benchmark scene XML, URDF, robot configuration, MotionBenchMaker JSON and plan
-//! JSON. Each mutated file is
+//! JSON (and 2,000 ways the documents `migu view` reads: plans, run reports, motions). Each
+//! mutated file is
 //! either refused with an error that names the file (and the field or position), or accepted
 //! and then used as the program would use it (planned, grounded, checked, replayed) without a
 //! panic. A plan found for a mutated scene must pass the independent replay.
@@ -308,6 +309,78 @@ proptest! {
                 Err(e) => assert!(!e.to_string().is_empty()),
             },
             Err(e) => refused(e, "p.json"),
+        }
+    }
+}
+
+/// The documents `migu view` reads, as the program writes them: a plan, an end-to-end run
+/// report and a motion; with the scene each was made in.
+fn view_documents() -> &'static [(Scene, String); 3] {
+    static DOCS: OnceLock<[(Scene, String); 3]> = OnceLock::new();
+    DOCS.get_or_init(|| {
+        let (scene, plan) = written_plan();
+        let root = env!("CARGO_MANIFEST_DIR");
+        let run_scene =
+            Scene::load(&Path::new(root).join("domains/e2e/scenes/tabletop_bottles.json")).unwrap();
+        let obs_path = Path::new(root).join("domains/e2e/tabletop_bottles/r1/observation.json");
+        let mut obs = Observation::load(&obs_path).unwrap();
+        migu::e2e::contract::bind(&mut obs, &run_scene, "o.json").unwrap();
+        let mut answers = ScriptedAnswers::new([true]);
+        let options = migu::e2e::run::RunOptions {
+            solver: SolverConfig {
+                time_limit: Duration::from_secs(30),
+                ..SolverConfig::default()
+            },
+            ..Default::default()
+        };
+        let report = migu::e2e::run::run(&run_scene, &obs, &options, &mut answers).unwrap();
+        assert!(
+            report.plan.is_some(),
+            "the run plans: {:?} {:?}",
+            report.status,
+            report.reason
+        );
+        let motion_scene = Scene::from_json("s.json", SCENES[0]).unwrap();
+        let robot = Robot::named("fetch").unwrap();
+        let group = robot.group("arm_with_torso").unwrap();
+        let start = Checker::new(&robot, &motion_scene, "arm_with_torso")
+            .unwrap()
+            .start();
+        let mut goal = start.clone();
+        goal[1] += 0.3;
+        let trajectory = migu_tamp::motion::time_parameterize(group, &[start, goal], 2.0);
+        let motion = serde_json::json!({"group": "arm_with_torso", "trajectory": trajectory});
+        [
+            (scene.clone(), plan.clone()),
+            (run_scene, serde_json::to_string(&report).unwrap()),
+            (motion_scene, motion.to_string()),
+        ]
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig {
+        // Each accepted case lays a plan out in time and computes every body's pose at
+        // 30 Hz: 2,000 cases keep the suite in CI's budget.
+        cases: 2_000,
+        failure_persistence: None,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(20_261_222),
+        ..ProptestConfig::default()
+    })]
+
+    #[test]
+    fn mutated_view_documents_are_refused_or_viewed(which in 0..3usize, (a, b, t) in json_case()) {
+        let (scene, seed) = &view_documents()[which];
+        let text = mutate_json(seed, &a, b.as_ref(), t.as_ref());
+        match migu::view::read_document("d.json", &text) {
+            Ok(source) => match migu::view::build(&source, scene, "d.json", "d") {
+                Ok(data) => {
+                    let page = migu::view::page(&data).unwrap();
+                    assert_eq!(page.matches("</script>").count(), 3);
+                }
+                Err(e) => assert!(!e.to_string().is_empty()),
+            },
+            Err(e) => refused(e, "d.json"),
         }
     }
 }

@@ -142,7 +142,8 @@
   const camera = new THREE.PerspectiveCamera(40, 1, 0.02, 500);
   camera.up.set(0, 0, 1);
   const distance = radius / Math.sin((20 * Math.PI) / 180);
-  const view = [0.55, -0.7, 0.45];
+  // Rooms are seen from higher up than a table.
+  const view = radius > 2 ? [0.4, -0.55, 0.8] : [0.55, -0.7, 0.45];
   const norm = Math.hypot(...view);
   camera.position.set(...centre.map((c, i) => c + (distance * view[i]) / norm));
   const controls = new THREE.OrbitControls(camera, canvas);

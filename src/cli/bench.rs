@@ -3,10 +3,11 @@
 
 use super::CliError;
 use super::contract::{self, NO_RESULT};
-use super::output::ReportArgs;
+use super::output::{PageArgs, ReportArgs, provenance};
 use super::pddl::{domain_for, load_domain, load_problem};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
+use migu::view::report::{self as page, Curves, Row, RunPoint, Table};
 use migu_pddl::Algorithm;
 use migu_pddl::plan::parse_plan;
 use rayon::prelude::*;
@@ -32,6 +33,8 @@ pub struct BenchArgs {
     search: Algorithm,
     #[command(flatten)]
     report: ReportArgs,
+    #[command(flatten)]
+    page: PageArgs,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -353,6 +356,54 @@ pub fn run_bench(args: &BenchArgs) -> Result<ExitCode, CliError> {
             r.message.as_deref().unwrap_or("")
         );
     }
+    args.page.write(|| page::Report {
+        title: format!("migu pddl bench {}", args.dir.display()),
+        meta: provenance(&format!(
+            "search {:?} · time limit {} s per problem · {} jobs",
+            args.search, args.time_limit, args.jobs
+        )),
+        group_name: "domain".into(),
+        runs: results
+            .iter()
+            .map(|r| RunPoint {
+                group: r.domain.clone(),
+                series: format!("{:?}", args.search).to_lowercase(),
+                seconds: r.time_s,
+                right: r.valid,
+            })
+            .collect(),
+        curves: Curves::BySeries,
+        tables: vec![Table {
+            caption: "Domains".into(),
+            header: [
+                "domain",
+                "problems",
+                "solved",
+                "invalid",
+                "median s",
+                "median cost",
+                "median expansions",
+            ]
+            .map(String::from)
+            .to_vec(),
+            rows: domains
+                .iter()
+                .map(|(name, s)| Row {
+                    cells: vec![
+                        name.clone(),
+                        s.problems.to_string(),
+                        s.solved.to_string(),
+                        s.invalid.to_string(),
+                        fmt(s.median_s, 3),
+                        fmt(s.median_cost, 0),
+                        fmt(s.median_expansions, 0),
+                    ],
+                    link: None,
+                    failed: s.invalid > 0 || s.solved < s.problems,
+                })
+                .collect(),
+        }],
+    })?;
     let report = Report {
         search: args.search,
         time_limit_s: args.time_limit,

@@ -5,7 +5,7 @@
 use super::CliError;
 use super::contract::{self, NO_RESULT, QUESTION_UNANSWERED};
 use super::ground::{Answer, CliAnswers, NoiseArgs, describe, warn_unread};
-use super::output::ReportArgs;
+use super::output::{PageArgs, ReportArgs, provenance};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use migu::e2e::bench::{evaluate, table};
@@ -14,6 +14,7 @@ use migu::e2e::llm::LlmConfig;
 use migu::e2e::run::{RunOptions, RunStatus, run};
 use migu::e2e::truth::Task;
 use migu::render::{RenderOptions, RenderRequest, render};
+use migu::view::report::{Curves, Report, Row, RunPoint, Table};
 use migu_grounding::observation::Observation;
 use migu_grounding::pipeline::Settings;
 use migu_tamp::manipulation::{BaseSampler, PlanningOptions};
@@ -249,6 +250,8 @@ pub struct BenchE2eArgs {
     dir: PathBuf,
     #[command(flatten)]
     report: ReportArgs,
+    #[command(flatten)]
+    page: PageArgs,
     /// Tasks run in parallel (at least 1).
     #[arg(long, default_value_t = 1, value_parser = contract::jobs)]
     jobs: usize,
@@ -280,6 +283,47 @@ pub fn bench_e2e(a: &BenchE2eArgs) -> Result<ExitCode, CliError> {
     )?;
     bar.finish_and_clear();
     a.report.report(&r, || table(&r))?;
+    a.page.write(|| Report {
+        title: format!("migu bench e2e {}", a.dir.display()),
+        meta: provenance(&format!(
+            "{} tasks · seed {} · {} jobs",
+            r.tasks,
+            a.planner.solver().seed,
+            a.jobs
+        )),
+        group_name: "task".into(),
+        runs: r
+            .runs
+            .iter()
+            .map(|x| RunPoint {
+                group: x.task.clone(),
+                series: x.variant.clone(),
+                seconds: x.seconds,
+                right: x.success,
+            })
+            .collect(),
+        curves: Curves::BySeries,
+        tables: vec![Table {
+            caption: "Variants".into(),
+            header: ["variant", "success", "grounded right", "asked"]
+                .map(String::from)
+                .to_vec(),
+            rows: r
+                .variants
+                .iter()
+                .map(|(name, v)| Row {
+                    cells: vec![
+                        name.clone(),
+                        format!("{:.1}%", 100.0 * v.success),
+                        format!("{:.1}%", 100.0 * v.grounded),
+                        format!("{:.1}%", 100.0 * v.asked),
+                    ],
+                    link: None,
+                    failed: false,
+                })
+                .collect(),
+        }],
+    })?;
     // The variants' failures are the measurement; a plan the replay rejects is a bug.
     Ok(match r.replay_failures() {
         0 => ExitCode::SUCCESS,

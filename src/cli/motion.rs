@@ -3,9 +3,10 @@
 
 use super::CliError;
 use super::contract::{self, NO_RESULT};
-use super::output::ReportArgs;
+use super::output::{PageArgs, ReportArgs, provenance};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
+use migu::view::report::{Curves, Report, Row, RunPoint, Table};
 use migu_robots::Robot;
 use migu_tamp::motion::{PlanFailure, RrtOptions, plan_with, rrt_connect};
 use migu_tamp::recheck::Rechecker;
@@ -132,6 +133,8 @@ pub struct MbmArgs {
     search_stride: usize,
     #[command(flatten)]
     report: ReportArgs,
+    #[command(flatten)]
+    page: PageArgs,
 }
 
 #[derive(Debug, Serialize)]
@@ -264,6 +267,7 @@ pub fn bench_mbm(a: &MbmArgs) -> Result<ExitCode, CliError> {
         "{:<18} {:>8} {:>6} {:>7} {:>9} {:>9} {:>9} {:>8}\n",
         "set", "problems", "valid", "solved", "median ms", "p95 ms", "med len", "recheck"
     );
+    let mut page_rows = Vec::new();
     for name in names.iter().chain(std::iter::once(&"ALL".to_string())) {
         let rs: Vec<&ProblemRow> = rows
             .iter()
@@ -292,6 +296,20 @@ pub fn bench_mbm(a: &MbmArgs) -> Result<ExitCode, CliError> {
             f(row.median_path_length),
             row.recheck_failures
         );
+        page_rows.push(Row {
+            cells: vec![
+                name.clone(),
+                row.problems.to_string(),
+                row.valid.to_string(),
+                row.solved.to_string(),
+                f(row.median_ms),
+                f(row.p95_ms),
+                f(row.median_path_length),
+                row.recheck_failures.to_string(),
+            ],
+            link: None,
+            failed: row.solved < row.valid || row.recheck_failures > 0,
+        });
         if name != "ALL" {
             sets.insert(name.clone(), row);
         }
@@ -301,6 +319,42 @@ pub fn bench_mbm(a: &MbmArgs) -> Result<ExitCode, CliError> {
         stats.configurations, stats.sphere_tests, stats.exact_tests, stats.inner_contacts
     );
     let unsolved = rows.iter().filter(|r| r.valid && !r.solved).count();
+    a.page.write(|| Report {
+        title: format!("migu bench mbm {}", a.file.display()),
+        meta: provenance(&format!(
+            "seed {} · time limit {} s per problem · search stride {}",
+            a.seed, a.time_limit, a.search_stride
+        )),
+        group_name: "set".into(),
+        // Problems invalid under the model are not expected to be solved: left out.
+        runs: rows
+            .iter()
+            .filter(|r| r.valid)
+            .map(|r| RunPoint {
+                group: r.set.clone(),
+                series: "migu".into(),
+                seconds: r.time_ms / 1e3,
+                right: r.solved,
+            })
+            .collect(),
+        curves: Curves::ByGroup,
+        tables: vec![Table {
+            caption: "Problem sets".into(),
+            header: [
+                "set",
+                "problems",
+                "valid",
+                "solved",
+                "median ms",
+                "p95 ms",
+                "median length",
+                "re-check failures",
+            ]
+            .map(String::from)
+            .to_vec(),
+            rows: page_rows,
+        }],
+    })?;
     let report = serde_json::json!({ "sets": sets, "problems": rows });
     a.report.report(&report, || table)?;
     // Every problem valid under the model should be solved within the limit.

@@ -89,3 +89,60 @@ impl ReportArgs {
         }
     }
 }
+
+/// `--report PATH`: the run as one HTML page with its tables and plots.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct PageArgs {
+    /// Also write the run as one HTML page: tables, and plots as inline SVG.
+    #[arg(long, value_name = "HTML")]
+    pub report: Option<std::path::PathBuf>,
+}
+
+impl PageArgs {
+    /// Writes the page `make` builds to `--report`, when given (whole or not at all).
+    pub fn write(&self, make: impl FnOnce() -> migu::view::report::Report) -> Result<(), CliError> {
+        match &self.report {
+            Some(path) => write_atomic(path, make().html().as_bytes()),
+            None => Ok(()),
+        }
+    }
+}
+
+/// The program and version, for the provenance line of a report.
+pub fn provenance(settings: &str) -> String {
+    format!("migu {} · {settings}", env!("CARGO_PKG_VERSION"))
+}
+
+/// A link from the page written at `from` (a file) to `target`: relative when both paths
+/// are relative or both absolute (the page and its targets move together), else absolute.
+pub fn relative_link(from: Option<&std::path::Path>, target: &std::path::Path) -> String {
+    use std::path::Component;
+    let base = from
+        .and_then(|f| f.parent())
+        .unwrap_or(std::path::Path::new(""));
+    let plain = |p: &std::path::Path| {
+        p.components().all(|c| {
+            matches!(
+                c,
+                Component::Normal(_) | Component::CurDir | Component::RootDir
+            )
+        })
+    };
+    if !(plain(base) && plain(target)) || base.is_absolute() != target.is_absolute() {
+        return std::path::absolute(target)
+            .unwrap_or_else(|_| target.to_path_buf())
+            .display()
+            .to_string();
+    }
+    let parts = |p: &std::path::Path| -> Vec<String> {
+        p.components()
+            .filter(|c| matches!(c, Component::Normal(_)))
+            .map(|c| c.as_os_str().to_string_lossy().into_owned())
+            .collect()
+    };
+    let (b, t) = (parts(base), parts(target));
+    let common = b.iter().zip(&t).take_while(|(x, y)| x == y).count();
+    let mut link: Vec<String> = vec!["..".into(); b.len() - common];
+    link.extend(t[common..].iter().cloned());
+    link.join("/")
+}

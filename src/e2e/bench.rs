@@ -65,6 +65,9 @@ pub struct TaskRun {
     pub goal: Vec<String>,
     /// Why it failed, when it did.
     pub reason: Option<String>,
+    /// Grounding and planning (s); a goal another variant planned already counts its
+    /// planning time as measured then.
+    pub seconds: f64,
 }
 
 /// A variant over every task.
@@ -92,7 +95,8 @@ pub struct E2eResult {
 }
 
 /// The outcome of planning one goal on one scene: success and the reason if not.
-type Planned = (bool, Option<String>);
+/// Whether a plan achieved the true goal, why not, and the seconds planning took.
+type Planned = (bool, Option<String>, f64);
 
 /// Runs every variant on every task, `jobs` tasks at a time; plans of the same goal on the
 /// same scene are made once.
@@ -185,7 +189,9 @@ fn task_runs(
         } else {
             &mut none
         };
+        let started = std::time::Instant::now();
         let (g, questions, goal) = ground_in_scene(&scene, &obs, &s, None, answers)?;
+        let grounding_s = started.elapsed().as_secs_f64();
         let chosen: Vec<Option<String>> = g
             .references
             .iter()
@@ -200,12 +206,12 @@ fn task_runs(
                 .iter()
                 .zip(&t.truth.references)
                 .all(|(c, m)| c.as_deref().is_some_and(|c| c.eq_ignore_ascii_case(m)));
-        let (success, reason, literals) = match goal {
+        let (success, reason, literals, planning_s) = match goal {
             Ok(goal) => {
-                let (ok, why) = plan_goal(t, &scene, &goal, solver, planning, cache);
-                (ok, why, goal.literals)
+                let (ok, why, seconds) = plan_goal(t, &scene, &goal, solver, planning, cache);
+                (ok, why, goal.literals, seconds)
             }
-            Err(why) => (false, Some(format!("no goal: {why}")), Vec::new()),
+            Err(why) => (false, Some(format!("no goal: {why}")), Vec::new(), 0.0),
         };
         out.push(TaskRun {
             task: t.dir.display().to_string(),
@@ -216,6 +222,7 @@ fn task_runs(
             asked: !questions.is_empty(),
             goal: literals,
             reason,
+            seconds: grounding_s + planning_s,
         });
     }
     Ok(out)
@@ -237,7 +244,8 @@ fn plan_goal(
     if let Some(hit) = cache.lock().ok().and_then(|c| c.get(&key).cloned()) {
         return hit;
     }
-    let planned = match plan_scene(&goal.apply(scene), solver, planning) {
+    let started = std::time::Instant::now();
+    let (ok, why) = match plan_scene(&goal.apply(scene), solver, planning) {
         Ok(SceneOutcome::Plan(p)) => {
             let unmet: Vec<&String> = t
                 .truth
@@ -264,6 +272,7 @@ fn plan_goal(
         Ok(SceneOutcome::ReplayFailed(why)) => (false, Some(format!("{REPLAY_FAILED}: {why}"))),
         Err(e) => (false, Some(format!("refused: {e}"))),
     };
+    let planned = (ok, why, started.elapsed().as_secs_f64());
     if let Ok(mut c) = cache.lock() {
         c.insert(key, planned.clone());
     }

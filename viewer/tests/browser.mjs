@@ -40,7 +40,8 @@ function fail(page, message) {
   process.exitCode = 1;
 }
 
-// Pixels of the canvas that differ from the page's background, and a digest of the picture.
+// Pixels of the canvas that differ from the page's background, and how many differ from
+// the picture read before (kept in the page: the pixels never cross to node).
 async function picture(page) {
   return page.evaluate(() => {
     const src = document.getElementById('view');
@@ -50,23 +51,17 @@ async function picture(page) {
     const ctx = c.getContext('2d');
     ctx.drawImage(src, 0, 0);
     const px = ctx.getImageData(0, 0, c.width, c.height).data;
+    const before = window.__miguPixels;
     const bg = [0xf3, 0xf4, 0xf6];
     let differing = 0;
-    let digest = 0;
+    let changed = 0;
     for (let i = 0; i < px.length; i += 4) {
       if (Math.abs(px[i] - bg[0]) + Math.abs(px[i + 1] - bg[1]) + Math.abs(px[i + 2] - bg[2]) > 24) differing++;
-      digest = (digest * 31 + px[i] + 7 * px[i + 1] + 13 * px[i + 2]) >>> 0;
+      if (before && Math.abs(px[i] - before[i]) + Math.abs(px[i + 1] - before[i + 1]) + Math.abs(px[i + 2] - before[i + 2]) > 24) changed++;
     }
-    return { differing, total: px.length / 4, digest, pixels: Array.from(px) };
+    window.__miguPixels = px;
+    return { differing, changed, total: px.length / 4 };
   });
-}
-
-function changedPixels(a, b) {
-  let n = 0;
-  for (let i = 0; i < a.length; i += 4) {
-    if (Math.abs(a[i] - b[i]) + Math.abs(a[i + 1] - b[i + 1]) + Math.abs(a[i + 2] - b[i + 2]) > 24) n++;
-  }
-  return n;
 }
 
 async function slide(page, fraction) {
@@ -110,7 +105,7 @@ for (const path of pages) {
     const second = await picture(page);
     const label1 = await page.evaluate(() => window.miguViewer.action());
     result.labels = [label0, label1];
-    result.changed = changedPixels(first.pixels, second.pixels);
+    result.changed = second.changed;
     if (result.changed === 0) fail(path, 'moving the slider does not change the picture');
     if (label0 === label1) fail(path, `moving the slider does not change the action label (${label0})`);
     if (shots) {

@@ -19,6 +19,10 @@ use std::collections::BTreeMap;
 /// How much slower than a free motion the straight approach to a grasp runs.
 pub const APPROACH_SLOWDOWN: f64 = 4.0;
 
+/// The most samples a timeline holds (an hour at 30 Hz is about a third of it): a plan
+/// longer than that at the rate asked is refused, not laid out.
+pub const MAX_SAMPLES: usize = 300_000;
+
 /// One action of the plan, placed in time.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct TimedAction {
@@ -133,9 +137,15 @@ impl<'a> Player<'a> {
     }
 
     /// Runs a trajectory of `group` from now, sampling it on the common grid and at its end.
-    fn play(&mut self, group: &Group, trajectory: &Trajectory) {
+    fn play(&mut self, group: &Group, trajectory: &Trajectory) -> Result<(), String> {
         let start = self.time;
         let end = start + trajectory.duration();
+        if end / self.period > MAX_SAMPLES as f64 {
+            return Err(format!(
+                "the plan lasts over {end:.0} s: too long to lay out at {:.0} samples a second",
+                1.0 / self.period
+            ));
+        }
         let mut k = (start / self.period).floor() as u64 + 1;
         loop {
             let t = k as f64 * self.period;
@@ -149,6 +159,7 @@ impl<'a> Player<'a> {
             k += 1;
         }
         self.time = end;
+        Ok(())
     }
 
     /// Sets a group's positions: joints, and the base's `[x, y, yaw]` where it has them.
@@ -184,7 +195,7 @@ pub fn trajectory_timeline(
     let g = robot.group(group).map_err(|e| e.to_string())?;
     let mut p = Player::new(robot, scene, g.has_base(), rate)?;
     p.snapshot(0.0);
-    p.play(g, trajectory);
+    p.play(g, trajectory)?;
     let end = p.time;
     Ok(Timeline {
         actions: vec![TimedAction {
@@ -244,13 +255,13 @@ pub fn timeline(
         let timed_path = |path: &[Vec<f64>]| time_parameterize(g, path, acceleration);
         if !approach {
             let t = timed.clone().unwrap_or_else(|| timed_path(path));
-            p.play(g, &t);
+            p.play(g, &t)?;
         } else {
             let n = path.len();
             let motion = &path[..n - 1];
             let close = [path[n - 2].clone(), path[n - 1].clone()];
-            p.play(g, &timed_path(motion));
-            p.play(g, &timed_path(&close).slowed(APPROACH_SLOWDOWN));
+            p.play(g, &timed_path(motion))?;
+            p.play(g, &timed_path(&close).slowed(APPROACH_SLOWDOWN))?;
             let object = step.args.first().map(|o| o.to_lowercase());
             match (step.action.as_str(), object) {
                 ("pick", Some(o)) => {
@@ -273,9 +284,9 @@ pub fn timeline(
                 _ => return Err(at("an approach of an action that is not pick or place")),
             }
             let back: Vec<Vec<f64>> = close.iter().rev().cloned().collect();
-            p.play(g, &timed_path(&back).slowed(APPROACH_SLOWDOWN));
+            p.play(g, &timed_path(&back).slowed(APPROACH_SLOWDOWN))?;
             let back: Vec<Vec<f64>> = motion.iter().rev().cloned().collect();
-            p.play(g, &timed_path(&back));
+            p.play(g, &timed_path(&back))?;
         }
         actions.push(TimedAction {
             action: step.action.clone(),

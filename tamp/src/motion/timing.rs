@@ -209,7 +209,13 @@ mod tests {
             let at = traj
                 .points
                 .iter()
-                .find(|p| p.time > t + 1e-9 && p.positions == w[1])
+                .find(|p| {
+                    p.time > t + 1e-9
+                        && p.positions
+                            .iter()
+                            .zip(&w[1])
+                            .all(|(a, b)| (a - b).abs() < 1e-12)
+                })
                 .expect("every waypoint is a sample");
             t = at.time;
             waypoint_times.push(t);
@@ -228,9 +234,11 @@ mod tests {
             }
             last = q;
         }
-        assert_eq!(traj.sample(traj.duration() + 1.0), path[2]);
+        let end = traj.sample(traj.duration() + 1.0);
+        assert!(end.iter().zip(&path[2]).all(|(a, b)| (a - b).abs() < 1e-12));
         let slow = traj.clone().slowed(4.0);
         assert!((slow.duration() - 4.0 * traj.duration()).abs() < 1e-9);
-        assert_eq!(slow.sample(4.0 * waypoint_times[1]), path[1]);
+        let mid = slow.sample(4.0 * waypoint_times[1]);
+        assert!(mid.iter().zip(&path[1]).all(|(a, b)| (a - b).abs() < 1e-9));
     }
 }
