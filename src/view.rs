@@ -296,17 +296,18 @@ pub fn build(source: &ViewSource, scene: &Scene, file: &str, title: &str) -> Res
     };
     let bodies = Bodies::new(&scene, &robot);
     let mut fk = Vec::new();
-    let poses = timeline
+    let poses: Vec<Vec<f64>> = timeline
         .samples
         .iter()
         .map(|s| bodies.poses(&robot, s, &mut fk))
         .collect();
+    let (moving, poses, list) = only_moving(bodies.moving(), poses, bodies.list);
     Ok(ViewData {
         format: VIEW_FORMAT,
         title: title.to_string(),
         notes,
-        moving: bodies.moving(),
-        bodies: bodies.list,
+        moving,
+        bodies: list,
         times: timeline.samples.iter().map(|s| s.time).collect(),
         poses,
         actions: timeline
@@ -328,6 +329,37 @@ pub fn build(source: &ViewSource, scene: &Scene, file: &str, title: &str) -> Res
         grounding: grounding_view,
         replay_passed,
     })
+}
+
+/// Leaves out of the samples the bodies that never move (a fixed base's links, objects no
+/// action touches), their pose written once in the body: pages a third smaller.
+fn only_moving(
+    moving: Vec<usize>,
+    poses: Vec<Vec<f64>>,
+    mut list: Vec<Body>,
+) -> (Vec<usize>, Vec<Vec<f64>>, Vec<Body>) {
+    let Some(first) = poses.first().cloned() else {
+        return (Vec::new(), poses, list);
+    };
+    let keep: Vec<usize> = (0..moving.len())
+        .filter(|&i| {
+            poses
+                .iter()
+                .any(|row| row[7 * i..7 * i + 7] != first[7 * i..7 * i + 7])
+        })
+        .collect();
+    for (i, &b) in moving.iter().enumerate() {
+        list[b].pose.copy_from_slice(&first[7 * i..7 * i + 7]);
+    }
+    let poses = poses
+        .iter()
+        .map(|row| {
+            keep.iter()
+                .flat_map(|&i| row[7 * i..7 * i + 7].iter().copied())
+                .collect()
+        })
+        .collect();
+    (keep.iter().map(|&i| moving[i]).collect(), poses, list)
 }
 
 /// The scene at its start, nothing moving: a run that made no plan.
