@@ -14,6 +14,7 @@ mod pddl;
 mod plan;
 mod robots;
 mod robots_irm;
+mod shards;
 mod suite;
 mod view;
 
@@ -49,7 +50,7 @@ enum Command {
     /// Task-and-motion planning of a scene, tabletop or mobile (a built-in demo without one).
     Plan(plan::PlanArgs),
     /// Runs every scene below a folder several times and tabulates the results.
-    Suite(suite::SuiteArgs),
+    Suite(suite::SuiteCli),
     /// Re-checks a written plan against its scene by the independent replay.
     Check(check::CheckArgs),
     /// From an instruction and a pointing gesture to a validated plan: ground, clarify,
@@ -97,7 +98,7 @@ pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
         Command::Ground(a) => ground::run(&a),
         Command::Plan(a) => plan::plan(&a),
         Command::Generate(cmd) => generate::run(cmd),
-        Command::Suite(a) => suite::suite(&a),
+        Command::Suite(a) => suite::run(&a),
         Command::Check(a) => check::run(&a),
         Command::Motion(MotionCommand::Plan(a)) => motion::motion_plan(&a),
         Command::Bench(BenchCommand::Mbm(a)) => motion::bench_mbm(&a),

@@ -189,6 +189,7 @@ fn file_inputs(f: &Files) -> Vec<Vec<String>> {
 fn folder_inputs() -> Vec<Vec<&'static str>> {
     vec![
         vec!["suite", "{}", "--seeds", "1"],
+        vec!["suite", "merge", "{}"],
         vec!["pddl", "bench", "{}"],
         vec!["bench", "e2e", "{}"],
         vec!["bench", "base-poses", "{}"],
@@ -304,6 +305,7 @@ fn an_output_that_cannot_be_written_exits_4_naming_the_path() {
         strings(&["view", &plan, "--out", "{}"]),
         strings(&["plan", SCENE, "--view", "{}"]),
         strings(&["suite", SCENE, "--seeds", "1", "--report", "{}"]),
+        strings(&["suite", SCENE, "--seeds", "1", "--results", "{}"]),
         strings(&["pddl", "bench", &s(&f.pddl_dir), "--report", "{}"]),
         strings(&["bench", "mbm", &s(&f.mbm), "--report", "{}"]),
         strings(&[

@@ -1,29 +1,64 @@
 //! `migu suite`: every scene below a folder, several seeds each, tabulated; with `--report`
-//! the run as one page with plots, with `--plans` every plan written and viewable.
+//! the run as one page with plots, with `--plans` every plan written and viewable; with
+//! `--list`, `--shard` and `--results` across machines, and `migu suite merge` to put the
+//! shards' results back together.
+
+mod table;
 
 use super::CliError;
 use super::contract::{self, NO_RESULT};
-use super::output::{PageArgs, ReportArgs, provenance, relative_link};
+use super::output::{PageArgs, ReportArgs, emit, provenance, relative_link};
 use super::plan::{BenchmarkArgs, config, is_benchmark, load_benchmark, refused};
-use clap::ValueEnum;
+use super::shards::{self, Children, Manifest, Provenance, ShardArgs};
+use clap::{Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
-use migu::view::report::{Curves, Report, Row, RunPoint, Table};
 use migu_tamp::benchmark::BenchmarkProblem;
 use migu_tamp::manipulation::{BaseSampler, PlanningOptions, SceneOutcome, plan_scene};
 use migu_tamp::scene::Scene;
 use migu_tamp::solver::SolverAlgorithm;
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
+use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
+
+/// `migu suite DIR ...` or `migu suite merge RESULTS...`.
+#[derive(Debug, clap::Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+pub struct SuiteCli {
+    #[command(subcommand)]
+    command: Option<SuiteCommand>,
+    #[command(flatten)]
+    args: SuiteArgs,
+}
+
+#[derive(Debug, Subcommand)]
+enum SuiteCommand {
+    /// Merges the results folders of a suite's shards (`--results`) into the table one run
+    /// on one machine prints: refuses duplicates, missing runs and mixed provenance.
+    Merge(MergeArgs),
+}
+
+/// Arguments of `migu suite merge`.
+#[derive(Debug, clap::Args)]
+pub struct MergeArgs {
+    /// The results folders, every shard's.
+    #[arg(required = true)]
+    dirs: Vec<PathBuf>,
+    #[command(flatten)]
+    report: ReportArgs,
+    #[command(flatten)]
+    page: PageArgs,
+}
 
 /// Arguments of `migu suite`.
 #[derive(Debug, clap::Args)]
 pub struct SuiteArgs {
     /// Folder searched for scene files (`*.json`) and TAMP-benchmark scenes (`*.xml`, their
     /// PDDL and meshes found beside them), or one such file.
-    dir: PathBuf,
+    #[arg(required = true)]
+    dir: Option<PathBuf>,
     /// Runs per scene (seeds 0..K).
     #[arg(long, default_value_t = 10, value_parser = contract::count)]
     seeds: usize,
@@ -48,6 +83,8 @@ pub struct SuiteArgs {
     /// Base-pose candidates in the mobile domain: `irm` or `annulus`.
     #[arg(long, default_value = "irm")]
     base_sampler: BaseSampler,
+    #[command(flatten)]
+    shards: ShardArgs,
 }
 
 /// The algorithms a suite runs.
@@ -61,8 +98,17 @@ enum SuiteAlgorithm {
     Both,
 }
 
-#[derive(Debug, Clone, Default, Serialize)]
+/// One run: its id, its scene and how it ended.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 struct Run {
+    /// `SCENE/ALGORITHM/sSEED`, the scene by its path below the suite's folder.
+    id: String,
+    /// The scene file, as listed.
+    scene: String,
+    domain: String,
+    feasible: bool,
+    algorithm: String,
+    seed: u64,
     solved: bool,
     reason: Option<String>,
     recheck_failure: bool,
@@ -71,27 +117,169 @@ struct Run {
     /// The plan's length in the TAMP benchmark's own actions (benchmark problems only).
     actions: Option<usize>,
     evaluations: usize,
+    /// SHA-256 of the plan's steps and values as written (`None`: no plan).
+    plan: Option<String>,
 }
 
-#[derive(Debug, Serialize)]
-struct SceneRow {
-    path: String,
-    domain: String,
+/// A run to make: scene (index), algorithm, seed, id.
+struct Job {
+    scene: usize,
     algorithm: SolverAlgorithm,
-    feasible: bool,
-    runs: usize,
-    solved: usize,
-    recheck_failures: usize,
-    median_s: f64,
-    max_s: f64,
-    /// Median plan length of the solved runs (the domain's actions).
-    median_steps: f64,
-    /// Median plan length in the TAMP benchmark's own actions (benchmark problems only).
-    median_actions: Option<f64>,
-    /// Median stream evaluations per run.
-    median_stream_calls: f64,
-    /// The distinct reasons runs ended without a plan.
-    no_plan_reasons: Vec<String>,
+    seed: u64,
+    id: String,
+}
+
+fn name_of(al: SolverAlgorithm) -> String {
+    format!("{al:?}").to_lowercase()
+}
+
+/// The suite's scenes, loaded, and its runs in order.
+struct Suite {
+    dir: PathBuf,
+    scenes: Vec<(PathBuf, Scene)>,
+    benchmarks: Vec<Option<BenchmarkProblem>>,
+    stems: Vec<String>,
+    jobs: Vec<Job>,
+}
+
+impl Suite {
+    fn load(a: &SuiteArgs, dir: &Path) -> Result<Suite, CliError> {
+        let algorithms: Vec<SolverAlgorithm> = match a.algorithm {
+            SuiteAlgorithm::Both => vec![SolverAlgorithm::Adaptive, SolverAlgorithm::Incremental],
+            SuiteAlgorithm::Adaptive => vec![SolverAlgorithm::Adaptive],
+            SuiteAlgorithm::Incremental => vec![SolverAlgorithm::Incremental],
+        };
+        let mut paths = Vec::new();
+        scenes_in(dir, &mut paths).map_err(|e| CliError::read(dir, e))?;
+        if paths.is_empty() {
+            return Err(CliError::invalid(
+                dir.display(),
+                "no scene files (*.json) or TAMP-benchmark scenes (*.xml) in this folder",
+            ));
+        }
+        let quiet = a.shards.run_id.is_some() || a.shards.list;
+        let mut scenes: Vec<(PathBuf, Scene)> = Vec::new();
+        let mut benchmarks: Vec<Option<BenchmarkProblem>> = Vec::new();
+        for p in paths {
+            if is_benchmark(&p) {
+                let b = load_benchmark(&p, &BenchmarkArgs::default(), quiet)?;
+                scenes.push((p, b.scene.clone()));
+                benchmarks.push(Some(b));
+            } else {
+                scenes.push((p.clone(), Scene::load(&p)?));
+                benchmarks.push(None);
+            }
+        }
+        let stems: Vec<String> = scenes.iter().map(|(p, _)| stem(dir, p)).collect();
+        let mut jobs = Vec::new();
+        for (i, (p, _)) in scenes.iter().enumerate() {
+            let rel = p.strip_prefix(dir).unwrap_or(p).with_extension("");
+            let rel: Vec<String> = rel
+                .components()
+                .map(|c| c.as_os_str().to_string_lossy().into_owned())
+                .collect();
+            let scene_id = if rel.is_empty() || dir.is_file() {
+                stems[i].clone()
+            } else {
+                rel.join("/")
+            };
+            for &al in &algorithms {
+                for seed in 0..a.seeds as u64 {
+                    jobs.push(Job {
+                        scene: i,
+                        algorithm: al,
+                        seed,
+                        id: format!("{scene_id}/{}/s{seed}", name_of(al)),
+                    });
+                }
+            }
+        }
+        Ok(Suite {
+            dir: dir.to_path_buf(),
+            scenes,
+            benchmarks,
+            stems,
+            jobs,
+        })
+    }
+
+    /// Plans one run in this process.
+    fn execute(&self, a: &SuiteArgs, job: &Job) -> Result<Run, CliError> {
+        let (scenes, benchmarks, stems) = (&self.scenes, &self.benchmarks, &self.stems);
+        let (i, al, seed) = (job.scene, job.algorithm, job.seed);
+        let scene = &scenes[i].1;
+        let base = Run {
+            id: job.id.clone(),
+            scene: scenes[i].0.display().to_string(),
+            domain: format!("{:?}", scene.domain).to_lowercase(),
+            feasible: scene.feasible,
+            algorithm: name_of(al),
+            seed,
+            ..Run::default()
+        };
+        let t = Instant::now();
+        let options = PlanningOptions {
+            base_sampler: a.base_sampler,
+        };
+        let out = plan_scene(&scenes[i].1, &config(seed, a.time_limit, al), &options);
+        // A benchmark plan is also re-checked against the benchmark's PDDL model.
+        let check = match (&benchmarks[i], &out) {
+            (Some(b), Ok(SceneOutcome::Plan(p))) => Some(b.check_plan(p)),
+            _ => None,
+        };
+        let seconds = t.elapsed().as_secs_f64();
+        if let (Some(dir), Ok(SceneOutcome::Plan(p))) = (&a.plans, &out)
+            && check.as_ref().is_none_or(|c| c.valid)
+        {
+            let name = scenes[i].0.display().to_string();
+            save_plan(dir, &stems[i], &name, &scenes[i].1, p, al, seed)?;
+        }
+        out.map(|o| match o {
+            SceneOutcome::Plan(_) if check.as_ref().is_some_and(|c| !c.valid) => Run {
+                solved: false,
+                reason: check.as_ref().map(|c| {
+                    format!(
+                        "the benchmark's PDDL model refuses the plan: {}",
+                        c.reason.clone().unwrap_or_default()
+                    )
+                }),
+                recheck_failure: true,
+                seconds,
+                ..base.clone()
+            },
+            SceneOutcome::Plan(p) => Run {
+                plan: Some(shards::sha256_hex(
+                    serde_json::to_string(&p.steps)
+                        .unwrap_or_default()
+                        .as_bytes(),
+                )),
+                solved: true,
+                reason: None,
+                recheck_failure: false,
+                seconds,
+                steps: p.steps.len(),
+                actions: check.as_ref().map(|c| c.steps.len()),
+                evaluations: p.statistics.evaluations.values().map(|e| e.0).sum(),
+                ..base.clone()
+            },
+            SceneOutcome::NoPlan(f) => Run {
+                solved: false,
+                reason: Some(f.reason.clone()),
+                recheck_failure: false,
+                seconds,
+                evaluations: f.statistics.evaluations.values().map(|e| e.0).sum(),
+                ..base.clone()
+            },
+            SceneOutcome::ReplayFailed(why) => Run {
+                solved: false,
+                reason: Some(format!("replay failed: {why}")),
+                recheck_failure: true,
+                seconds,
+                ..base.clone()
+            },
+        })
+        .map_err(|e| refused(&scenes[i].0.display().to_string(), e))
+    }
 }
 
 fn scenes_in(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
@@ -114,20 +302,6 @@ fn scenes_in(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
     Ok(())
 }
 
-/// The columns of the suite's table (stream calls as `evals`, re-check failures as
-/// `recheck`).
-const COLUMNS: [&str; 9] = [
-    "scene",
-    "algorithm",
-    "ok/runs",
-    "median s",
-    "worst s",
-    "steps",
-    "actions",
-    "evals",
-    "recheck",
-];
-
 /// A scene's name in the plans folder: its path below the suite's folder, `/` as `-`, no
 /// extension.
 fn stem(dir: &Path, scene: &Path) -> String {
@@ -148,7 +322,7 @@ fn stem(dir: &Path, scene: &Path) -> String {
 
 /// The file name of a run's plan in the plans folder (`.json`; its view `.html`).
 fn plan_file(stem: &str, algorithm: SolverAlgorithm, seed: u64) -> String {
-    format!("{stem}-{}-s{seed}", format!("{algorithm:?}").to_lowercase())
+    format!("{stem}-{}-s{seed}", name_of(algorithm))
 }
 
 /// Writes a run's plan, and its view for seed 0.
@@ -174,50 +348,126 @@ fn save_plan(
     Ok(())
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
+/// The experiment's settings: what makes two runs comparable (not `--jobs`, not where
+/// results or plans go).
+fn settings(a: &SuiteArgs, dir: &Path) -> serde_json::Value {
+    serde_json::json!({
+        "command": "suite",
+        "dir": dir.display().to_string(),
+        "seeds": a.seeds,
+        "algorithm": a.algorithm.to_possible_value().map(|v| v.get_name().to_string()),
+        "time_limit": a.time_limit,
+        "base_sampler": serde_json::to_value(a.base_sampler).unwrap_or_default(),
+    })
+}
+
+/// The arguments of the child process that makes run `id`.
+fn child_args(a: &SuiteArgs, dir: &Path, id: &str) -> Vec<OsString> {
+    let mut v: Vec<OsString> = vec!["suite".into(), dir.into()];
+    let pairs = [
+        ("--seeds", a.seeds.to_string()),
+        (
+            "--algorithm",
+            a.algorithm
+                .to_possible_value()
+                .map_or("adaptive".into(), |v| v.get_name().to_string()),
+        ),
+        ("--time-limit", a.time_limit.to_string()),
+        (
+            "--base-sampler",
+            serde_json::to_value(a.base_sampler)
+                .ok()
+                .and_then(|v| v.as_str().map(String::from))
+                .unwrap_or_else(|| "irm".into()),
+        ),
+    ];
+    for (flag, value) in pairs {
+        v.push(flag.into());
+        v.push(value.into());
     }
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
+    if let Some(p) = &a.plans {
+        v.push("--plans".into());
+        v.push(p.into());
+    }
+    v.push("--run-id".into());
+    v.push(id.into());
+    v
+}
+
+/// Prints the table (or JSON) of `runs` and writes the report; exit 0 when every run ended as
+/// its scene declares.
+fn finish(
+    runs: Vec<Run>,
+    report: &ReportArgs,
+    page: &PageArgs,
+    title: String,
+    meta: String,
+    link: &dyn Fn(&str, &str) -> Option<String>,
+    extra: serde_json::Value,
+) -> Result<ExitCode, CliError> {
+    let t = table::tabulate(&runs);
+    let mut json = serde_json::json!({ "scenes": t.rows, "runs": runs });
+    if let (Some(o), Some(e)) = (json.as_object_mut(), extra.as_object()) {
+        o.extend(e.clone());
+    }
+    let text = t.text.clone();
+    report.report(&json, || text)?;
+    let all_right = t.all_right;
+    let rows: Vec<_> = t
+        .page_rows
+        .iter()
+        .map(|(row, scene, al)| {
+            let mut r = row.clone();
+            r.link = link(scene, al);
+            r
+        })
+        .collect();
+    page.write(|| table::page(title, meta, t, rows))?;
+    Ok(if all_right {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(NO_RESULT)
+    })
+}
+
+/// Runs `migu suite` or `migu suite merge`.
+pub fn run(cli: &SuiteCli) -> Result<ExitCode, CliError> {
+    match &cli.command {
+        Some(SuiteCommand::Merge(m)) => merge(m),
+        None => suite(&cli.args),
+    }
 }
 
 /// Runs `migu suite`: exit 0 when every run ended as its scene declares, 1 otherwise.
-pub fn suite(a: &SuiteArgs) -> Result<ExitCode, CliError> {
-    let algorithms: Vec<SolverAlgorithm> = match a.algorithm {
-        SuiteAlgorithm::Both => vec![SolverAlgorithm::Adaptive, SolverAlgorithm::Incremental],
-        SuiteAlgorithm::Adaptive => vec![SolverAlgorithm::Adaptive],
-        SuiteAlgorithm::Incremental => vec![SolverAlgorithm::Incremental],
-    };
-    let mut paths = Vec::new();
-    scenes_in(&a.dir, &mut paths).map_err(|e| CliError::read(&a.dir, e))?;
-    if paths.is_empty() {
-        return Err(CliError::invalid(
-            a.dir.display(),
-            "no scene files (*.json) or TAMP-benchmark scenes (*.xml) in this folder",
-        ));
-    }
-    let mut scenes: Vec<(PathBuf, Scene)> = Vec::new();
-    let mut benchmarks: Vec<Option<BenchmarkProblem>> = Vec::new();
-    for p in paths {
-        if is_benchmark(&p) {
-            let b = load_benchmark(&p, &BenchmarkArgs::default(), false)?;
-            scenes.push((p, b.scene.clone()));
-            benchmarks.push(Some(b));
-        } else {
-            scenes.push((p.clone(), Scene::load(&p)?));
-            benchmarks.push(None);
-        }
-    }
-    let stems: Vec<String> = scenes.iter().map(|(p, _)| stem(&a.dir, p)).collect();
-    let jobs: Vec<(usize, SolverAlgorithm, u64)> = (0..scenes.len())
-        .flat_map(|i| {
-            algorithms
-                .iter()
-                .flat_map(move |&al| (0..a.seeds as u64).map(move |s| (i, al, s)))
-        })
+fn suite(a: &SuiteArgs) -> Result<ExitCode, CliError> {
+    let dir = a.dir.clone().unwrap_or_default();
+    let s = Suite::load(a, &dir)?;
+    let selected: Vec<&Job> = s
+        .jobs
+        .iter()
+        .filter(|j| a.shards.shard.is_none_or(|sh| sh.holds(&j.id)))
         .collect();
-    let bar = ProgressBar::new(jobs.len() as u64);
+    if a.shards.list {
+        emit(
+            &selected
+                .iter()
+                .map(|j| format!("{}\n", j.id))
+                .collect::<String>(),
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
+    if let Some(id) = &a.shards.run_id {
+        let job = s.jobs.iter().find(|j| &j.id == id).ok_or_else(|| {
+            CliError::invalid(
+                "--run-id",
+                format!("`{id}` is not a run of this suite (see --list)"),
+            )
+        })?;
+        let run = s.execute(a, job)?;
+        emit(&format!("{}\n", serde_json::to_string(&run)?));
+        return Ok(ExitCode::SUCCESS);
+    }
+    let bar = ProgressBar::new(selected.len() as u64);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} runs {elapsed}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
@@ -225,210 +475,138 @@ pub fn suite(a: &SuiteArgs) -> Result<ExitCode, CliError> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(a.jobs)
         .build()?;
-    let mut runs: Vec<Result<Run, CliError>> = pool.install(|| {
-        jobs.par_iter()
-            .map(|&(i, al, seed)| {
-                let t = Instant::now();
-                let options = PlanningOptions {
-                    base_sampler: a.base_sampler,
-                };
-                let out = plan_scene(&scenes[i].1, &config(seed, a.time_limit, al), &options);
-                // A benchmark plan is also re-checked against the benchmark's PDDL model.
-                let check = match (&benchmarks[i], &out) {
-                    (Some(b), Ok(SceneOutcome::Plan(p))) => Some(b.check_plan(p)),
-                    _ => None,
-                };
-                let seconds = t.elapsed().as_secs_f64();
-                if let (Some(dir), Ok(SceneOutcome::Plan(p))) = (&a.plans, &out)
-                    && check.as_ref().is_none_or(|c| c.valid)
-                {
-                    let name = scenes[i].0.display().to_string();
-                    save_plan(dir, &stems[i], &name, &scenes[i].1, p, al, seed)?;
-                }
-                bar.inc(1);
-                out.map(|o| match o {
-                    SceneOutcome::Plan(_) if check.as_ref().is_some_and(|c| !c.valid) => Run {
-                        solved: false,
-                        reason: check.as_ref().map(|c| {
-                            format!(
-                                "the benchmark's PDDL model refuses the plan: {}",
-                                c.reason.clone().unwrap_or_default()
-                            )
-                        }),
-                        recheck_failure: true,
-                        seconds,
-                        ..Run::default()
-                    },
-                    SceneOutcome::Plan(p) => Run {
-                        solved: true,
-                        reason: None,
-                        recheck_failure: false,
-                        seconds,
-                        steps: p.steps.len(),
-                        actions: check.as_ref().map(|c| c.steps.len()),
-                        evaluations: p.statistics.evaluations.values().map(|e| e.0).sum(),
-                    },
-                    SceneOutcome::NoPlan(f) => Run {
-                        solved: false,
-                        reason: Some(f.reason.clone()),
-                        recheck_failure: false,
-                        seconds,
-                        evaluations: f.statistics.evaluations.values().map(|e| e.0).sum(),
-                        ..Run::default()
-                    },
-                    SceneOutcome::ReplayFailed(why) => Run {
-                        solved: false,
-                        reason: Some(format!("replay failed: {why}")),
-                        recheck_failure: true,
-                        seconds,
-                        ..Run::default()
-                    },
-                })
-                .map_err(|e| refused(&scenes[i].0.display().to_string(), e))
-            })
-            .collect()
-    });
-    bar.finish_and_clear();
-    let mut rows = Vec::new();
-    let c = COLUMNS;
-    let mut table = format!(
-        "{:<42} {:<11} {:>8} {:>9} {:>8} {:>6} {:>7} {:>7} {:>8}\n",
-        c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8]
-    );
-    let mut all_right = true;
-    let mut points = Vec::new();
-    let mut page_rows = Vec::new();
-    for (i, (path, scene)) in scenes.iter().enumerate() {
-        for &al in &algorithms {
-            let mut mine: Vec<Run> = Vec::new();
-            for (_, r) in jobs
-                .iter()
-                .zip(&mut runs)
-                .filter(|((j, a2, _), _)| *j == i && *a2 == al)
-            {
-                match std::mem::replace(r, Ok(Run::default())) {
-                    Ok(run) => mine.push(run),
-                    Err(e) => return Err(e),
-                }
-            }
-            // An infeasible scene is right when it ends without a plan.
-            let is_right = |r: &Run| {
-                if scene.feasible {
-                    r.solved
-                } else {
-                    !r.solved && !r.recheck_failure
-                }
-            };
-            let right = mine.iter().filter(|r| is_right(r)).count();
-            let file_name = path
-                .file_name()
-                .map_or(String::new(), |f| f.to_string_lossy().to_string());
-            points.extend(mine.iter().map(|r| RunPoint {
-                group: file_name.clone(),
-                series: format!("{al:?}").to_lowercase(),
-                seconds: r.seconds,
-                right: is_right(r),
-            }));
-            let failures = mine.iter().filter(|r| r.recheck_failure).count();
-            all_right &= right == mine.len();
-            let times: Vec<f64> = mine.iter().map(|r| r.seconds).collect();
-            let mut reasons: Vec<String> = mine.iter().filter_map(|r| r.reason.clone()).collect();
-            reasons.sort();
-            reasons.dedup();
-            let row = SceneRow {
-                path: path.display().to_string(),
-                domain: format!("{:?}", scene.domain).to_lowercase(),
-                no_plan_reasons: reasons,
-                algorithm: al,
-                feasible: scene.feasible,
-                runs: mine.len(),
-                solved: right,
-                recheck_failures: failures,
-                median_s: median(times.clone()),
-                max_s: times.iter().copied().fold(0.0, f64::max),
-                median_steps: median(
-                    mine.iter()
-                        .filter(|r| r.solved)
-                        .map(|r| r.steps as f64)
-                        .collect(),
-                ),
-                median_actions: mine.iter().any(|r| r.actions.is_some()).then(|| {
-                    median(
-                        mine.iter()
-                            .filter_map(|r| r.actions)
-                            .map(|n| n as f64)
-                            .collect(),
-                    )
-                }),
-                median_stream_calls: median(mine.iter().map(|r| r.evaluations as f64).collect()),
-            };
-            let solved: Vec<&Run> = mine.iter().filter(|r| r.solved).collect();
-            let actions: Vec<f64> = solved
-                .iter()
-                .filter_map(|r| r.actions)
-                .map(|n| n as f64)
-                .collect();
-            let cells = vec![
-                file_name.clone(),
-                format!("{al:?}").to_lowercase(),
-                format!("{}/{}", row.solved, row.runs),
-                format!("{:.3}", row.median_s),
-                format!("{:.3}", row.max_s),
-                median(solved.iter().map(|r| r.steps as f64).collect()).to_string(),
-                if actions.is_empty() {
-                    "-".to_string()
-                } else {
-                    median(actions.clone()).to_string()
+    let runs: Vec<Run> = match &a.shards.results {
+        Some(results) => {
+            let provenance = Provenance::new(settings(a, &dir));
+            shards::claim(
+                results,
+                &Manifest {
+                    provenance: provenance.clone(),
+                    ids: s.jobs.iter().map(|j| j.id.clone()).collect(),
                 },
-                median(mine.iter().map(|r| r.evaluations as f64).collect()).to_string(),
-                failures.to_string(),
-            ];
-            table.push_str(&format!(
-                "{:<42} {:<11} {:>8} {:>9} {:>8} {:>6} {:>7} {:>7} {:>8}\n",
-                cells[0],
-                cells[1],
-                cells[2],
-                cells[3],
-                cells[4],
-                cells[5],
-                cells[6],
-                cells[7],
-                cells[8]
-            ));
-            // The report links a scene to its seed-0 plan's view, when one was written.
-            let link = a.plans.as_ref().and_then(|dir| {
-                let view = dir.join(format!("{}.html", plan_file(&stems[i], al, 0)));
-                view.exists()
-                    .then(|| relative_link(a.page.report.as_deref(), &view))
+            )?;
+            let exe = std::env::current_exe().map_err(|e| CliError::read(Path::new("migu"), e))?;
+            let args = |id: &str| child_args(a, &dir, id);
+            let failed = |id: &str, ended: &str| {
+                let job = s.jobs.iter().find(|j| j.id == id).expect("a listed id");
+                let scene = &s.scenes[job.scene];
+                serde_json::to_value(Run {
+                    id: id.to_string(),
+                    scene: scene.0.display().to_string(),
+                    domain: format!("{:?}", scene.1.domain).to_lowercase(),
+                    feasible: scene.1.feasible,
+                    algorithm: name_of(job.algorithm),
+                    seed: job.seed,
+                    reason: Some(format!("the run's process ended: {ended}")),
+                    seconds: a.time_limit,
+                    ..Run::default()
+                })
+                .unwrap_or_default()
+            };
+            let children = Children {
+                exe,
+                args: &args,
+                failed: &failed,
+                limits: a.shards.limits(a.time_limit),
+            };
+            let todo: Vec<&&Job> = selected
+                .iter()
+                .filter(|j| !shards::has_record(results, &j.id))
+                .collect();
+            bar.set_length(todo.len() as u64);
+            let done: Vec<Result<(), CliError>> = pool.install(|| {
+                todo.par_iter()
+                    .map(|j| {
+                        let r = children.run(results, &j.id, &provenance);
+                        bar.inc(1);
+                        r
+                    })
+                    .collect()
             });
-            page_rows.push(Row {
-                cells,
-                link,
-                failed: right != mine.len(),
-            });
-            rows.push(row);
+            done.into_iter().collect::<Result<Vec<()>, CliError>>()?;
+            let (_, records) = shards::load(std::slice::from_ref(results), false)?;
+            let mine: Vec<&shards::RunRecord> = records
+                .iter()
+                .filter(|r| selected.iter().any(|j| j.id == r.id))
+                .collect();
+            runs_of(mine.into_iter(), results)?
         }
-    }
-    let report = serde_json::json!({ "scenes": rows });
-    a.report.report(&report, || table)?;
-    a.page.write(|| Report {
-        title: format!("migu suite {}", a.dir.display()),
-        meta: provenance(&format!(
+        None => {
+            let runs: Vec<Result<Run, CliError>> = pool.install(|| {
+                selected
+                    .par_iter()
+                    .map(|j| {
+                        let r = s.execute(a, j);
+                        bar.inc(1);
+                        r
+                    })
+                    .collect()
+            });
+            runs.into_iter().collect::<Result<_, _>>()?
+        }
+    };
+    bar.finish_and_clear();
+    let link = |scene: &str, al: &str| {
+        let dir = a.plans.as_ref()?;
+        let i = s
+            .scenes
+            .iter()
+            .position(|(p, _)| p.display().to_string() == scene)?;
+        let view = dir.join(format!("{}-{al}-s0.html", s.stems[i]));
+        view.exists()
+            .then(|| relative_link(a.page.report.as_deref(), &view))
+    };
+    finish(
+        runs,
+        &a.report,
+        &a.page,
+        format!("migu suite {}", s.dir.display()),
+        provenance(&format!(
             "{} seeds per scene · time limit {} s · {} jobs · base sampler {:?}",
             a.seeds, a.time_limit, a.jobs, a.base_sampler
         )),
-        group_name: "scene".into(),
-        runs: points,
-        curves: Curves::BySeries,
-        tables: vec![Table {
-            caption: "Scenes".into(),
-            header: COLUMNS.map(String::from).to_vec(),
-            rows: page_rows,
-        }],
-    })?;
-    Ok(if all_right {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::from(NO_RESULT)
-    })
+        &link,
+        serde_json::json!({}),
+    )
+}
+
+/// The suite runs the records hold.
+fn runs_of<'a>(
+    records: impl Iterator<Item = &'a shards::RunRecord>,
+    dir: &Path,
+) -> Result<Vec<Run>, CliError> {
+    records
+        .map(|r| {
+            serde_json::from_value::<Run>(r.result.clone()).map_err(|e| {
+                CliError::invalid(
+                    shards::record_file(dir, &r.id).display(),
+                    format!("result: {e}"),
+                )
+            })
+        })
+        .collect()
+}
+
+/// Runs `migu suite merge`.
+fn merge(m: &MergeArgs) -> Result<ExitCode, CliError> {
+    let (manifest, records) = shards::load(&m.dirs, true)?;
+    let runs = runs_of(records.iter(), &m.dirs[0])?;
+    let hosts: std::collections::BTreeSet<&str> = records.iter().map(|r| r.host.as_str()).collect();
+    let settings = &manifest.provenance.settings;
+    finish(
+        runs,
+        &m.report,
+        &m.page,
+        format!("migu suite {}", settings["dir"].as_str().unwrap_or("")),
+        provenance(&format!(
+            "merged from {} folders, {} runs on {} hosts · revision {} · settings {}",
+            m.dirs.len(),
+            records.len(),
+            hosts.len(),
+            manifest.provenance.revision,
+            settings
+        )),
+        &|_, _| None,
+        serde_json::json!({ "provenance": manifest.provenance }),
+    )
 }
