@@ -249,3 +249,49 @@ fn runs_past_their_limits_are_recorded_as_such() {
         assert!(rec["host"].is_string() && rec["started"].is_number());
     }
 }
+
+#[test]
+fn pddl_bench_shards_merge_into_the_single_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let bench = format!("{}/domains/classical", env!("CARGO_MANIFEST_DIR"));
+    let ids = ok(&migu(&["pddl", "bench", &bench, "--list"]));
+    assert!(ids.lines().any(|l| l == "porters/p02.pddl"), "{ids}");
+    let problems = |json: &str| -> Vec<Value> {
+        let v: Value = serde_json::from_str(json).unwrap();
+        v["problems"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| {
+                let mut r = r.clone();
+                r.as_object_mut().unwrap().remove("time_s");
+                r
+            })
+            .collect()
+    };
+    let single = problems(&ok(&migu(&[
+        "pddl",
+        "bench",
+        &bench,
+        "--time-limit",
+        "20",
+        "--json",
+    ])));
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    for (shard, d) in [("1/2", &a), ("2/2", &b)] {
+        ok(&migu(&[
+            "pddl",
+            "bench",
+            &bench,
+            "--time-limit",
+            "20",
+            "--shard",
+            shard,
+            "--results",
+            p(d),
+        ]));
+    }
+    let merged = problems(&ok(&migu(&["suite", "merge", p(&a), p(&b), "--json"])));
+    assert_eq!(merged, single);
+    assert_eq!(merged.len(), ids.lines().count());
+}

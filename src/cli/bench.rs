@@ -3,8 +3,9 @@
 
 use super::CliError;
 use super::contract::{self, NO_RESULT};
-use super::output::{PageArgs, ReportArgs, provenance};
+use super::output::{PageArgs, ReportArgs, emit, provenance};
 use super::pddl::{domain_for, load_domain, load_problem};
+use super::shards::{self, Children, Manifest, Provenance, ShardArgs};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use migu::view::report::{self as page, Curves, Row, RunPoint, Table};
@@ -13,6 +14,7 @@ use migu_pddl::plan::parse_plan;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::BTreeMap;
+use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode, Stdio};
 use std::time::{Duration, Instant};
@@ -35,9 +37,11 @@ pub struct BenchArgs {
     report: ReportArgs,
     #[command(flatten)]
     page: PageArgs,
+    #[command(flatten)]
+    shards: ShardArgs,
 }
 
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
 struct ProblemResult {
     domain: String,
     problem: String,
@@ -63,7 +67,7 @@ struct DomainSummary {
 
 #[derive(Debug, Serialize)]
 struct Report {
-    search: Algorithm,
+    search: serde_json::Value,
     time_limit_s: f64,
     domains: BTreeMap<String, DomainSummary>,
     problems: Vec<ProblemResult>,
@@ -152,11 +156,7 @@ fn run_one(
         expansions: None,
         message: None,
     };
-    let search = match args.search {
-        Algorithm::Lama => "lama",
-        Algorithm::LazyFf => "lazy-ff",
-        Algorithm::Astar => "astar",
-    };
+    let search = search_name(args.search);
     let start = Instant::now();
     // The child's JSON report goes to a file: a pipe left unread while it runs could fill.
     let report = match std::fs::File::create(&stats_path) {
@@ -269,13 +269,49 @@ pub fn run_bench(args: &BenchArgs) -> Result<ExitCode, CliError> {
             "no problems found (expected domain.pddl beside problem files)",
         ));
     }
+    let id_of = |(label, _, p): &(String, PathBuf, PathBuf)| {
+        format!(
+            "{label}/{}",
+            p.file_name()
+                .map_or(String::new(), |n| n.to_string_lossy().into_owned())
+        )
+    };
+    let ids: Vec<String> = problems.iter().map(id_of).collect();
+    let selected: Vec<usize> = (0..problems.len())
+        .filter(|&k| args.shards.shard.is_none_or(|sh| sh.holds(&ids[k])))
+        .collect();
+    if args.shards.list {
+        emit(
+            &selected
+                .iter()
+                .map(|&k| format!("{}\n", ids[k]))
+                .collect::<String>(),
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
     let exe = std::env::current_exe().map_err(|e| CliError::read(Path::new("migu"), e))?;
     let tmp = std::env::temp_dir().join(format!("migu-bench-{}", std::process::id()));
     std::fs::create_dir_all(&tmp).map_err(|e| CliError::Output {
         path: tmp.display().to_string(),
         message: e.to_string(),
     })?;
-    let bar = ProgressBar::new(problems.len() as u64);
+    let one = |k: usize| {
+        let (label, d, p) = &problems[k];
+        run_one(&exe, args, label, d, p, &tmp)
+    };
+    if let Some(id) = &args.shards.run_id {
+        let k = ids.iter().position(|x| x == id).ok_or_else(|| {
+            CliError::invalid(
+                "--run-id",
+                format!("`{id}` is not a problem of this benchmark (see --list)"),
+            )
+        })?;
+        let r = one(k);
+        let _ = std::fs::remove_dir_all(&tmp);
+        emit(&format!("{}\n", serde_json::to_string(&r)?));
+        return Ok(ExitCode::SUCCESS);
+    }
+    let bar = ProgressBar::new(selected.len() as u64);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} {elapsed} {msg}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
@@ -283,20 +319,140 @@ pub fn run_bench(args: &BenchArgs) -> Result<ExitCode, CliError> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.jobs)
         .build()?;
-    let results: Vec<ProblemResult> = pool.install(|| {
-        problems
-            .par_iter()
-            .map(|(label, d, p)| {
-                let r = run_one(&exe, args, label, d, p, &tmp);
-                bar.set_message(format!("{label}/{}", r.problem));
-                bar.inc(1);
-                r
-            })
-            .collect()
-    });
+    let results: Vec<ProblemResult> = match &args.shards.results {
+        None => pool.install(|| {
+            selected
+                .par_iter()
+                .map(|&k| {
+                    let r = one(k);
+                    bar.set_message(ids[k].clone());
+                    bar.inc(1);
+                    r
+                })
+                .collect()
+        }),
+        Some(dir) => {
+            let search = search_name(args.search);
+            let provenance = Provenance::new(serde_json::json!({
+                "command": PDDL_BENCH,
+                "dir": args.dir.display().to_string(),
+                "search": search,
+                "time_limit": args.time_limit,
+            }));
+            let manifest = Manifest {
+                provenance,
+                ids: ids.clone(),
+            };
+            let child = |id: &str| -> Vec<OsString> {
+                let mut v: Vec<OsString> = vec![
+                    "pddl".into(),
+                    "bench".into(),
+                    args.dir.clone().into_os_string(),
+                ];
+                for (flag, value) in [
+                    ("--search", search.to_string()),
+                    ("--time-limit", args.time_limit.to_string()),
+                    ("--run-id", id.to_string()),
+                ] {
+                    v.push(flag.into());
+                    v.push(value.into());
+                }
+                v
+            };
+            let failed = |id: &str, ended: &str| {
+                let k = ids.iter().position(|x| x == id).unwrap_or(0);
+                let (label, _, p) = &problems[k];
+                serde_json::to_value(ProblemResult {
+                    domain: label.clone(),
+                    problem: p
+                        .file_name()
+                        .map_or(String::new(), |n| n.to_string_lossy().into_owned()),
+                    status: ended.to_string(),
+                    solved: false,
+                    valid: false,
+                    time_s: args.time_limit,
+                    cost: None,
+                    length: None,
+                    expansions: None,
+                    message: Some(format!("the run's process ended: {ended}")),
+                })
+                .unwrap_or_default()
+            };
+            let children = Children {
+                exe: exe.clone(),
+                args: &child,
+                failed: &failed,
+                limits: args.shards.limits(args.time_limit),
+            };
+            let wanted: Vec<&str> = selected.iter().map(|&k| ids[k].as_str()).collect();
+            let records = shards::run_missing(dir, &manifest, &wanted, &children, &pool, &bar)?;
+            shards::results_of(records.iter(), dir)?
+        }
+    };
     bar.finish_and_clear();
     let _ = std::fs::remove_dir_all(&tmp);
+    finish(
+        results,
+        &args.report,
+        &args.page,
+        format!("migu pddl bench {}", args.dir.display()),
+        provenance(&format!(
+            "search {:?} · time limit {} s per problem · {} jobs",
+            args.search, args.time_limit, args.jobs
+        )),
+        serde_json::to_value(args.search)?,
+        args.time_limit,
+    )
+}
 
+/// The settings' name of the benchmark in a results manifest.
+pub const PDDL_BENCH: &str = "pddl-bench";
+
+fn search_name(a: Algorithm) -> &'static str {
+    match a {
+        Algorithm::Lama => "lama",
+        Algorithm::LazyFf => "lazy-ff",
+        Algorithm::Astar => "astar",
+    }
+}
+
+/// `migu suite merge` of a PDDL benchmark's results folders.
+pub fn merged(
+    dirs: &[PathBuf],
+    manifest: &Manifest,
+    records: &[shards::RunRecord],
+    report: &ReportArgs,
+    page: &PageArgs,
+) -> Result<ExitCode, CliError> {
+    let results = shards::results_of(records.iter(), &dirs[0])?;
+    let settings = &manifest.provenance.settings;
+    finish(
+        results,
+        report,
+        page,
+        format!("migu pddl bench {}", settings["dir"].as_str().unwrap_or("")),
+        provenance(&format!(
+            "merged from {} folders · revision {} · settings {settings}",
+            dirs.len(),
+            manifest.provenance.revision
+        )),
+        settings["search"].clone(),
+        settings["time_limit"].as_f64().unwrap_or(f64::NAN),
+    )
+}
+
+/// Tabulates the problems' results by domain: the table (or JSON) and the report page;
+/// exit 1 when a plan is invalid.
+fn finish(
+    results: Vec<ProblemResult>,
+    report: &ReportArgs,
+    page_args: &PageArgs,
+    title: String,
+    meta: String,
+    search: serde_json::Value,
+    time_limit: f64,
+) -> Result<ExitCode, CliError> {
+    let series = search.as_str().unwrap_or("search").to_string();
     let mut domains: BTreeMap<String, DomainSummary> = BTreeMap::new();
     for label in results
         .iter()
@@ -356,18 +512,15 @@ pub fn run_bench(args: &BenchArgs) -> Result<ExitCode, CliError> {
             r.message.as_deref().unwrap_or("")
         );
     }
-    args.page.write(|| page::Report {
-        title: format!("migu pddl bench {}", args.dir.display()),
-        meta: provenance(&format!(
-            "search {:?} · time limit {} s per problem · {} jobs",
-            args.search, args.time_limit, args.jobs
-        )),
+    page_args.write(|| page::Report {
+        title,
+        meta,
         group_name: "domain".into(),
         runs: results
             .iter()
             .map(|r| RunPoint {
                 group: r.domain.clone(),
-                series: format!("{:?}", args.search).to_lowercase(),
+                series: series.clone(),
                 seconds: r.time_s,
                 right: r.valid,
             })
@@ -404,13 +557,13 @@ pub fn run_bench(args: &BenchArgs) -> Result<ExitCode, CliError> {
                 .collect(),
         }],
     })?;
-    let report = Report {
-        search: args.search,
-        time_limit_s: args.time_limit,
+    let out = Report {
+        search,
+        time_limit_s: time_limit,
         domains,
         problems: results,
     };
-    args.report.report(&report, || table)?;
+    report.report(&out, || table)?;
     Ok(if invalid > 0 {
         ExitCode::from(NO_RESULT)
     } else {

@@ -455,3 +455,48 @@ pub fn load(dirs: &[PathBuf], complete: bool) -> Result<(Manifest, Vec<RunRecord
         .collect();
     Ok((manifest, ordered))
 }
+
+/// The command results the records hold, as `T`; errors name the record's file.
+pub fn results_of<'a, T: serde::de::DeserializeOwned>(
+    records: impl Iterator<Item = &'a RunRecord>,
+    dir: &Path,
+) -> Result<Vec<T>, CliError> {
+    records
+        .map(|r| {
+            serde_json::from_value::<T>(r.result.clone()).map_err(|e| {
+                CliError::invalid(record_file(dir, &r.id).display(), format!("result: {e}"))
+            })
+        })
+        .collect()
+}
+
+/// Runs, each in its own child, the `selected` runs without a record in `dir` (`jobs` at
+/// once), then gives the records of all `selected` runs in their order.
+pub fn run_missing(
+    dir: &Path,
+    manifest: &Manifest,
+    selected: &[&str],
+    children: &Children,
+    jobs: &rayon::ThreadPool,
+    bar: &indicatif::ProgressBar,
+) -> Result<Vec<RunRecord>, CliError> {
+    use rayon::prelude::*;
+    claim(dir, manifest)?;
+    let todo: Vec<&&str> = selected.iter().filter(|id| !has_record(dir, id)).collect();
+    bar.set_length(todo.len() as u64);
+    let done: Vec<Result<(), CliError>> = jobs.install(|| {
+        todo.par_iter()
+            .map(|id| {
+                let r = children.run(dir, id, &manifest.provenance);
+                bar.inc(1);
+                r
+            })
+            .collect()
+    });
+    done.into_iter().collect::<Result<Vec<()>, CliError>>()?;
+    let (_, records) = load(std::slice::from_ref(&dir.to_path_buf()), false)?;
+    Ok(selected
+        .iter()
+        .filter_map(|id| records.iter().find(|r| r.id == *id).cloned())
+        .collect())
+}

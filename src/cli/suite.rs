@@ -35,8 +35,9 @@ pub struct SuiteCli {
 
 #[derive(Debug, Subcommand)]
 enum SuiteCommand {
-    /// Merges the results folders of a suite's shards (`--results`) into the table one run
-    /// on one machine prints: refuses duplicates, missing runs and mixed provenance.
+    /// Merges the results folders of the shards (`--results`) of a suite or a `pddl bench`
+    /// into the table one run on one machine prints: refuses duplicates, missing runs and
+    /// mixed provenance.
     Merge(MergeArgs),
 }
 
@@ -477,14 +478,10 @@ fn suite(a: &SuiteArgs) -> Result<ExitCode, CliError> {
         .build()?;
     let runs: Vec<Run> = match &a.shards.results {
         Some(results) => {
-            let provenance = Provenance::new(settings(a, &dir));
-            shards::claim(
-                results,
-                &Manifest {
-                    provenance: provenance.clone(),
-                    ids: s.jobs.iter().map(|j| j.id.clone()).collect(),
-                },
-            )?;
+            let manifest = Manifest {
+                provenance: Provenance::new(settings(a, &dir)),
+                ids: s.jobs.iter().map(|j| j.id.clone()).collect(),
+            };
             let exe = std::env::current_exe().map_err(|e| CliError::read(Path::new("migu"), e))?;
             let args = |id: &str| child_args(a, &dir, id);
             let failed = |id: &str, ended: &str| {
@@ -509,27 +506,9 @@ fn suite(a: &SuiteArgs) -> Result<ExitCode, CliError> {
                 failed: &failed,
                 limits: a.shards.limits(a.time_limit),
             };
-            let todo: Vec<&&Job> = selected
-                .iter()
-                .filter(|j| !shards::has_record(results, &j.id))
-                .collect();
-            bar.set_length(todo.len() as u64);
-            let done: Vec<Result<(), CliError>> = pool.install(|| {
-                todo.par_iter()
-                    .map(|j| {
-                        let r = children.run(results, &j.id, &provenance);
-                        bar.inc(1);
-                        r
-                    })
-                    .collect()
-            });
-            done.into_iter().collect::<Result<Vec<()>, CliError>>()?;
-            let (_, records) = shards::load(std::slice::from_ref(results), false)?;
-            let mine: Vec<&shards::RunRecord> = records
-                .iter()
-                .filter(|r| selected.iter().any(|j| j.id == r.id))
-                .collect();
-            runs_of(mine.into_iter(), results)?
+            let ids: Vec<&str> = selected.iter().map(|j| j.id.as_str()).collect();
+            let records = shards::run_missing(results, &manifest, &ids, &children, &pool, &bar)?;
+            shards::results_of(records.iter(), results)?
         }
         None => {
             let runs: Vec<Result<Run, CliError>> = pool.install(|| {
@@ -570,27 +549,13 @@ fn suite(a: &SuiteArgs) -> Result<ExitCode, CliError> {
     )
 }
 
-/// The suite runs the records hold.
-fn runs_of<'a>(
-    records: impl Iterator<Item = &'a shards::RunRecord>,
-    dir: &Path,
-) -> Result<Vec<Run>, CliError> {
-    records
-        .map(|r| {
-            serde_json::from_value::<Run>(r.result.clone()).map_err(|e| {
-                CliError::invalid(
-                    shards::record_file(dir, &r.id).display(),
-                    format!("result: {e}"),
-                )
-            })
-        })
-        .collect()
-}
-
 /// Runs `migu suite merge`.
 fn merge(m: &MergeArgs) -> Result<ExitCode, CliError> {
     let (manifest, records) = shards::load(&m.dirs, true)?;
-    let runs = runs_of(records.iter(), &m.dirs[0])?;
+    if manifest.provenance.settings["command"] == super::bench::PDDL_BENCH {
+        return super::bench::merged(&m.dirs, &manifest, &records, &m.report, &m.page);
+    }
+    let runs = shards::results_of(records.iter(), &m.dirs[0])?;
     let hosts: std::collections::BTreeSet<&str> = records.iter().map(|r| r.host.as_str()).collect();
     let settings = &manifest.provenance.settings;
     finish(
