@@ -295,3 +295,48 @@ fn pddl_bench_shards_merge_into_the_single_run() {
     assert_eq!(merged, single);
     assert_eq!(merged.len(), ids.lines().count());
 }
+
+#[test]
+fn motionbenchmaker_shards_merge_into_the_single_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("mbm.json");
+    // Two tiny problems of one joint: free, and a goal beyond the joint's limit (invalid).
+    let problems = serde_json::json!({
+        "robot": "fetch", "joints": ["shoulder_pan_joint"],
+        "problems": {"one": [
+            {"start": [0.0], "goals": [[0.3]], "valid": true},
+            {"start": [0.1], "goals": [[-0.4]], "valid": true},
+            {"start": [0.0], "goals": [[0.5]], "valid": false}
+        ]}
+    });
+    std::fs::write(&file, problems.to_string()).unwrap();
+    let rows = |json: &str| -> Vec<Value> {
+        let v: Value = serde_json::from_str(json).unwrap();
+        let mut rows: Vec<Value> = v["problems"].as_array().unwrap().clone();
+        for r in &mut rows {
+            r.as_object_mut().unwrap().remove("time_ms");
+        }
+        rows
+    };
+    let ids = ok(&migu(&["bench", "mbm", p(&file), "--list"]));
+    assert_eq!(ids.lines().collect::<Vec<_>>(), ["one/0", "one/1", "one/2"]);
+    let single = rows(&ok(&migu(&["bench", "mbm", p(&file), "--json"])));
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    for (shard, d) in [("1/2", &a), ("2/2", &b)] {
+        ok(&migu(&[
+            "bench",
+            "mbm",
+            p(&file),
+            "--shard",
+            shard,
+            "--results",
+            p(d),
+        ]));
+    }
+    let mut merged = rows(&ok(&migu(&["suite", "merge", p(&a), p(&b), "--json"])));
+    merged.sort_by_key(|r| r["index"].as_u64());
+    assert_eq!(
+        merged, single,
+        "the same problems, outcomes, paths and work"
+    );
+}

@@ -431,11 +431,7 @@ pub fn merged(
         report,
         page,
         format!("migu pddl bench {}", settings["dir"].as_str().unwrap_or("")),
-        provenance(&format!(
-            "merged from {} folders · revision {} · settings {settings}",
-            dirs.len(),
-            manifest.provenance.revision
-        )),
+        shards::merged_line(dirs.len(), manifest),
         settings["search"].clone(),
         settings["time_limit"].as_f64().unwrap_or(f64::NAN),
     )

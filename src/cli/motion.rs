@@ -3,7 +3,8 @@
 
 use super::CliError;
 use super::contract::{self, NO_RESULT};
-use super::output::{PageArgs, ReportArgs, provenance};
+use super::output::{PageArgs, ReportArgs, emit, provenance};
+use super::shards::{self, Children, Manifest, Provenance, ShardArgs};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use migu::view::report::{Curves, Report, Row, RunPoint, Table};
@@ -135,19 +136,21 @@ pub struct MbmArgs {
     report: ReportArgs,
     #[command(flatten)]
     page: PageArgs,
+    #[command(flatten)]
+    shards: ShardArgs,
 }
 
-#[derive(Debug, Serialize)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
 struct ProblemRow {
     set: String,
     index: usize,
     valid: bool,
     solved: bool,
     time_ms: f64,
-    #[serde(skip)]
     length: f64,
-    #[serde(skip)]
     recheck_failed: bool,
+    /// The checker's work: configurations, sphere tests, exact queries, inscribed contacts.
+    work: [u64; 4],
 }
 
 #[derive(Debug, Serialize)]
@@ -189,11 +192,128 @@ pub fn bench_mbm(a: &MbmArgs) -> Result<ExitCode, CliError> {
             ),
         ));
     }
-    let bar = ProgressBar::new(problems.len() as u64);
+    let ids: Vec<String> = problems
+        .iter()
+        .map(|p| format!("{}/{}", p.set, p.index))
+        .collect();
+    let selected: Vec<usize> = (0..problems.len())
+        .filter(|&k| a.shards.shard.is_none_or(|sh| sh.holds(&ids[k])))
+        .collect();
+    if a.shards.list {
+        emit(
+            &selected
+                .iter()
+                .map(|&k| format!("{}\n", ids[k]))
+                .collect::<String>(),
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
+    let bar = ProgressBar::new(selected.len() as u64);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} {msg}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
+    if let Some(id) = &a.shards.run_id {
+        let k = ids.iter().position(|x| x == id).ok_or_else(|| {
+            CliError::invalid(
+                "--run-id",
+                format!("`{id}` is not a problem of this file (see --list)"),
+            )
+        })?;
+        let row = solve(a, &robot, problems[k], &bar)?;
+        emit(&format!("{}\n", serde_json::to_string(&row)?));
+        return Ok(ExitCode::SUCCESS);
+    }
+    let rows: Vec<ProblemRow> = match &a.shards.results {
+        None => {
+            let mut rows = Vec::new();
+            for &k in &selected {
+                bar.set_message(ids[k].clone());
+                rows.push(solve(a, &robot, problems[k], &bar)?);
+                bar.inc(1);
+            }
+            rows
+        }
+        Some(dir) => {
+            let manifest = Manifest {
+                provenance: Provenance::new(serde_json::json!({
+                    "command": BENCH_MBM,
+                    "file": a.file.display().to_string(),
+                    "set": a.set,
+                    "seed": a.seed,
+                    "time_limit": a.time_limit,
+                    "search_stride": a.search_stride,
+                })),
+                ids: ids.clone(),
+            };
+            let child = |id: &str| -> Vec<std::ffi::OsString> {
+                let mut v: Vec<std::ffi::OsString> = vec![
+                    "bench".into(),
+                    "mbm".into(),
+                    a.file.clone().into_os_string(),
+                ];
+                let mut pairs = vec![
+                    ("--seed", a.seed.to_string()),
+                    ("--time-limit", a.time_limit.to_string()),
+                    ("--search-stride", a.search_stride.to_string()),
+                    ("--run-id", id.to_string()),
+                ];
+                if let Some(set) = &a.set {
+                    pairs.push(("--set", set.clone()));
+                }
+                for (flag, value) in pairs {
+                    v.push(flag.into());
+                    v.push(value.into());
+                }
+                v
+            };
+            let failed = |id: &str, ended: &str| {
+                let (set, index) = id.rsplit_once('/').unwrap_or((id, "0"));
+                serde_json::json!({
+                    "set": set, "index": index.parse::<usize>().unwrap_or(0), "valid": true,
+                    "solved": false, "time_ms": a.time_limit * 1e3, "length": 0.0,
+                    "recheck_failed": false, "work": [0, 0, 0, 0], "ended": ended,
+                })
+            };
+            let exe = std::env::current_exe()
+                .map_err(|e| CliError::read(std::path::Path::new("migu"), e))?;
+            let children = Children {
+                exe,
+                args: &child,
+                failed: &failed,
+                limits: a.shards.limits(a.time_limit),
+            };
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
+            let wanted: Vec<&str> = selected.iter().map(|&k| ids[k].as_str()).collect();
+            let records = shards::run_missing(dir, &manifest, &wanted, &children, &pool, &bar)?;
+            shards::results_of(records.iter(), dir)?
+        }
+    };
+    bar.finish_and_clear();
+    finish_mbm(
+        rows,
+        &a.report,
+        &a.page,
+        format!("migu bench mbm {}", a.file.display()),
+        provenance(&format!(
+            "seed {} · time limit {} s per problem · search stride {}",
+            a.seed, a.time_limit, a.search_stride
+        )),
+        a.time_limit,
+    )
+}
+
+/// The settings' name of the MotionBenchMaker benchmark in a results manifest.
+pub const BENCH_MBM: &str = "bench-mbm";
+
+/// Solves one MotionBenchMaker problem (when it is valid under the model) and re-checks the
+/// path.
+fn solve(
+    a: &MbmArgs,
+    robot: &Robot,
+    p: &mbm::MbmProblem,
+    bar: &ProgressBar,
+) -> Result<ProblemRow, CliError> {
     let opts = RrtOptions {
         seed: a.seed,
         time_limit: Some(Duration::from_secs_f64(a.time_limit)),
@@ -201,61 +321,96 @@ pub fn bench_mbm(a: &MbmArgs) -> Result<ExitCode, CliError> {
         ..RrtOptions::default()
     };
     let group = "arm_with_torso";
-    let mut rows = Vec::new();
-    let mut stats = migu_tamp::collision::CheckStats::default();
-    for p in &problems {
-        bar.set_message(format!("{} {}", p.set, p.index));
-        let mut checker = Checker::new(&robot, &p.scene, group)?;
-        let valid =
-            p.valid && checker.is_valid(&p.start) && p.goals.iter().any(|g| checker.is_valid(g));
-        let mut row = ProblemRow {
-            set: p.set.clone(),
-            index: p.index,
-            valid,
-            solved: false,
-            time_ms: 0.0,
-            length: 0.0,
-            recheck_failed: false,
-        };
-        if valid {
-            let t0 = std::time::Instant::now();
-            let result = rrt_connect(&mut checker, &p.start, &p.goals, &opts);
-            row.time_ms = t0.elapsed().as_secs_f64() * 1e3;
-            if let Ok((path, _, _)) = result {
-                let path = migu_tamp::motion::shortcut(&mut checker, path, &opts);
-                let mut re = Rechecker::new(&robot, &p.scene, group)?;
-                if let Some(why) = re.check_path(&path, opts.recheck_resolution) {
-                    bar.suspend(|| {
-                        eprintln!(
-                            "warning: {} {}: the path failed the re-check: {why}",
-                            p.set, p.index
-                        )
-                    });
-                    row.recheck_failed = true;
-                }
-                row.solved = row.time_ms <= a.time_limit * 1e3 && !row.recheck_failed;
-                row.length = path
-                    .windows(2)
-                    .map(|w| {
-                        w[0].iter()
-                            .zip(&w[1])
-                            .map(|(x, y)| (x - y) * (x - y))
-                            .sum::<f64>()
-                            .sqrt()
-                    })
-                    .sum();
-            } else if let Err(PlanFailure::InvalidStart(_) | PlanFailure::InvalidGoal(_)) = result {
-                row.valid = false;
+    let mut checker = Checker::new(robot, &p.scene, group)?;
+    let valid =
+        p.valid && checker.is_valid(&p.start) && p.goals.iter().any(|g| checker.is_valid(g));
+    let mut row = ProblemRow {
+        set: p.set.clone(),
+        index: p.index,
+        valid,
+        solved: false,
+        time_ms: 0.0,
+        length: 0.0,
+        recheck_failed: false,
+        work: [0; 4],
+    };
+    if valid {
+        let t0 = std::time::Instant::now();
+        let result = rrt_connect(&mut checker, &p.start, &p.goals, &opts);
+        row.time_ms = t0.elapsed().as_secs_f64() * 1e3;
+        if let Ok((path, _, _)) = result {
+            let path = migu_tamp::motion::shortcut(&mut checker, path, &opts);
+            let mut re = Rechecker::new(robot, &p.scene, group)?;
+            if let Some(why) = re.check_path(&path, opts.recheck_resolution) {
+                bar.suspend(|| {
+                    eprintln!(
+                        "warning: {} {}: the path failed the re-check: {why}",
+                        p.set, p.index
+                    )
+                });
+                row.recheck_failed = true;
             }
+            row.solved = row.time_ms <= a.time_limit * 1e3 && !row.recheck_failed;
+            row.length = path
+                .windows(2)
+                .map(|w| {
+                    w[0].iter()
+                        .zip(&w[1])
+                        .map(|(x, y)| (x - y) * (x - y))
+                        .sum::<f64>()
+                        .sqrt()
+                })
+                .sum();
+        } else if let Err(PlanFailure::InvalidStart(_) | PlanFailure::InvalidGoal(_)) = result {
+            row.valid = false;
         }
-        stats.configurations += checker.stats.configurations;
-        stats.sphere_tests += checker.stats.sphere_tests;
-        stats.exact_tests += checker.stats.exact_tests;
-        stats.inner_contacts += checker.stats.inner_contacts;
-        rows.push(row);
-        bar.inc(1);
     }
-    bar.finish_and_clear();
+    let st = &checker.stats;
+    row.work = [
+        st.configurations,
+        st.sphere_tests,
+        st.exact_tests,
+        st.inner_contacts,
+    ];
+    Ok(row)
+}
+
+/// `migu suite merge` of a MotionBenchMaker benchmark's results folders.
+pub fn merged(
+    dirs: &[PathBuf],
+    manifest: &Manifest,
+    records: &[shards::RunRecord],
+    report: &ReportArgs,
+    page: &PageArgs,
+) -> Result<ExitCode, CliError> {
+    let rows = shards::results_of(records.iter(), &dirs[0])?;
+    let settings = &manifest.provenance.settings;
+    finish_mbm(
+        rows,
+        report,
+        page,
+        format!("migu bench mbm {}", settings["file"].as_str().unwrap_or("")),
+        shards::merged_line(dirs.len(), manifest),
+        settings["time_limit"].as_f64().unwrap_or(f64::NAN),
+    )
+}
+
+/// Tabulates the problems by set: the table (or JSON) and the report page; exit 1 when a
+/// problem valid under the model is unsolved.
+fn finish_mbm(
+    rows: Vec<ProblemRow>,
+    report: &ReportArgs,
+    page: &PageArgs,
+    title: String,
+    meta: String,
+    time_limit: f64,
+) -> Result<ExitCode, CliError> {
+    let mut stats = [0u64; 4];
+    for r in &rows {
+        for (s, w) in stats.iter_mut().zip(r.work) {
+            *s += w;
+        }
+    }
     let mut sets: BTreeMap<String, SetRow> = BTreeMap::new();
     let names: Vec<String> = rows
         .iter()
@@ -316,15 +471,12 @@ pub fn bench_mbm(a: &MbmArgs) -> Result<ExitCode, CliError> {
     }
     table += &format!(
         "work: {} configurations checked, {} sphere tests, {} exact queries, {} contacts proved by inscribed spheres\n",
-        stats.configurations, stats.sphere_tests, stats.exact_tests, stats.inner_contacts
+        stats[0], stats[1], stats[2], stats[3]
     );
     let unsolved = rows.iter().filter(|r| r.valid && !r.solved).count();
-    a.page.write(|| Report {
-        title: format!("migu bench mbm {}", a.file.display()),
-        meta: provenance(&format!(
-            "seed {} · time limit {} s per problem · search stride {}",
-            a.seed, a.time_limit, a.search_stride
-        )),
+    page.write(|| Report {
+        title,
+        meta,
         group_name: "set".into(),
         // Problems invalid under the model are not expected to be solved: left out.
         runs: rows
@@ -355,13 +507,13 @@ pub fn bench_mbm(a: &MbmArgs) -> Result<ExitCode, CliError> {
             rows: page_rows,
         }],
     })?;
-    let report = serde_json::json!({ "sets": sets, "problems": rows });
-    a.report.report(&report, || table)?;
+    let json = serde_json::json!({ "sets": sets, "problems": rows });
+    report.report(&json, || table)?;
     // Every problem valid under the model should be solved within the limit.
     Ok(match unsolved {
         0 => ExitCode::SUCCESS,
         n => {
-            eprintln!("{n} valid problems unsolved within {} s", a.time_limit);
+            eprintln!("{n} valid problems unsolved within {time_limit} s");
             ExitCode::from(NO_RESULT)
         }
     })

@@ -500,3 +500,11 @@ pub fn run_missing(
         .filter_map(|id| records.iter().find(|r| r.id == *id).cloned())
         .collect())
 }
+
+/// The provenance line of a merged report: how many folders, the revision, the settings.
+pub fn merged_line(folders: usize, manifest: &Manifest) -> String {
+    super::output::provenance(&format!(
+        "merged from {folders} folders · revision {} · settings {}",
+        manifest.provenance.revision, manifest.provenance.settings
+    ))
+}

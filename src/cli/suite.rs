@@ -552,8 +552,12 @@ fn suite(a: &SuiteArgs) -> Result<ExitCode, CliError> {
 /// Runs `migu suite merge`.
 fn merge(m: &MergeArgs) -> Result<ExitCode, CliError> {
     let (manifest, records) = shards::load(&m.dirs, true)?;
-    if manifest.provenance.settings["command"] == super::bench::PDDL_BENCH {
+    let command = &manifest.provenance.settings["command"];
+    if command == super::bench::PDDL_BENCH {
         return super::bench::merged(&m.dirs, &manifest, &records, &m.report, &m.page);
+    }
+    if command == super::motion::BENCH_MBM {
+        return super::motion::merged(&m.dirs, &manifest, &records, &m.report, &m.page);
     }
     let runs = shards::results_of(records.iter(), &m.dirs[0])?;
     let hosts: std::collections::BTreeSet<&str> = records.iter().map(|r| r.host.as_str()).collect();
