@@ -340,3 +340,47 @@ fn motionbenchmaker_shards_merge_into_the_single_run() {
         "the same problems, outcomes, paths and work"
     );
 }
+
+#[test]
+fn end_to_end_shards_merge_into_the_single_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let tasks = format!(
+        "{}/domains/e2e/tabletop_bottles",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let ids = ok(&migu(&["bench", "e2e", &tasks, "--list"]));
+    assert_eq!(ids.lines().collect::<Vec<_>>(), ["r1", "r2", "r3"]);
+    let runs = |json: &str| -> (Value, Vec<String>) {
+        let v: Value = serde_json::from_str(json).unwrap();
+        let mut rs: Vec<String> = v["runs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| {
+                let mut r = r.clone();
+                r.as_object_mut().unwrap().remove("seconds");
+                r.to_string()
+            })
+            .collect();
+        rs.sort();
+        (v["variants"].clone(), rs)
+    };
+    let single = runs(&ok(&migu(&["bench", "e2e", &tasks, "--json"])));
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    for (shard, d) in [("1/2", &a), ("2/2", &b)] {
+        ok(&migu(&[
+            "bench",
+            "e2e",
+            &tasks,
+            "--shard",
+            shard,
+            "--results",
+            p(d),
+        ]));
+    }
+    let merged = runs(&ok(&migu(&["suite", "merge", p(&a), p(&b), "--json"])));
+    assert_eq!(merged, single, "the same four-variant table, run for run");
+    // Other settings are another experiment.
+    let o = migu(&["bench", "e2e", &tasks, "--seed", "1", "--results", p(&a)]);
+    assert_eq!(o.status.code(), Some(2));
+}

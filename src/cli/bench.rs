@@ -277,18 +277,9 @@ pub fn run_bench(args: &BenchArgs) -> Result<ExitCode, CliError> {
         )
     };
     let ids: Vec<String> = problems.iter().map(id_of).collect();
-    let selected: Vec<usize> = (0..problems.len())
-        .filter(|&k| args.shards.shard.is_none_or(|sh| sh.holds(&ids[k])))
-        .collect();
-    if args.shards.list {
-        emit(
-            &selected
-                .iter()
-                .map(|&k| format!("{}\n", ids[k]))
-                .collect::<String>(),
-        );
+    let Some(selected) = args.shards.select(&ids) else {
         return Ok(ExitCode::SUCCESS);
-    }
+    };
     let exe = std::env::current_exe().map_err(|e| CliError::read(Path::new("migu"), e))?;
     let tmp = std::env::temp_dir().join(format!("migu-bench-{}", std::process::id()));
     std::fs::create_dir_all(&tmp).map_err(|e| CliError::Output {
@@ -300,12 +291,7 @@ pub fn run_bench(args: &BenchArgs) -> Result<ExitCode, CliError> {
         run_one(&exe, args, label, d, p, &tmp)
     };
     if let Some(id) = &args.shards.run_id {
-        let k = ids.iter().position(|x| x == id).ok_or_else(|| {
-            CliError::invalid(
-                "--run-id",
-                format!("`{id}` is not a problem of this benchmark (see --list)"),
-            )
-        })?;
+        let k = shards::run_index(&ids, id, "a problem of this benchmark")?;
         let r = one(k);
         let _ = std::fs::remove_dir_all(&tmp);
         emit(&format!("{}\n", serde_json::to_string(&r)?));

@@ -5,10 +5,11 @@
 use super::CliError;
 use super::contract::{self, NO_RESULT, QUESTION_UNANSWERED};
 use super::ground::{Answer, CliAnswers, NoiseArgs, describe, warn_unread};
-use super::output::{PageArgs, ReportArgs, provenance};
+use super::output::{PageArgs, ReportArgs, emit, provenance};
+use super::shards::{self, Children, Manifest, Provenance, ShardArgs};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use migu::e2e::bench::{evaluate, table};
+use migu::e2e::bench::{TaskRun, VARIANTS, evaluate, result_of, table};
 use migu::e2e::contract::bind;
 use migu::e2e::llm::LlmConfig;
 use migu::e2e::run::{RunOptions, RunStatus, run};
@@ -252,6 +253,8 @@ pub struct BenchE2eArgs {
     report: ReportArgs,
     #[command(flatten)]
     page: PageArgs,
+    #[command(flatten)]
+    shards: ShardArgs,
     /// Tasks run in parallel (at least 1).
     #[arg(long, default_value_t = 1, value_parser = contract::jobs)]
     jobs: usize,
@@ -264,7 +267,20 @@ pub struct BenchE2eArgs {
 /// Runs `migu bench e2e`.
 pub fn bench_e2e(a: &BenchE2eArgs) -> Result<ExitCode, CliError> {
     let tasks = Task::find(&a.dir)?;
-    let bar = ProgressBar::new(tasks.len() as u64);
+    let ids: Vec<String> = tasks
+        .iter()
+        .map(|t| {
+            let rel = t.dir.strip_prefix(&a.dir).unwrap_or(&t.dir);
+            match rel.display().to_string() {
+                s if s.is_empty() => t.dir.display().to_string(),
+                s => s,
+            }
+        })
+        .collect();
+    let Some(selected) = a.shards.select(&ids) else {
+        return Ok(ExitCode::SUCCESS);
+    };
+    let bar = ProgressBar::new(selected.len() as u64);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} tasks {elapsed}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
@@ -273,24 +289,141 @@ pub fn bench_e2e(a: &BenchE2eArgs) -> Result<ExitCode, CliError> {
         noise: a.noise.noise(),
         ..Settings::default()
     };
-    let r = evaluate(
-        &tasks,
-        &base,
-        &a.planner.solver(),
-        &a.planner.planning(),
-        a.jobs,
-        &|| bar.inc(1),
-    )?;
-    bar.finish_and_clear();
-    a.report.report(&r, || table(&r))?;
-    a.page.write(|| Report {
-        title: format!("migu bench e2e {}", a.dir.display()),
-        meta: provenance(&format!(
+    let chosen = |ks: &[usize]| -> Vec<Task> { ks.iter().map(|&k| tasks[k].clone()).collect() };
+    if let Some(id) = &a.shards.run_id {
+        let k = shards::run_index(&ids, id, "a task of this folder")?;
+        let r = evaluate(
+            &chosen(&[k]),
+            &base,
+            &a.planner.solver(),
+            &a.planner.planning(),
+            1,
+            &|| {},
+        )?;
+        emit(&format!("{}\n", serde_json::to_string(&r.runs)?));
+        return Ok(ExitCode::SUCCESS);
+    }
+    let r = match &a.shards.results {
+        None => {
+            let r = evaluate(
+                &chosen(&selected),
+                &base,
+                &a.planner.solver(),
+                &a.planner.planning(),
+                a.jobs,
+                &|| bar.inc(1),
+            )?;
+            bar.finish_and_clear();
+            r
+        }
+        Some(dir) => {
+            let run_args = shards::run_arguments();
+            let manifest = Manifest {
+                provenance: Provenance::new(serde_json::json!({
+                    "command": BENCH_E2E,
+                    "arguments": run_args.iter().map(|a| a.to_string_lossy().into_owned()).collect::<Vec<_>>(),
+                })),
+                ids: ids.clone(),
+            };
+            let child = |id: &str| -> Vec<std::ffi::OsString> {
+                let mut v = run_args.clone();
+                v.push("--run-id".into());
+                v.push(id.into());
+                v
+            };
+            let failed = |id: &str, ended: &str| {
+                let k = ids.iter().position(|x| x == id).unwrap_or(0);
+                let t = &tasks[k];
+                serde_json::to_value(
+                    VARIANTS
+                        .iter()
+                        .map(|v| TaskRun {
+                            task: t.dir.display().to_string(),
+                            kind: t.truth.kind.clone(),
+                            variant: v.to_string(),
+                            success: false,
+                            grounded_right: false,
+                            asked: false,
+                            goal: Vec::new(),
+                            reason: Some(format!("the run's process ended: {ended}")),
+                            seconds: a.planner.solver().time_limit.as_secs_f64(),
+                        })
+                        .collect::<Vec<_>>(),
+                )
+                .unwrap_or_default()
+            };
+            let exe = std::env::current_exe()
+                .map_err(|e| CliError::read(std::path::Path::new("migu"), e))?;
+            let children = Children {
+                exe,
+                args: &child,
+                failed: &failed,
+                limits: a
+                    .shards
+                    .limits(a.planner.solver().time_limit.as_secs_f64() * VARIANTS_PER_TASK),
+            };
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(a.jobs)
+                .build()?;
+            let wanted: Vec<&str> = selected.iter().map(|&k| ids[k].as_str()).collect();
+            let records = shards::run_missing(dir, &manifest, &wanted, &children, &pool, &bar)?;
+            bar.finish_and_clear();
+            let per_task: Vec<Vec<TaskRun>> = shards::results_of(records.iter(), dir)?;
+            result_of(selected.len(), per_task.into_iter().flatten().collect())
+        }
+    };
+    e2e_finish(
+        r,
+        &a.report,
+        &a.page,
+        format!("migu bench e2e {}", a.dir.display()),
+        provenance(&format!(
             "{} tasks · seed {} · {} jobs",
-            r.tasks,
+            selected.len(),
             a.planner.solver().seed,
             a.jobs
         )),
+    )
+}
+
+/// The settings' name of the end-to-end benchmark in a results manifest.
+pub const BENCH_E2E: &str = "bench-e2e";
+
+/// A task's four variants plan in one process: its limits cover four planning runs.
+const VARIANTS_PER_TASK: f64 = 4.0;
+
+/// `migu suite merge` of an end-to-end benchmark's results folders.
+pub fn merged(
+    dirs: &[PathBuf],
+    manifest: &Manifest,
+    records: &[shards::RunRecord],
+    report: &ReportArgs,
+    page: &PageArgs,
+) -> Result<ExitCode, CliError> {
+    let per_task: Vec<Vec<TaskRun>> = shards::results_of(records.iter(), &dirs[0])?;
+    let r = result_of(per_task.len(), per_task.into_iter().flatten().collect());
+    e2e_finish(
+        r,
+        report,
+        page,
+        "migu bench e2e (merged)".into(),
+        shards::merged_line(dirs.len(), manifest),
+    )
+}
+
+/// The four-variant table (or JSON) and the report page; exit 1 when a plan failed the
+/// replay.
+fn e2e_finish(
+    r: migu::e2e::bench::E2eResult,
+    report: &ReportArgs,
+    page: &PageArgs,
+    title: String,
+    meta: String,
+) -> Result<ExitCode, CliError> {
+    report.report(&r, || table(&r))?;
+    page.write(|| Report {
+        title,
+        meta,
         group_name: "task".into(),
         runs: r
             .runs

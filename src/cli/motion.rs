@@ -196,30 +196,16 @@ pub fn bench_mbm(a: &MbmArgs) -> Result<ExitCode, CliError> {
         .iter()
         .map(|p| format!("{}/{}", p.set, p.index))
         .collect();
-    let selected: Vec<usize> = (0..problems.len())
-        .filter(|&k| a.shards.shard.is_none_or(|sh| sh.holds(&ids[k])))
-        .collect();
-    if a.shards.list {
-        emit(
-            &selected
-                .iter()
-                .map(|&k| format!("{}\n", ids[k]))
-                .collect::<String>(),
-        );
+    let Some(selected) = a.shards.select(&ids) else {
         return Ok(ExitCode::SUCCESS);
-    }
+    };
     let bar = ProgressBar::new(selected.len() as u64);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} {msg}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     if let Some(id) = &a.shards.run_id {
-        let k = ids.iter().position(|x| x == id).ok_or_else(|| {
-            CliError::invalid(
-                "--run-id",
-                format!("`{id}` is not a problem of this file (see --list)"),
-            )
-        })?;
+        let k = shards::run_index(&ids, id, "a problem of this file")?;
         let row = solve(a, &robot, problems[k], &bar)?;
         emit(&format!("{}\n", serde_json::to_string(&row)?));
         return Ok(ExitCode::SUCCESS);

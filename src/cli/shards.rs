@@ -73,6 +73,20 @@ fn parse_shard(s: &str) -> Result<Shard, String> {
 }
 
 impl ShardArgs {
+    /// The indices of the runs of `ids` this shard makes; `None` with `--list`, once the
+    /// shard's ids are printed.
+    pub fn select(&self, ids: &[String]) -> Option<Vec<usize>> {
+        let selected: Vec<usize> = (0..ids.len())
+            .filter(|&k| self.shard.is_none_or(|sh| sh.holds(&ids[k])))
+            .collect();
+        if self.list {
+            let text: String = selected.iter().map(|&k| format!("{}\n", ids[k])).collect();
+            super::output::emit(&text);
+            return None;
+        }
+        Some(selected)
+    }
+
     /// The limits of a run's process, for runs of `time_limit` seconds.
     pub fn limits(&self, time_limit: f64) -> Limits {
         Limits {
@@ -507,4 +521,47 @@ pub fn merged_line(folders: usize, manifest: &Manifest) -> String {
         "merged from {folders} folders · revision {} · settings {}",
         manifest.provenance.revision, manifest.provenance.settings
     ))
+}
+
+/// Flags that steer how runs are divided, kept and reported, not what a run does: left out
+/// of a child's command line and of an experiment's settings (with whether each takes a
+/// value).
+const CONTROL_FLAGS: [(&str, bool); 11] = [
+    ("--results", true),
+    ("--shard", true),
+    ("--jobs", true),
+    ("--cpu-limit", true),
+    ("--wall-limit", true),
+    ("--memory-limit", true),
+    ("--report", true),
+    ("--out", true),
+    ("--json", false),
+    ("--list", false),
+    ("--run-id", true),
+];
+
+/// This process's arguments without the program and the control flags: what a child making
+/// one run repeats, and what makes two runs of the experiment comparable.
+pub fn run_arguments() -> Vec<OsString> {
+    let mut out = Vec::new();
+    let mut args = std::env::args_os().skip(1);
+    while let Some(a) = args.next() {
+        let text = a.to_string_lossy();
+        let flag = text.split('=').next().unwrap_or("");
+        match CONTROL_FLAGS.iter().find(|(f, _)| *f == flag) {
+            Some((_, true)) if !text.contains('=') => {
+                args.next();
+            }
+            Some(_) => {}
+            None => out.push(a),
+        }
+    }
+    out
+}
+
+/// The index of run `id` (`--run-id`) among `ids`; `what` names a run in the message.
+pub fn run_index(ids: &[String], id: &str, what: &str) -> Result<usize, CliError> {
+    ids.iter()
+        .position(|x| x == id)
+        .ok_or_else(|| CliError::invalid("--run-id", format!("`{id}` is not {what} (see --list)")))
 }

@@ -556,6 +556,9 @@ fn merge(m: &MergeArgs) -> Result<ExitCode, CliError> {
     if command == super::bench::PDDL_BENCH {
         return super::bench::merged(&m.dirs, &manifest, &records, &m.report, &m.page);
     }
+    if command == super::e2e::BENCH_E2E {
+        return super::e2e::merged(&m.dirs, &manifest, &records, &m.report, &m.page);
+    }
     if command == super::motion::BENCH_MBM {
         return super::motion::merged(&m.dirs, &manifest, &records, &m.report, &m.page);
     }

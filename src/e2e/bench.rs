@@ -47,7 +47,7 @@ fn settings(variant: &str, base: &Settings) -> Settings {
 }
 
 /// One variant on one task.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct TaskRun {
     /// The task folder.
     pub task: String,
@@ -130,6 +130,11 @@ pub fn evaluate(
     for r in per_task {
         runs.extend(r?);
     }
+    Ok(result_of(tasks.len(), runs))
+}
+
+/// The four-variant table of `runs` (every variant of `tasks` tasks).
+pub fn result_of(tasks: usize, runs: Vec<TaskRun>) -> E2eResult {
     let all: Vec<&TaskRun> = runs.iter().collect();
     let variants = summarise(&all);
     let mut kinds: BTreeMap<String, Vec<&TaskRun>> = BTreeMap::new();
@@ -142,12 +147,12 @@ pub fn evaluate(
         .iter()
         .map(|(k, rs)| (k.clone(), summarise(rs)))
         .collect();
-    Ok(E2eResult {
-        tasks: tasks.len(),
+    E2eResult {
+        tasks,
         variants,
         by_kind,
         runs,
-    })
+    }
 }
 
 /// The shares of `runs` (every variant of the same tasks) per variant.
