@@ -206,6 +206,36 @@ impl FinalState {
     }
 }
 
+/// A scene's start as a plan is stepped from it: every joint as the scene configures it,
+/// each resting object's world pose and the held one with its grasp (by lower-case name).
+pub(super) struct StartState {
+    pub joints: Vec<f64>,
+    pub poses: BTreeMap<String, Isometry3<f64>>,
+    pub held: Option<(String, Isometry3<f64>)>,
+}
+
+impl StartState {
+    /// The start of `scene` for `robot`; errors name a configured joint the robot lacks.
+    pub fn of(robot: &Robot, scene: &Scene) -> Result<StartState, String> {
+        let mut joints = robot.reference.clone();
+        for (name, v) in &scene.robot.configuration {
+            joints[robot.model.joint(name).map_err(|e| e.to_string())?] = *v;
+        }
+        Ok(StartState {
+            joints,
+            poses: FinalState::of_start(scene)
+                .poses
+                .iter()
+                .map(|(n, p)| (n.clone(), p.isometry()))
+                .collect(),
+            held: scene
+                .held
+                .as_ref()
+                .map(|h| (h.object.to_lowercase(), h.grasp.isometry())),
+        })
+    }
+}
+
 /// Replays `plan` of domain `spec` in `scene` (the arm group starting at `start`): the
 /// state after it, or the first problem found.
 pub fn replay(
@@ -233,10 +263,8 @@ fn replay_steps(
     } else {
         robot
     };
-    let mut template = robot.reference.clone();
-    for (name, v) in &scene.robot.configuration {
-        template[robot.model.joint(name).map_err(|e| e.to_string())?] = *v;
-    }
+    let start_state = StartState::of(robot, scene)?;
+    let template = start_state.joints;
     let arm = spec.arm_group;
     let group = robot.group(arm).map_err(|e| e.to_string())?;
     let chain = Chain::new(robot, group, true, &template);
@@ -261,15 +289,8 @@ fn replay_steps(
     let mut st = State {
         robot,
         scene,
-        poses: FinalState::of_start(scene)
-            .poses
-            .iter()
-            .map(|(n, p)| (n.clone(), p.isometry()))
-            .collect(),
-        held: scene
-            .held
-            .as_ref()
-            .map(|h| (h.object.to_lowercase(), h.grasp.isometry())),
+        poses: start_state.poses,
+        held: start_state.held,
         q: start.to_vec(),
         base: spec
             .mobile

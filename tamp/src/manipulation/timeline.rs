@@ -81,24 +81,14 @@ struct Player<'a> {
 impl<'a> Player<'a> {
     /// At the scene's start, the robot's joints as the scene configures them.
     fn new(robot: &'a Robot, scene: &Scene, mobile: bool, rate: f64) -> Result<Self, String> {
-        let mut joints = robot.reference.clone();
-        for (name, v) in &scene.robot.configuration {
-            joints[robot.model.joint(name).map_err(|e| e.to_string())?] = *v;
-        }
+        let start = super::replay::StartState::of(robot, scene)?;
         Ok(Player {
             robot,
             root: scene.robot.base.isometry(),
-            joints,
+            joints: start.joints,
             base: mobile.then(|| super::world::planar_of(&scene.robot.base)),
-            objects: super::FinalState::of_start(scene)
-                .poses
-                .iter()
-                .map(|(n, p)| (n.clone(), p.isometry()))
-                .collect(),
-            held: scene
-                .held
-                .as_ref()
-                .map(|h| (h.object.to_lowercase(), h.grasp.isometry())),
+            objects: start.poses,
+            held: start.held,
             time: 0.0,
             period: 1.0 / rate.clamp(1.0, 1000.0),
             samples: Vec::new(),
