@@ -158,6 +158,26 @@ impl Suite {
                 "no scene files (*.json) or TAMP-benchmark scenes (*.xml) in this folder",
             ));
         }
+        // A scene's id: its path below the folder, without the extension.
+        let scene_id = |p: &Path| {
+            let rel: Vec<String> = p
+                .strip_prefix(dir)
+                .unwrap_or(p)
+                .with_extension("")
+                .components()
+                .map(|c| c.as_os_str().to_string_lossy().into_owned())
+                .collect();
+            if rel.is_empty() || dir.is_file() {
+                stem(dir, p)
+            } else {
+                rel.join("/")
+            }
+        };
+        // A child making one run reads only that run's scene.
+        if let Some(id) = &a.shards.run_id {
+            let scene_of_run = id.rsplitn(3, '/').nth(2).unwrap_or("");
+            paths.retain(|p| scene_id(p) == scene_of_run);
+        }
         let quiet = a.shards.run_id.is_some() || a.shards.list;
         let mut scenes: Vec<(PathBuf, Scene)> = Vec::new();
         let mut benchmarks: Vec<Option<BenchmarkProblem>> = Vec::new();
@@ -174,16 +194,7 @@ impl Suite {
         let stems: Vec<String> = scenes.iter().map(|(p, _)| stem(dir, p)).collect();
         let mut jobs = Vec::new();
         for (i, (p, _)) in scenes.iter().enumerate() {
-            let rel = p.strip_prefix(dir).unwrap_or(p).with_extension("");
-            let rel: Vec<String> = rel
-                .components()
-                .map(|c| c.as_os_str().to_string_lossy().into_owned())
-                .collect();
-            let scene_id = if rel.is_empty() || dir.is_file() {
-                stems[i].clone()
-            } else {
-                rel.join("/")
-            };
+            let scene_id = scene_id(p);
             for &al in &algorithms {
                 for seed in 0..a.seeds as u64 {
                     jobs.push(Job {
