@@ -102,10 +102,28 @@ pub fn rests_on(
 /// instant of contact with the support is not a collision.
 pub const SHORT_OF_CONTACT: f64 = 0.85;
 
-/// The configuration [`SHORT_OF_CONTACT`] of the way from the pre-grasp to the grasp.
-pub fn short_of_contact(pre: &[f64], grasp: &[f64]) -> Vec<f64> {
-    pre.iter()
-        .zip(grasp)
-        .map(|(a, b)| a + SHORT_OF_CONTACT * (b - a))
-        .collect()
+/// Waypoints of a path.
+pub type Waypoints = [Vec<f64>];
+
+/// An approach path's two parts: the reach up to the pre-grasp (its last waypoint) and the
+/// approach from there to the grasp, the last `segments` segments; `None` when the path
+/// does not have that many.
+pub fn split_approach(path: &[Vec<f64>], segments: usize) -> Option<(&Waypoints, &Waypoints)> {
+    let n = path.len();
+    (segments >= 1 && segments < n).then(|| (&path[..n - segments], &path[n - 1 - segments..]))
+}
+
+/// The approach from the pre-grasp up to [`SHORT_OF_CONTACT`] of its way to the grasp (its
+/// waypoints are equal steps of the tool), the last point interpolated within its segment.
+pub fn short_of_contact(approach: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    let segments = approach.len().saturating_sub(1);
+    let at = SHORT_OF_CONTACT * segments as f64;
+    let whole = (at.floor() as usize).min(segments);
+    let mut out: Vec<Vec<f64>> = approach[..=whole].to_vec();
+    let frac = at - whole as f64;
+    if frac > 1e-9 && whole < segments {
+        let (a, b) = (&approach[whole], &approach[whole + 1]);
+        out.push(a.iter().zip(b).map(|(x, y)| x + frac * (y - x)).collect());
+    }
+    out
 }

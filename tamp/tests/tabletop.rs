@@ -195,3 +195,59 @@ fn a_goal_on_an_unknown_object_is_refused() {
     let e = plan_scene(&s, &config(0), &PlanningOptions::default()).unwrap_err();
     assert!(e.to_string().contains("teapot"), "{e}");
 }
+
+#[test]
+fn approaches_move_the_tool_on_a_straight_line() {
+    use migu_robots::{Chain, Robot};
+    use migu_tamp::manipulation::{Value, split_approach};
+    let sc = scene("04_stack");
+    let p = solved("04_stack", 0);
+    let robot = Robot::named("fetch").unwrap();
+    let group = robot.group("arm_with_torso").unwrap().clone();
+    let mut template = robot.reference.clone();
+    for (n, v) in &sc.robot.configuration {
+        template[robot.model.joint(n).unwrap()] = *v;
+    }
+    let chain = Chain::new(&robot, &group, true, &template);
+    let mut approaches = 0;
+    for s in p
+        .steps
+        .iter()
+        .filter(|s| s.action == "pick" || s.action == "place")
+    {
+        let Value::Traj {
+            path,
+            approach: true,
+            approach_segments,
+            ..
+        } = &s.values[s.args.last().unwrap()]
+        else {
+            panic!("{}: not an approach", s.action);
+        };
+        let (_, approach) = split_approach(path, *approach_segments).unwrap();
+        assert!(approach.len() > 2, "an 8 cm approach in 1 cm steps");
+        let (a, b) = (
+            chain.forward(&approach[0]),
+            chain.forward(approach.last().unwrap()),
+        );
+        let line = b.translation.vector - a.translation.vector;
+        for w in approach.windows(2) {
+            for k in 0..=10 {
+                let t = k as f64 / 10.0;
+                let q: Vec<f64> = w[0]
+                    .iter()
+                    .zip(&w[1])
+                    .map(|(x, y)| x + t * (y - x))
+                    .collect();
+                let tool = chain.forward(&q);
+                let d = tool.translation.vector - a.translation.vector;
+                let off = (d - line * (d.dot(&line) / line.norm_squared())).norm();
+                assert!(off < 2e-3, "{}: the tool is {off} m off the line", s.action);
+                let turn = tool.rotation.angle_to(&a.rotation);
+                assert!(turn < 0.02, "{}: the tool turns {turn} rad", s.action);
+            }
+        }
+        approaches += 1;
+    }
+    assert!(approaches >= 6);
+}

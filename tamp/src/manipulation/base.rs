@@ -61,8 +61,8 @@ pub struct BasePoseCandidate {
     pub base: [f64; 3],
     /// Pre-grasp configuration of the arm group.
     pub pre: Vec<f64>,
-    /// Grasp configuration of the arm group.
-    pub grasp: Vec<f64>,
+    /// The straight approach from the pre-grasp to the grasp configuration (both included).
+    pub approach: Vec<Vec<f64>>,
     /// Manipulability at the grasp configuration (the rank).
     pub manipulability: f64,
     /// Where it stood among the drawn candidates (0: drawn first).
@@ -154,20 +154,22 @@ fn rank_base_poses_in(
         // Two IK solves (pre-grasp, then grasp near it) when the first succeeds.
         let s = seed.wrapping_add((k as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15));
         stats.ik_calls += 1;
-        let Some(q_pre) = world.ik(Some(base), &super::pre_grasp(tool), s, None, 6) else {
+        let pre_tool = super::pre_grasp(tool);
+        let Some(q_pre) = world.ik(Some(base), &pre_tool, s, None, 6) else {
             continue;
         };
         stats.ik_calls += 1;
         stats.reached += 1;
-        let Some((pre, q_grasp)) = world.approach_from(Some(base), o, tool, grasp, q_pre, s) else {
+        let Some(approach) = world.approach_from(Some(base), o, (&pre_tool, q_pre), tool, grasp, s)
+        else {
             continue;
         };
         stats.usable += 1;
         out.push(BasePoseCandidate {
             base,
-            manipulability: manipulability(world, &q_grasp),
-            pre,
-            grasp: q_grasp,
+            manipulability: manipulability(world, approach.last().expect("ends at the grasp")),
+            pre: approach[0].clone(),
+            approach,
             drawn: k,
         });
     }

@@ -15,7 +15,7 @@ use rand_chacha::ChaCha8Rng;
 use std::f64::consts::PI;
 
 /// Gap between lattice spots along the axis a top grasp closes on: a gripper finger (14 mm)
-/// with room for the approach, which is straight in joint space, not in the plane.
+/// with room for the approach.
 pub const FINGER_GAP: f64 = 0.05;
 
 /// Gap between lattice spots along the other axis: the palm (13 x 10 cm) reaches below the

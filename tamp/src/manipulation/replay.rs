@@ -97,6 +97,7 @@ struct TrajArg<'a> {
     base: Option<[f64; 3]>,
     path: &'a [Vec<f64>],
     approach: bool,
+    approach_segments: usize,
     attached: Option<&'a (String, Pose)>,
 }
 
@@ -319,6 +320,7 @@ fn replay_steps(
             base,
             path,
             approach,
+            approach_segments,
             attached,
             ..
         }) if !path.is_empty() => Ok(TrajArg {
@@ -326,6 +328,7 @@ fn replay_steps(
             base: *base,
             path,
             approach: *approach,
+            approach_segments: *approach_segments,
             attached: attached.as_ref(),
         }),
         _ => Err(format!("`{name}` is not a trajectory")),
@@ -413,10 +416,16 @@ fn replay_steps(
         if !close(&tool_at(st.base, last), &(p * g.inverse()), 2e-3) {
             return Err(at("the gripper does not reach the grasp".into()));
         }
-        let n = t.path.len();
-        let motion = &t.path[..n - 1];
-        let q = t.path[n - 2].clone();
-        let near = super::short_of_contact(&q, last);
+        let (motion, approach) =
+            super::split_approach(t.path, t.approach_segments).ok_or_else(|| {
+                at(format!(
+                    "an approach of {} segments on a path of {} waypoints",
+                    t.approach_segments,
+                    t.path.len()
+                ))
+            })?;
+        let near = super::short_of_contact(approach);
+        let retreat: Vec<Vec<f64>> = near.iter().rev().cloned().collect();
         let back: Vec<Vec<f64>> = motion.iter().rev().cloned().collect();
         if step.action == "pick" {
             if st.held.is_some() || st.poses.get(&o).is_none_or(|x| !close(x, &p, 1e-6)) {
@@ -426,11 +435,11 @@ fn replay_steps(
             }
             st.check(arm, motion, None, false)
                 .map_err(|w| at(format!("the reach collides: {w}")))?;
-            st.check(arm, &[q.clone(), near.clone()], Some(&o), false)
+            st.check(arm, &near, Some(&o), false)
                 .map_err(|w| at(format!("approach collides: {w}")))?;
             st.poses.remove(&o);
             st.held = Some((o, g));
-            st.check(arm, &[near, q.clone()], None, true)
+            st.check(arm, &retreat, None, true)
                 .map_err(|w| at(format!("retreat collides: {w}")))?;
             st.check(arm, &back, None, true)
                 .map_err(|w| at(format!("the way back collides: {w}")))?;
@@ -444,7 +453,7 @@ fn replay_steps(
             }
             st.check(arm, motion, None, true)
                 .map_err(|w| at(format!("the reach collides: {w}")))?;
-            st.check(arm, &[q.clone(), near.clone()], None, true)
+            st.check(arm, &near, None, true)
                 .map_err(|w| at(format!("approach collides: {w}")))?;
             let shape = shapes
                 .get(&o)
@@ -472,7 +481,7 @@ fn replay_steps(
             }
             st.held = None;
             st.poses.insert(o.clone(), p);
-            st.check(arm, &[near, q.clone()], Some(&o), false)
+            st.check(arm, &retreat, Some(&o), false)
                 .map_err(|w| at(format!("retreat collides: {w}")))?;
             st.check(arm, &back, None, false)
                 .map_err(|w| at(format!("the way back collides: {w}")))?;

@@ -348,13 +348,14 @@ fn inverse_kinematics(
                     w.approach(None, &o, &tool, &g, s, lifted)
                 })
             })
-            .map(|(q_pre, q_grasp)| {
+            .map(|path| {
                 vec![
-                    Value::Conf { q: q_pre.clone() },
+                    Value::Conf { q: path[0].clone() },
                     Value::Traj {
                         group: w.spec.arm_group.into(),
                         base: None,
-                        path: vec![q_pre, q_grasp],
+                        approach_segments: path.len() - 1,
+                        path,
                         approach: true,
                         // Carried on the way out after a pick, on the way in before a place.
                         attached: Some((o.clone(), g.clone())),
@@ -422,7 +423,7 @@ fn base_pose_for_grasp(
             return Batch::empty();
         }
         let mut path = m.path;
-        path.push(cand.grasp.clone());
+        path.extend(cand.approach[1..].iter().cloned());
         Batch::one(vec![
             Value::BaseConf { xyyaw: cand.base },
             Value::Traj {
@@ -430,6 +431,7 @@ fn base_pose_for_grasp(
                 base: Some(cand.base),
                 path,
                 approach: true,
+                approach_segments: cand.approach.len() - 1,
                 attached: Some((o.clone(), g.clone())),
                 target: Some(o.clone()),
                 timed: Some(m.trajectory),
@@ -521,6 +523,7 @@ fn motion(
             base: None,
             path,
             approach: false,
+            approach_segments: 1,
             attached: held.clone(),
             target: None,
             timed: Some(timed),
@@ -548,6 +551,7 @@ fn cfree_traj_pose(w: &World, i: &Inputs<'_>) -> Result<bool, crate::stream::Str
         base,
         path,
         approach,
+        approach_segments,
         attached,
         target,
         among,
@@ -576,14 +580,15 @@ fn cfree_traj_pose(w: &World, i: &Inputs<'_>) -> Result<bool, crate::stream::Str
             .is_ok_and(|re| re.world_only().check_path(path, 0.02).is_none())
     };
     let held = attached.as_ref().map(|(o, g)| (o.as_str(), g));
-    Ok(if *approach && path.len() >= 2 {
+    let split = approach
+        .then(|| super::split_approach(path, *approach_segments))
+        .flatten();
+    Ok(if let Some((reach, approach)) = split {
         // A motion to the pre-grasp (carried both ways), then an approach: the robot all the
         // way, the carried object until just short of contact (as the replay checks it).
-        let n = path.len();
-        let near = super::short_of_contact(&path[n - 2], &path[n - 1]);
-        (n == 2 || check(held, &path[..n - 1]))
-            && check(None, &path[n - 2..])
-            && check(held, &[path[n - 2].clone(), near])
+        (reach.len() == 1 || check(held, reach))
+            && check(None, approach)
+            && check(held, &super::short_of_contact(approach))
     } else {
         check(held, path)
     })

@@ -228,6 +228,7 @@ pub fn timeline(
             base,
             path,
             approach,
+            approach_segments,
             timed,
             ..
         }) = step.args.last().and_then(|a| plan.value(a))
@@ -247,11 +248,10 @@ pub fn timeline(
             let t = timed.clone().unwrap_or_else(|| timed_path(path));
             p.play(g, &t)?;
         } else {
-            let n = path.len();
-            let motion = &path[..n - 1];
-            let close = [path[n - 2].clone(), path[n - 1].clone()];
+            let (motion, close) = super::split_approach(path, *approach_segments)
+                .ok_or_else(|| at("its approach has more segments than its path"))?;
             p.play(g, &timed_path(motion))?;
-            p.play(g, &timed_path(&close).slowed(APPROACH_SLOWDOWN))?;
+            p.play(g, &timed_path(close).slowed(APPROACH_SLOWDOWN))?;
             let object = step.args.first().map(|o| o.to_lowercase());
             match (step.action.as_str(), object) {
                 ("pick", Some(o)) => {

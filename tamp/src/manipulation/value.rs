@@ -7,6 +7,10 @@ use nalgebra::Isometry3;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
+fn one_segment() -> usize {
+    1
+}
+
 /// A value of the manipulation domains.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
@@ -42,8 +46,12 @@ pub enum Value {
         base: Option<[f64; 3]>,
         /// Waypoints.
         path: Vec<Vec<f64>>,
-        /// Whether the last segment is a straight approach from the pre-grasp to the grasp.
+        /// Whether the path ends with a straight approach from the pre-grasp to the grasp.
         approach: bool,
+        /// How many of the last segments the approach is (the tool on a straight line,
+        /// solved a centimetre at a time; 1 in files written before it was kept).
+        #[serde(default = "one_segment")]
+        approach_segments: usize,
         /// The object held along the path and its grasp.
         attached: Option<(String, Pose)>,
         /// The object the path reaches for (ignored by collision tests: it is being grasped).

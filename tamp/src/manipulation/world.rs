@@ -20,6 +20,23 @@ pub(crate) const RESOLUTION: f64 = super::replay::REPLAY_RESOLUTION;
 /// IK restarts for a pre-grasp (each from a seeded random configuration).
 const APPROACH_IK_ATTEMPTS: usize = 40;
 
+/// The largest step of the tool between two waypoints of a straight path (m), and of its
+/// turn (rad).
+const STRAIGHT_STEP: f64 = 0.01;
+const STRAIGHT_TURN: f64 = 0.05;
+
+/// The largest change of a joint between two waypoints of a straight path (rad): more is a
+/// jump between IK branches, not a centimetre's motion.
+const STRAIGHT_JUMP: f64 = 0.25;
+
+/// Whether every segment of a path is valid (its first waypoint too).
+fn path_valid(checker: &mut Checker, path: &[Vec<f64>]) -> bool {
+    checker.is_valid(&path[0])
+        && path
+            .windows(2)
+            .all(|w| checker.segment_valid(&w[0], &w[1], RESOLUTION))
+}
+
 /// The group of the base alone, and of the base with torso and arm.
 pub(crate) const BASE_GROUP: &str = "base";
 pub(crate) const WHOLE_BODY: &str = "whole_body";
@@ -152,10 +169,11 @@ impl World {
         sol.into_iter().next().map(|s| s.q)
     }
 
-    /// A pre-grasp and a grasp configuration for `tool`, joined by a straight approach that
-    /// clears the static world, the object `o` carried along it too (up to just short of
-    /// contact, as the replay checks it): backed off along the approach, or straight above
-    /// the grasp when `lifted`.
+    /// A straight approach to `tool`: the pre-grasp configuration, then the configurations
+    /// along the tool's straight line to the grasp ([`straight`](Self::straight)), clear of
+    /// the static world, the object `o` carried along it too (up to just short of contact,
+    /// as the replay checks it): backed off along the approach, or straight above the grasp
+    /// when `lifted`.
     pub fn approach(
         &self,
         base: Option<[f64; 3]>,
@@ -164,39 +182,46 @@ impl World {
         grasp: &Pose,
         seed: u64,
         lifted: bool,
-    ) -> Option<(Vec<f64>, Vec<f64>)> {
+    ) -> Option<Vec<Vec<f64>>> {
         let pre = if lifted {
             lifted_pre_grasp(tool)
         } else {
             pre_grasp(tool)
         };
         let q_pre = self.ik(base, &pre, seed, None, APPROACH_IK_ATTEMPTS)?;
-        self.approach_from(base, o, tool, grasp, q_pre, seed)
+        self.approach_from(base, o, (&pre, q_pre), tool, grasp, seed)
     }
 
-    /// [`approach`](Self::approach) from a pre-grasp configuration already solved.
+    /// [`approach`](Self::approach) from a pre-grasp (its tool pose and configuration)
+    /// already solved.
     pub fn approach_from(
         &self,
         base: Option<[f64; 3]>,
         o: &str,
+        (pre_tool, q_pre): (&Isometry3<f64>, Vec<f64>),
         tool: &Isometry3<f64>,
         grasp: &Pose,
-        q_pre: Vec<f64>,
         seed: u64,
-    ) -> Option<(Vec<f64>, Vec<f64>)> {
-        let q_grasp = self.ik(base, tool, seed ^ 1, Some(&q_pre), 4)?;
-        let (_, pre) = self.checked(base, &q_pre);
-        let (group, grasp_q) = self.checked(base, &q_grasp);
+    ) -> Option<Vec<Vec<f64>>> {
+        let approach = self.straight(base, pre_tool, tool, q_pre, seed)?;
+        let checked = |path: &[Vec<f64>]| -> (&'static str, Vec<Vec<f64>>) {
+            let group = self.checked(base, &path[0]).0;
+            (
+                group,
+                path.iter().map(|q| self.checked(base, q).1).collect(),
+            )
+        };
+        let (group, whole) = checked(&approach);
         {
             let mut bare = self.bare.lock().expect("checker lock");
-            if !bare.is_valid(&pre) || !bare.segment_valid(&pre, &grasp_q, RESOLUTION) {
+            if !path_valid(&mut bare, &whole) {
                 return None;
             }
         }
         let carried = self.scene_with(&BTreeMap::new(), Some((o, grasp)));
-        let (_, near) = self.checked(base, &super::short_of_contact(&q_pre, &q_grasp));
+        let (_, near) = checked(&super::short_of_contact(&approach));
         let mut checker = Checker::new(&self.robot, &carried, group).ok()?;
-        if !(checker.is_valid(&near) && checker.segment_valid(&near, &pre, RESOLUTION)) {
+        if !path_valid(&mut checker, &near) {
             return None;
         }
         // The empty hand waits at the pre-grasp beside the object where it stands, before a
@@ -208,7 +233,44 @@ impl World {
         );
         let standing = self.scene_at(base, &at, None);
         let mut past = Checker::new(&self.robot, &standing, group).ok()?;
-        past.is_valid(&pre).then_some((q_pre, q_grasp))
+        past.is_valid(&whole[0]).then_some(approach)
+    }
+
+    /// The configurations that move the tool on a straight line from `from` to `to`, from
+    /// `q_from` (at `from`): IK a centimetre (or 3°) at a time, each solve started from the
+    /// waypoint before, so that the path between waypoints stays on the line (a joint-space
+    /// segment between the ends bows off it, by more than a peg's clearance in a hole);
+    /// `None` when a step fails or jumps between IK branches.
+    pub fn straight(
+        &self,
+        base: Option<[f64; 3]>,
+        from: &Isometry3<f64>,
+        to: &Isometry3<f64>,
+        q_from: Vec<f64>,
+        seed: u64,
+    ) -> Option<Vec<Vec<f64>>> {
+        let distance = (to.translation.vector - from.translation.vector).norm();
+        let angle = from.rotation.angle_to(&to.rotation);
+        let steps = (distance / STRAIGHT_STEP)
+            .max(angle / STRAIGHT_TURN)
+            .ceil()
+            .max(1.0) as usize;
+        let mut path = vec![q_from];
+        for k in 1..=steps {
+            let target = from.lerp_slerp(to, k as f64 / steps as f64);
+            let before = path.last().expect("starts with q_from");
+            let q = self.ik(base, &target, seed ^ k as u64, Some(before), 1)?;
+            let jump = q
+                .iter()
+                .zip(before)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            if jump > STRAIGHT_JUMP {
+                return None;
+            }
+            path.push(q);
+        }
+        Some(path)
     }
 
     /// The scene with movables at the given poses and, optionally, an object held.

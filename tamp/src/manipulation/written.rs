@@ -107,8 +107,19 @@ impl WrittenPlan {
                         path: wps,
                         base,
                         timed,
+                        approach,
+                        approach_segments,
                         ..
                     } => {
+                        if *approach && super::split_approach(wps, *approach_segments).is_none() {
+                            return Err(bad(
+                                format!("{path}.approach_segments"),
+                                format!(
+                                    "expected at least 1 and fewer than the path's {} waypoints, found {approach_segments}",
+                                    wps.len()
+                                ),
+                            ));
+                        }
                         let n = dims(group).ok_or_else(|| {
                             bad(
                                 format!("{path}.group"),
