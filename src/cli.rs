@@ -16,6 +16,7 @@ mod robots;
 mod robots_irm;
 mod shards;
 mod suite;
+mod timing;
 mod view;
 
 pub use errors::CliError;
@@ -80,6 +81,8 @@ enum BenchCommand {
     BasePoses(base_poses::BasePosesArgs),
     /// End-to-end tasks: planning success of four grounding variants (the paper's table).
     E2e(e2e::BenchE2eArgs),
+    /// Trajectory timing: time-optimal through blended corners against stop-and-go.
+    Timing(timing::TimingArgs),
 }
 
 impl Cli {
@@ -104,6 +107,7 @@ pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
         Command::Bench(BenchCommand::Mbm(a)) => motion::bench_mbm(&a),
         Command::Bench(BenchCommand::BasePoses(a)) => base_poses::run(&a),
         Command::Bench(BenchCommand::E2e(a)) => e2e::bench_e2e(&a),
+        Command::Bench(BenchCommand::Timing(a)) => timing::run(&a),
         Command::Run(a) => e2e::run_command(&a),
         Command::Render(a) => e2e::render_command(&a),
         Command::View(a) => view::run(&a),

@@ -40,6 +40,10 @@ pub struct PlannerArgs {
     /// Base-pose candidates in the mobile domain: `irm` or `annulus`.
     #[arg(long, default_value = "irm")]
     base_sampler: BaseSampler,
+    /// Time trajectories through their waypoints, stopping at each, instead of blending
+    /// their corners and timing them optimally.
+    #[arg(long)]
+    stop_at_waypoints: bool,
 }
 
 impl PlannerArgs {
@@ -57,6 +61,7 @@ impl PlannerArgs {
     pub fn planning(&self) -> PlanningOptions {
         PlanningOptions {
             base_sampler: self.base_sampler,
+            stop_at_waypoints: self.stop_at_waypoints,
         }
     }
 }

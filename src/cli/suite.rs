@@ -84,6 +84,10 @@ pub struct SuiteArgs {
     /// Base-pose candidates in the mobile domain: `irm` or `annulus`.
     #[arg(long, default_value = "irm")]
     base_sampler: BaseSampler,
+    /// Time trajectories through their waypoints, stopping at each, instead of blending
+    /// their corners and timing them optimally.
+    #[arg(long)]
+    stop_at_waypoints: bool,
     #[command(flatten)]
     shards: ShardArgs,
 }
@@ -232,6 +236,7 @@ impl Suite {
         let t = Instant::now();
         let options = PlanningOptions {
             base_sampler: a.base_sampler,
+            stop_at_waypoints: a.stop_at_waypoints,
         };
         let out = plan_scene(&scenes[i].1, &config(seed, a.time_limit, al), &options);
         // A benchmark plan is also re-checked against the benchmark's PDDL model.
@@ -370,6 +375,7 @@ fn settings(a: &SuiteArgs, dir: &Path) -> serde_json::Value {
         "algorithm": a.algorithm.to_possible_value().map(|v| v.get_name().to_string()),
         "time_limit": a.time_limit,
         "base_sampler": serde_json::to_value(a.base_sampler).unwrap_or_default(),
+        "stop_at_waypoints": a.stop_at_waypoints,
     })
 }
 
@@ -396,6 +402,9 @@ fn child_args(a: &SuiteArgs, dir: &Path, id: &str) -> Vec<OsString> {
     for (flag, value) in pairs {
         v.push(flag.into());
         v.push(value.into());
+    }
+    if a.stop_at_waypoints {
+        v.push("--stop-at-waypoints".into());
     }
     if let Some(p) = &a.plans {
         v.push("--plans".into());

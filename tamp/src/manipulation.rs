@@ -10,6 +10,7 @@ mod grasps;
 pub(crate) mod placement;
 mod plan;
 mod replay;
+mod retime;
 mod streams;
 mod task;
 mod timeline;
@@ -101,6 +102,11 @@ pub fn rests_on(
 /// How far toward the grasp an approach is collision-checked with the carried object: the
 /// instant of contact with the support is not a collision.
 pub const SHORT_OF_CONTACT: f64 = 0.85;
+
+/// How far the timing of an approach may cut the corners between its waypoints (rad):
+/// they lie on one straight line of the tool, and a tenth of a millimetre's blend at the
+/// tool keeps the hand moving instead of stopping a centimetre at a time.
+pub const APPROACH_DEVIATION: f64 = 1e-4;
 
 /// Waypoints of a path.
 pub type Waypoints = [Vec<f64>];

@@ -1,16 +1,25 @@
 //! Motion planning for one group: RRT-Connect to a goal or a goal set, shortcutting, a
-//! time parameterisation within velocity and acceleration limits, and an independent
-//! re-check of every returned path.
+//! time-optimal parameterisation through blended corners within velocity and acceleration
+//! limits, and an independent re-check of every returned path and trajectory.
 
+pub mod blend;
+mod optimal;
 mod rrt;
 mod sampler;
 mod smooth;
 mod timing;
+pub mod topp;
 mod tree;
 
+pub use blend::BlendedPath;
+pub use optimal::{
+    DEFAULT_DEVIATION, LIMIT_TOLERANCE, blendable, dense, limits, off_path, time_optimal,
+    time_optimal_checked, within_limits,
+};
 pub use rrt::{DynamicDomain, PlanFailure, RrtOptions, rrt_connect};
 pub use smooth::shortcut;
 pub use timing::{Trajectory, TrajectoryPoint, time_parameterize};
+pub use topp::Limits;
 
 use crate::collision::Checker;
 use crate::recheck::Rechecker;
@@ -80,7 +89,15 @@ pub fn plan_with(
     if let Some(problem) = re.check_path(&path, opts.recheck_resolution) {
         return Err(PlanFailure::Recheck(problem));
     }
-    let trajectory = time_parameterize(checker.group(), &path, opts.acceleration_scale);
+    let trajectory = time_optimal_checked(
+        checker.group(),
+        &path,
+        opts.acceleration_scale,
+        opts.blend_deviation,
+        opts.recheck_resolution,
+        |d| re.check_path(d, opts.recheck_resolution),
+    )
+    .map_err(|why| PlanFailure::Recheck(format!("the timed trajectory: {why}")))?;
     Ok(Motion {
         path,
         trajectory,

@@ -21,6 +21,7 @@ fn scene(name: &str) -> Scene {
 fn solved(s: &Scene, seed: u64, sampler: BaseSampler) -> ScenePlan {
     let options = PlanningOptions {
         base_sampler: sampler,
+        ..Default::default()
     };
     match plan_scene(s, &config(seed), &options).unwrap() {
         SceneOutcome::Plan(p) => p,

@@ -16,6 +16,9 @@ use std::collections::BTreeMap;
 pub struct PlanningOptions {
     /// How the mobile domain draws base-pose candidates.
     pub base_sampler: BaseSampler,
+    /// Time every trajectory through its waypoints, stopping at each, instead of blending
+    /// its corners by up to [`crate::motion::DEFAULT_DEVIATION`].
+    pub stop_at_waypoints: bool,
 }
 
 /// What [`plan_scene`] returns when a plan was found and replayed.
@@ -135,10 +138,18 @@ pub fn plan_scene(
         }));
     }
     let reg = registry(&robot, scene, spec, options.base_sampler)?;
-    let plan = match solve(&task, &reg, config)? {
+    let mut plan = match solve(&task, &reg, config)? {
         Solved::Plan(p) => p,
         Solved::NoPlan(f) => return Ok(SceneOutcome::NoPlan(f)),
     };
+    if !options.stop_at_waypoints {
+        let deviation = crate::motion::DEFAULT_DEVIATION;
+        if let Err(why) =
+            super::retime::blend_plan(&robot, scene, spec, &start, &mut plan, deviation)
+        {
+            return Ok(SceneOutcome::ReplayFailed(crate::ReplayError(why)));
+        }
+    }
     let final_state = match replay(&robot, scene, spec, &start, &plan) {
         Ok(last) => last,
         Err(why) => return Ok(SceneOutcome::ReplayFailed(why)),

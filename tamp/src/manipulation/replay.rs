@@ -12,6 +12,7 @@
 use super::base::same_base;
 use super::{DomainSpec, Value};
 use crate::geometry::WorldShape;
+use crate::motion::off_path;
 use crate::recheck::Rechecker;
 use crate::scene::{Held, Pose, Scene};
 use crate::solver::TampSolution;
@@ -66,6 +67,17 @@ impl State<'_> {
         s
     }
 
+    /// The exact checker of the scene as it stands (less `without`, the held object
+    /// attached when `held`).
+    fn rechecker(
+        &self,
+        group: &str,
+        without: Option<&str>,
+        held: bool,
+    ) -> Result<Rechecker, String> {
+        Rechecker::new(self.robot, &self.scene(without, held), group).map_err(|e| e.to_string())
+    }
+
     fn check(
         &self,
         group: &str,
@@ -73,9 +85,22 @@ impl State<'_> {
         without: Option<&str>,
         held: bool,
     ) -> Result<(), String> {
-        let scene = self.scene(without, held);
-        let mut re = Rechecker::new(self.robot, &scene, group).map_err(|e| e.to_string())?;
-        match re.check_path(path, REPLAY_RESOLUTION) {
+        self.check_all(group, &[path], without, held)
+    }
+
+    /// [`check`](Self::check) of several paths in the same scene.
+    fn check_all(
+        &self,
+        group: &str,
+        paths: &[&[Vec<f64>]],
+        without: Option<&str>,
+        held: bool,
+    ) -> Result<(), String> {
+        let mut re = self.rechecker(group, without, held)?;
+        match paths
+            .iter()
+            .find_map(|p| re.check_path(p, REPLAY_RESOLUTION))
+        {
             None => Ok(()),
             Some(why) => Err(why),
         }
@@ -99,6 +124,7 @@ struct TrajArg<'a> {
     approach: bool,
     approach_segments: usize,
     attached: Option<&'a (String, Pose)>,
+    timed: Option<&'a crate::motion::Trajectory>,
 }
 
 /// Where the objects are after a plan: each resting object's world pose, and what is held.
@@ -246,7 +272,24 @@ pub fn replay(
     start: &[f64],
     plan: &TampSolution<Value>,
 ) -> Result<FinalState, crate::ReplayError> {
-    replay_steps(robot, scene, spec, start, plan).map_err(crate::ReplayError)
+    replay_steps(robot, scene, spec, start, plan, None).map_err(crate::ReplayError)
+}
+
+/// The exact checkers of the scenes each arm trajectory of a plan runs in, by trajectory
+/// name: a motion's one; a reach's two (in, and back out with the hand changed).
+pub(super) type Corridors = BTreeMap<String, Vec<Rechecker>>;
+
+/// Replays `plan` as [`replay`] does and returns where its arm trajectories run.
+pub(super) fn corridors(
+    robot: &Robot,
+    scene: &Scene,
+    spec: DomainSpec,
+    start: &[f64],
+    plan: &TampSolution<Value>,
+) -> Result<Corridors, String> {
+    let mut out = Corridors::new();
+    replay_steps(robot, scene, spec, start, plan, Some(&mut out))?;
+    Ok(out)
 }
 
 fn replay_steps(
@@ -255,7 +298,15 @@ fn replay_steps(
     spec: DomainSpec,
     start: &[f64],
     plan: &TampSolution<Value>,
+    mut corridors: Option<&mut Corridors>,
 ) -> Result<FinalState, String> {
+    // Builds a checker only when corridors are asked for.
+    let mut record = |name: &str, re: &dyn Fn() -> Result<Rechecker, String>| {
+        if let Some(c) = corridors.as_deref_mut() {
+            c.entry(name.to_string()).or_default().push(re()?);
+        }
+        Ok::<(), String>(())
+    };
     // The base within the scene's floor, its heading continuous (as the streams plan it).
     let bounded;
     let robot = if spec.mobile {
@@ -322,8 +373,10 @@ fn replay_steps(
             approach,
             approach_segments,
             attached,
+            timed,
             ..
         }) if !path.is_empty() => Ok(TrajArg {
+            timed: timed.as_ref(),
             group,
             base: *base,
             path,
@@ -378,12 +431,20 @@ fn replay_steps(
             if !hand_right {
                 return Err(at("the hand is not as the action assumes".into()));
             }
+            if let Some(timed) = t.timed {
+                check_timing(robot, t.group, timed, first, last).map_err(at)?;
+            }
             if t.group == arm {
                 if !same_q(&st.q, first) {
                     return Err(at("the path does not start where the arm is".into()));
                 }
                 st.check(arm, t.path, None, holding)
                     .map_err(|w| at(format!("collision: {w}")))?;
+                record(&a[a.len() - 1], &|| st.rechecker(arm, None, holding)).map_err(at)?;
+                let exits = exits_of(t.timed, t.path);
+                let exits: Vec<&[Vec<f64>]> = exits.iter().map(Vec::as_slice).collect();
+                st.check_all(arm, &exits, None, holding)
+                    .map_err(|w| at(format!("the timed trajectory collides: {w}")))?;
                 st.q = last.clone();
             } else {
                 let here = st
@@ -400,6 +461,13 @@ fn replay_steps(
                     Rechecker::new(robot, &moving, t.group).map_err(|e| at(e.to_string()))?;
                 if let Some(w) = re.check_path(t.path, REPLAY_RESOLUTION) {
                     return Err(at(format!("collision: {w}")));
+                }
+                let exits = exits_of(t.timed, t.path);
+                if let Some(w) = exits
+                    .iter()
+                    .find_map(|e| re.check_path(e, REPLAY_RESOLUTION))
+                {
+                    return Err(at(format!("the timed trajectory collides: {w}")));
                 }
                 st.base = Some([last[0], last[1], last[2]]);
             }
@@ -424,24 +492,33 @@ fn replay_steps(
                     t.path.len()
                 ))
             })?;
+        // The reach as executed: its waypoints and where its timing cuts their corners.
+        if let Some(timed) = t.timed {
+            check_timing(robot, t.group, timed, first, &motion[motion.len() - 1]).map_err(at)?;
+        }
+        let exits = exits_of(t.timed, motion);
+        let reach: Vec<&[Vec<f64>]> = std::iter::once(motion)
+            .chain(exits.iter().map(Vec::as_slice))
+            .collect();
         let near = super::short_of_contact(approach);
         let retreat: Vec<Vec<f64>> = near.iter().rev().cloned().collect();
-        let back: Vec<Vec<f64>> = motion.iter().rev().cloned().collect();
         if step.action == "pick" {
             if st.held.is_some() || st.poses.get(&o).is_none_or(|x| !close(x, &p, 1e-6)) {
                 return Err(at(format!(
                     "`{o}` is not there to pick, or the hand is full"
                 )));
             }
-            st.check(arm, motion, None, false)
+            st.check_all(arm, &reach, None, false)
                 .map_err(|w| at(format!("the reach collides: {w}")))?;
             st.check(arm, &near, Some(&o), false)
                 .map_err(|w| at(format!("approach collides: {w}")))?;
+            record(&a[a.len() - 1], &|| st.rechecker(arm, None, false)).map_err(at)?;
             st.poses.remove(&o);
             st.held = Some((o, g));
+            record(&a[a.len() - 1], &|| st.rechecker(arm, None, true)).map_err(at)?;
             st.check(arm, &retreat, None, true)
                 .map_err(|w| at(format!("retreat collides: {w}")))?;
-            st.check(arm, &back, None, true)
+            st.check_all(arm, &reach, None, true)
                 .map_err(|w| at(format!("the way back collides: {w}")))?;
         } else {
             if st
@@ -451,10 +528,11 @@ fn replay_steps(
             {
                 return Err(at(format!("`{o}` is not held with that grasp")));
             }
-            st.check(arm, motion, None, true)
+            st.check_all(arm, &reach, None, true)
                 .map_err(|w| at(format!("the reach collides: {w}")))?;
             st.check(arm, &near, None, true)
                 .map_err(|w| at(format!("approach collides: {w}")))?;
+            record(&a[a.len() - 1], &|| st.rechecker(arm, None, true)).map_err(at)?;
             let shape = shapes
                 .get(&o)
                 .ok_or_else(|| at(format!("unknown object `{o}`")))?;
@@ -481,9 +559,10 @@ fn replay_steps(
             }
             st.held = None;
             st.poses.insert(o.clone(), p);
+            record(&a[a.len() - 1], &|| st.rechecker(arm, None, false)).map_err(at)?;
             st.check(arm, &retreat, Some(&o), false)
                 .map_err(|w| at(format!("retreat collides: {w}")))?;
-            st.check(arm, &back, None, false)
+            st.check_all(arm, &reach, None, false)
                 .map_err(|w| at(format!("the way back collides: {w}")))?;
         }
         st.q = first.clone();
@@ -505,6 +584,31 @@ fn replay_steps(
         }
     }
     Ok(last)
+}
+
+/// Where a timed trajectory leaves its path's polyline ([`off_path`]); none untimed.
+fn exits_of(timed: Option<&crate::motion::Trajectory>, path: &[Vec<f64>]) -> Vec<Vec<Vec<f64>>> {
+    timed.map_or_else(Vec::new, |t| off_path(t, path, REPLAY_RESOLUTION))
+}
+
+/// A motion's timing: it runs from the path's start to its end, within the group's velocity
+/// and acceleration limits (the planner's acceleration scale) at every instant.
+fn check_timing(
+    robot: &Robot,
+    group: &str,
+    timed: &crate::motion::Trajectory,
+    first: &[f64],
+    last: &[f64],
+) -> Result<(), String> {
+    let g = robot.group(group).map_err(|e| e.to_string())?;
+    let ends = timed.points.first().zip(timed.points.last());
+    let runs = ends.is_some_and(|(a, b)| same_q(&a.positions, first) && same_q(&b.positions, last));
+    if !runs {
+        return Err("the timed trajectory does not run from the path's start to its end".into());
+    }
+    let scale = crate::motion::RrtOptions::default().acceleration_scale;
+    crate::motion::within_limits(timed, &crate::motion::limits(g, scale))
+        .map_err(|m| format!("the timed trajectory exceeds a limit: {m}"))
 }
 
 /// The pose lowered by the placement clearance (to test it against its support).

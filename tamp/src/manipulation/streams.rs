@@ -11,7 +11,7 @@ use super::world::{BASE_GROUP, RESOLUTION, World};
 use super::{DomainSpec, object_grasps};
 use crate::collision::Checker;
 use crate::geometry::WorldShape;
-use crate::motion::{RrtOptions, plan_with, time_parameterize};
+use crate::motion::{RrtOptions, plan_with, time_optimal_checked};
 use crate::recheck::Rechecker;
 use crate::scene::{Pose, Scene, base_of};
 use crate::stream::{Batch, Call, FluentFact, FnGenerator, Generator, Instantiated, Registry};
@@ -450,6 +450,10 @@ fn motion_options(seed: u64) -> RrtOptions {
         max_samples: MOTION_SAMPLES,
         resolution: RESOLUTION,
         recheck_resolution: super::replay::REPLAY_RESOLUTION,
+        // Timed through the waypoints: the search checks a motion against each object
+        // where it may stand; the finished plan's corners are cut where the scene of that
+        // step allows (`retime`).
+        blend_deviation: 0.0,
         ..Default::default()
     }
 }
@@ -508,12 +512,28 @@ fn motion(
             let drivable = path
                 .windows(2)
                 .all(|s| checker.segment_valid(&s[0], &s[1], RESOLUTION));
-            let rechecked = Rechecker::new(&w.robot, &scene, checker.group().name.as_str())
-                .is_ok_and(|mut re| re.check_path(&path, RESOLUTION).is_none());
-            if !drivable || !rechecked {
+            // Driven turn, drive, turn: timed optimally, stopping at each corner, and
+            // re-checked as the replay will read it.
+            let timed = Rechecker::new(&w.robot, &scene, checker.group().name.as_str())
+                .ok()
+                .filter(|_| drivable)
+                .and_then(|mut re| {
+                    if re.check_path(&path, opts.recheck_resolution).is_some() {
+                        return None;
+                    }
+                    time_optimal_checked(
+                        checker.group(),
+                        &path,
+                        opts.acceleration_scale,
+                        0.0,
+                        opts.recheck_resolution,
+                        |d| re.check_path(d, opts.recheck_resolution),
+                    )
+                    .ok()
+                });
+            let Some(timed) = timed else {
                 return Batch::empty();
-            }
-            let timed = time_parameterize(checker.group(), &path, opts.acceleration_scale);
+            };
             (path, timed)
         } else {
             (m.path, m.trajectory)

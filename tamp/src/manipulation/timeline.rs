@@ -8,7 +8,7 @@
 //! closed on.
 
 use super::{DomainSpec, Value};
-use crate::motion::{RrtOptions, Trajectory, time_parameterize};
+use crate::motion::{RrtOptions, Trajectory, time_optimal};
 use crate::scene::Scene;
 use crate::solver::TampSolution;
 use migu_robots::Robot;
@@ -243,15 +243,22 @@ pub fn timeline(
         if let Some(b) = base {
             p.base = Some(*b);
         }
-        let timed_path = |path: &[Vec<f64>]| time_parameterize(g, path, acceleration);
+        // Without a timing of its own, a path is timed through its waypoints (the corridor
+        // that was checked); an approach's waypoints lie on one line of the tool.
+        let unblended =
+            |path: &[Vec<f64>]| time_optimal(g, path, acceleration, &vec![0.0; path.len()]);
         if !approach {
-            let t = timed.clone().unwrap_or_else(|| timed_path(path));
+            let t = timed.clone().unwrap_or_else(|| unblended(path));
             p.play(g, &t)?;
         } else {
             let (motion, close) = super::split_approach(path, *approach_segments)
                 .ok_or_else(|| at("its approach has more segments than its path"))?;
-            p.play(g, &timed_path(motion))?;
-            p.play(g, &timed_path(close).slowed(APPROACH_SLOWDOWN))?;
+            let reach = timed.clone().unwrap_or_else(|| unblended(motion));
+            p.play(g, &reach)?;
+            let deviations = vec![super::APPROACH_DEVIATION; close.len()];
+            let closing =
+                time_optimal(g, close, acceleration, &deviations).slowed(APPROACH_SLOWDOWN);
+            p.play(g, &closing)?;
             let object = step.args.first().map(|o| o.to_lowercase());
             match (step.action.as_str(), object) {
                 ("pick", Some(o)) => {
@@ -273,10 +280,9 @@ pub fn timeline(
                 }
                 _ => return Err(at("an approach of an action that is not pick or place")),
             }
-            let back: Vec<Vec<f64>> = close.iter().rev().cloned().collect();
-            p.play(g, &timed_path(&back).slowed(APPROACH_SLOWDOWN))?;
-            let back: Vec<Vec<f64>> = motion.iter().rev().cloned().collect();
-            p.play(g, &timed_path(&back))?;
+            // Out the way it came in.
+            p.play(g, &closing.reversed())?;
+            p.play(g, &reach.reversed())?;
         }
         actions.push(TimedAction {
             action: step.action.clone(),

@@ -37,6 +37,9 @@ pub struct RrtOptions {
     pub shortcut_attempts: usize,
     /// Acceleration limit as a multiple of each joint's velocity limit (per second).
     pub acceleration_scale: f64,
+    /// How far the timed trajectory may cut a corner of the path (joint-space distance;
+    /// 0: it stops at every waypoint). Blends that collide are made smaller.
+    pub blend_deviation: f64,
     /// Dynamic-domain sampling (Yershova et al. 2005): a node that failed to extend only
     /// accepts samples within a radius of it, so samples that would hit the same obstacle
     /// are dropped before any collision check. `None` samples the whole space.
@@ -79,6 +82,7 @@ impl Default for RrtOptions {
             seed: 0,
             shortcut_attempts: 100,
             acceleration_scale: 2.0,
+            blend_deviation: super::DEFAULT_DEVIATION,
             dynamic_domain: Some(DynamicDomain::default()),
             balance: true,
         }

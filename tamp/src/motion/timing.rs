@@ -1,5 +1,7 @@
-//! Time parameterisation: each segment is a synchronised trapezoidal velocity profile that
-//! starts and ends at rest, within every joint's velocity and acceleration limit.
+//! Timed trajectories: samples of positions, velocities and accelerations, read between
+//! samples by cubic Hermite interpolation; the stop-and-go parameterisation (each segment a
+//! synchronised trapezoid from rest to rest) and the time-optimal one through blended
+//! corners ([`time_optimal`]).
 
 use migu_robots::robot::Group;
 
@@ -12,6 +14,10 @@ pub struct TrajectoryPoint {
     pub positions: Vec<f64>,
     /// Joint velocities.
     pub velocities: Vec<f64>,
+    /// Joint accelerations just after the sample (at the last, just before it); empty in
+    /// files written before they were kept.
+    #[serde(default)]
+    pub accelerations: Vec<f64>,
 }
 
 /// A timed joint trajectory.
@@ -31,40 +37,82 @@ impl Trajectory {
 
     /// The positions at `time` (clamped to the trajectory), by cubic Hermite interpolation
     /// between the samples' positions and velocities: exact for the trapezoidal profiles
-    /// [`time_parameterize`] makes, whose pieces are at most quadratic.
+    /// [`time_parameterize`] makes and for the straight pieces of [`time_optimal`]'s, whose
+    /// positions are at most quadratic in time.
     pub fn sample(&self, time: f64) -> Vec<f64> {
+        self.state(time).0
+    }
+
+    /// Positions, velocities and accelerations at `time` (clamped to the trajectory) of the
+    /// cubic Hermite interpolation [`sample`](Self::sample) reads; at rest outside it.
+    pub fn state(&self, time: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
         let pts = &self.points;
         let Some(first) = pts.first() else {
-            return Vec::new();
+            return (Vec::new(), Vec::new(), Vec::new());
         };
+        let n = first.positions.len();
+        let rest = |p: &TrajectoryPoint| (p.positions.clone(), vec![0.0; n], vec![0.0; n]);
         if time <= first.time || pts.len() == 1 {
-            return first.positions.clone();
+            return rest(first);
         }
         let k = pts.partition_point(|p| p.time <= time);
         if k >= pts.len() {
-            return pts[pts.len() - 1].positions.clone();
+            return rest(&pts[pts.len() - 1]);
         }
         let (a, b) = (&pts[k - 1], &pts[k]);
         let h = b.time - a.time;
         if h <= 0.0 {
-            return b.positions.clone();
+            return rest(b);
         }
-        let s = (time - a.time) / h;
-        let (s2, s3) = (s * s, s * s * s);
-        let (h00, h10, h01, h11) = (
-            2.0 * s3 - 3.0 * s2 + 1.0,
-            s3 - 2.0 * s2 + s,
-            -2.0 * s3 + 3.0 * s2,
-            s3 - s2,
-        );
-        (0..a.positions.len())
-            .map(|j| {
-                h00 * a.positions[j]
-                    + h10 * h * a.velocities[j]
-                    + h01 * b.positions[j]
-                    + h11 * h * b.velocities[j]
-            })
-            .collect()
+        let mut out = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        for j in 0..n {
+            let c = Cubic::new(
+                a.positions[j],
+                a.velocities[j],
+                b.positions[j],
+                b.velocities[j],
+                h,
+            );
+            let tau = time - a.time;
+            out.0[j] = c.position(tau);
+            out.1[j] = c.velocity(tau);
+            out.2[j] = c.acceleration(tau);
+        }
+        out
+    }
+
+    /// The largest velocity and acceleration of each joint over the whole interpolation,
+    /// exactly: on each cubic piece the acceleration is linear (largest at an end) and the
+    /// velocity quadratic (largest at an end or its vertex).
+    pub fn peaks(&self) -> (Vec<f64>, Vec<f64>) {
+        let n = self.joints.len();
+        let (mut v, mut acc) = (vec![0.0f64; n], vec![0.0f64; n]);
+        for w in self.points.windows(2) {
+            let h = w[1].time - w[0].time;
+            if h <= 0.0 {
+                continue;
+            }
+            for j in 0..n {
+                let c = Cubic::new(
+                    w[0].positions[j],
+                    w[0].velocities[j],
+                    w[1].positions[j],
+                    w[1].velocities[j],
+                    h,
+                );
+                let (a0, a1) = (c.acceleration(0.0), c.acceleration(h));
+                acc[j] = acc[j].max(a0.abs()).max(a1.abs());
+                let mut vm = c.velocity(0.0).abs().max(c.velocity(h).abs());
+                if (a0 - a1).abs() > 0.0 {
+                    let vertex = a0 * h / (a0 - a1);
+                    if vertex > 0.0 && vertex < h {
+                        vm = vm.max(c.velocity(vertex).abs());
+                    }
+                }
+                v[j] = v[j].max(vm);
+            }
+        }
+        (v, acc)
     }
 
     /// Refuses a trajectory that cannot be sampled: `Err` names the sample and what is
@@ -82,9 +130,12 @@ impl Trajectory {
             if p.positions.len() != n || p.velocities.len() != n {
                 return at(format!("expected {n} positions and {n} velocities"));
             }
+            if !p.accelerations.is_empty() && p.accelerations.len() != n {
+                return at(format!("expected {n} accelerations (or none)"));
+            }
             let finite = |v: &[f64]| v.iter().all(|x| x.is_finite() && x.abs() <= 1e4);
-            if !finite(&p.positions) || !finite(&p.velocities) {
-                return at("expected finite positions and velocities".into());
+            if !finite(&p.positions) || !finite(&p.velocities) || !finite(&p.accelerations) {
+                return at("expected finite positions, velocities and accelerations".into());
             }
             // A day at most: a plan is not longer, and the samples stay countable.
             if !(p.time.is_finite() && p.time >= last && p.time <= 86_400.0) {
@@ -95,12 +146,53 @@ impl Trajectory {
         Ok(())
     }
 
+    /// The same motion run backwards in time (from its end to its start).
+    pub fn reversed(&self) -> Trajectory {
+        let end = self.duration();
+        let n = self.joints.len();
+        let mut points: Vec<TrajectoryPoint> = self
+            .points
+            .iter()
+            .rev()
+            .map(|p| TrajectoryPoint {
+                time: end - p.time,
+                positions: p.positions.clone(),
+                velocities: p.velocities.iter().map(|v| -v).collect(),
+                accelerations: Vec::new(),
+            })
+            .collect();
+        // Each sample's acceleration after it is, backwards, the one before it forwards:
+        // the previous forward sample's, as the cubic between them ends.
+        for k in 0..points.len() {
+            let next = k + 1 < points.len();
+            let t = if next { points[k].time } else { end };
+            let (_, _, a) = if next {
+                self.state_before(end - t)
+            } else {
+                self.state(0.0)
+            };
+            points[k].accelerations = if a.len() == n { a } else { Vec::new() };
+        }
+        Trajectory {
+            joints: self.joints.clone(),
+            points,
+        }
+    }
+
+    /// [`state`](Self::state) just before `time` (on the cubic that ends there).
+    fn state_before(&self, time: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        self.state(time - 1e-12 * time.abs().max(1.0))
+    }
+
     /// The same path `factor` times slower (times multiplied, velocities divided).
     pub fn slowed(mut self, factor: f64) -> Trajectory {
         for p in &mut self.points {
             p.time *= factor;
             for v in &mut p.velocities {
                 *v /= factor;
+            }
+            for a in &mut p.accelerations {
+                *a /= factor * factor;
             }
         }
         self
@@ -110,21 +202,10 @@ impl Trajectory {
 /// Times a path of group positions. Acceleration limits are `acceleration_scale` times the
 /// velocity limits (URDF gives no acceleration limits).
 pub fn time_parameterize(group: &Group, path: &[Vec<f64>], acceleration_scale: f64) -> Trajectory {
-    let vmax: Vec<f64> = group
-        .variables
-        .iter()
-        .map(|v| {
-            if v.limits.velocity > 0.0 {
-                v.limits.velocity
-            } else {
-                1.0
-            }
-        })
-        .collect();
-    let amax: Vec<f64> = vmax
-        .iter()
-        .map(|v| v * acceleration_scale.max(1e-3))
-        .collect();
+    let super::topp::Limits {
+        velocity: vmax,
+        acceleration: amax,
+    } = super::optimal::limits(group, acceleration_scale);
     let joints = group.variables.iter().map(|v| v.name.clone()).collect();
     let n = vmax.len();
     let mut points = Vec::new();
@@ -134,6 +215,7 @@ pub fn time_parameterize(group: &Group, path: &[Vec<f64>], acceleration_scale: f
             time: 0.0,
             positions: first.clone(),
             velocities: vec![0.0; n],
+            accelerations: vec![0.0; n],
         });
     }
     for w in path.windows(2) {
@@ -174,19 +256,66 @@ pub fn time_parameterize(group: &Group, path: &[Vec<f64>], acceleration_scale: f
                 1.0 - 0.5 * peak / ta * r * r
             }
         };
+        // The segment's start accelerates; each sample's acceleration is the one after it.
+        if let Some(p) = points.last_mut() {
+            p.accelerations = d.iter().map(|dd| dd * peak / ta).collect();
+        }
         for &tt in &[ta, duration - ta, duration] {
             let s = s_at(tt).clamp(0.0, 1.0);
             let speed = if tt >= duration - 1e-12 { 0.0 } else { peak };
+            let after = if tt >= duration - 1e-12 {
+                0.0
+            } else if tt >= duration - ta - 1e-12 {
+                -peak / ta
+            } else {
+                0.0
+            };
             points.push(TrajectoryPoint {
                 time: t + tt,
                 positions: w[0].iter().zip(&d).map(|(a, dd)| a + dd * s).collect(),
                 velocities: d.iter().map(|dd| dd * speed).collect(),
+                accelerations: d.iter().map(|dd| dd * after).collect(),
             });
         }
         t += duration;
     }
-    points.dedup_by(|b, a| (b.time - a.time).abs() < 1e-12);
+    points.dedup_by(|b, a| {
+        let same = (b.time - a.time).abs() < 1e-12;
+        if same {
+            // Keep the later sample's acceleration: it is the one after both.
+            a.accelerations = std::mem::take(&mut b.accelerations);
+        }
+        same
+    });
     Trajectory { joints, points }
+}
+
+/// A cubic on `[0, h]` from a position and velocity at each end.
+struct Cubic {
+    c: [f64; 4],
+}
+
+impl Cubic {
+    fn new(p0: f64, v0: f64, p1: f64, v1: f64, h: f64) -> Cubic {
+        let d = p1 - p0;
+        Cubic {
+            c: [
+                p0,
+                v0,
+                (3.0 * d - h * (2.0 * v0 + v1)) / (h * h),
+                (-2.0 * d + h * (v0 + v1)) / (h * h * h),
+            ],
+        }
+    }
+    fn position(&self, t: f64) -> f64 {
+        self.c[0] + t * (self.c[1] + t * (self.c[2] + t * self.c[3]))
+    }
+    fn velocity(&self, t: f64) -> f64 {
+        self.c[1] + t * (2.0 * self.c[2] + 3.0 * t * self.c[3])
+    }
+    fn acceleration(&self, t: f64) -> f64 {
+        2.0 * self.c[2] + 6.0 * t * self.c[3]
+    }
 }
 
 #[cfg(test)]
