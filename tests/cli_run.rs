@@ -229,6 +229,52 @@ fn a_goal_the_domain_cannot_express_is_refused_not_planned() {
 }
 
 #[test]
+fn what_the_robot_cannot_move_is_never_the_object_moved() {
+    // The tray is wider than the gripper opens: asked for by name, the run is refused...
+    let (dir, scene) = edited("tabletop_bottle_on_tray/r1", |v| {
+        v["instruction"] = "take that tray".into();
+    });
+    let out = run(dir.path(), &scene, &["--answer", "yes"]);
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(report["status"], "refused", "{report}");
+    assert!(
+        report["reason"]
+            .as_str()
+            .unwrap()
+            .contains("cannot move the tray"),
+        "{report}"
+    );
+    // ...and without a noun it is not a candidate at all.
+    let (dir, scene) = edited("tabletop_bottle_on_tray/r1", |v| {
+        v["instruction"] = "take that".into();
+    });
+    let out = run(dir.path(), &scene, &["--answer", "yes", "--answer", "yes"]);
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let candidates = report["grounding"]["references"][0]["candidates"]
+        .as_array()
+        .unwrap();
+    assert!(!candidates.is_empty(), "{report}");
+    assert!(candidates.iter().all(|c| c["id"] != "tray"), "{report}");
+}
+
+#[test]
+fn what_the_instruction_says_of_the_object_holds_of_it() {
+    // "Red" names one bottle, whichever the hand points nearer: no question, that bottle.
+    let (dir, scene) = edited("tabletop_bottles/r1", |v| {
+        v["instruction"] = "grab that red bottle".into();
+    });
+    let out = run(dir.path(), &scene, &[]);
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(out.status.code(), Some(0), "{report}");
+    assert!(
+        report["questions"].as_array().unwrap().is_empty(),
+        "{report}"
+    );
+    assert_eq!(report["goal"]["literals"][0], "(holding bottle_red)");
+}
+
+#[test]
 fn bench_e2e_writes_the_four_variant_table() {
     let dir = tempfile::tempdir().unwrap();
     let json = dir.path().join("e2e.json");

@@ -135,6 +135,21 @@ pub fn query_value(
     v
 }
 
+/// The lower-case words of a text.
+pub(crate) fn words_of(text: &str) -> Vec<String> {
+    text.to_lowercase()
+        .split(|c: char| !c.is_alphanumeric())
+        .filter(|w| !w.is_empty())
+        .map(String::from)
+        .collect()
+}
+
+/// Whether `words` state an attribute value: every word of it is one of them.
+pub(crate) fn states(words: &[String], value: &str) -> bool {
+    let mut vws = value.split_whitespace().peekable();
+    vws.peek().is_some() && vws.all(|vw| words.iter().any(|w| *w == vw.to_lowercase()))
+}
+
 /// Every question that splits the retained candidates into two non-empty groups, for
 /// attributes the instruction does not already name.
 pub fn queries(
@@ -142,12 +157,7 @@ pub fn queries(
     attrs: &[BTreeMap<String, String>],
     instruction: &str,
 ) -> Vec<Query> {
-    let words: Vec<String> = instruction
-        .to_lowercase()
-        .split(|c: char| !c.is_alphanumeric())
-        .filter(|w| !w.is_empty())
-        .map(String::from)
-        .collect();
+    let words = words_of(instruction);
     let retained: Vec<usize> = (0..belief.len()).filter(|&i| belief[i] > 0.0).collect();
     let mut names: Vec<&String> = retained
         .iter()
@@ -163,14 +173,8 @@ pub fn queries(
             .filter_map(|&i| attrs.get(i).and_then(|a| a.get(name)))
             .collect();
         // Named in the instruction: the attribute or one of its values is a word of it.
-        let named = words.iter().any(|w| {
-            w == &name.to_lowercase()
-                || values.iter().any(|v| {
-                    v.to_lowercase()
-                        .split_whitespace()
-                        .all(|vw| words.iter().any(|x| x == vw))
-                })
-        });
+        let named = words.iter().any(|w| w == &name.to_lowercase())
+            || values.iter().any(|v| states(&words, v));
         if named {
             continue;
         }

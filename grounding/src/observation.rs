@@ -164,6 +164,10 @@ pub struct CandidateSpec {
     /// Optional mask; the box is used when absent.
     #[serde(default)]
     pub mask: Option<MaskSource>,
+    /// The robot cannot move it (a fixture of the scene, or too wide for any grasp), so it is
+    /// never the object an instruction moves, only a destination. Binding to a scene sets it.
+    #[serde(default)]
+    pub fixed: bool,
 }
 
 /// The VLM output.

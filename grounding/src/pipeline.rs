@@ -2,7 +2,9 @@
 
 use crate::baselines::GestureModel;
 use crate::boxes::to_pixels;
-use crate::decision::{Decision, DecisionParams, Query, decide, execute_value, update};
+use crate::decision::{
+    Decision, DecisionParams, Query, decide, execute_value, states, update, words_of,
+};
 use crate::errors::{GroundingError, Result};
 use crate::fusion::{Belief, Candidate, Semantics, fuse, gesture_log_score};
 use crate::goal::{GroundedGoal, goal};
@@ -14,6 +16,7 @@ use crate::observation::{Kind, MaskSource, Observation};
 use crate::pointing::load_depth;
 pub use crate::pointing::{pointing, pointings};
 use nalgebra::Point3;
+use std::collections::{BTreeMap, BTreeSet};
 
 /// Settings of the pipeline.
 #[derive(Debug, Clone, Copy, Default)]
@@ -191,6 +194,39 @@ impl Answerer for ScriptedAnswers {
     }
 }
 
+/// Whether the reference's noun is a word of the candidate's label.
+fn names(r: &Reference, c: &crate::observation::CandidateSpec) -> bool {
+    let label = c.label.to_lowercase();
+    r.noun
+        .split_whitespace()
+        .any(|w| label.split_whitespace().any(|l| l == w))
+}
+
+/// Why the object a reference names cannot be moved: its noun names candidates, and every
+/// one is fixed (see [`crate::observation::CandidateSpec::fixed`]).
+fn cannot_move(o: &Observation, r: &Reference) -> Option<String> {
+    let named: Vec<_> = o.vlm.candidates.iter().filter(|c| names(r, c)).collect();
+    (r.role == Role::Object && !named.is_empty() && named.iter().all(|c| c.fixed)).then(|| {
+        format!(
+            "the robot cannot move the {}: it is a fixture of the scene or too wide to grasp",
+            r.noun
+        )
+    })
+}
+
+/// The attribute values the reference's phrase states, by attribute: those of any
+/// candidate whose every word is a word of the phrase.
+fn stated_attributes(o: &Observation, r: &Reference) -> BTreeMap<String, BTreeSet<String>> {
+    let words = words_of(&r.phrase);
+    let mut out: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    for (a, v) in o.vlm.candidates.iter().flat_map(|c| &c.attributes) {
+        if states(&words, v) {
+            out.entry(a.clone()).or_default().insert(v.clone());
+        }
+    }
+    out
+}
+
 /// Which candidates a reference may be, and the semantic confidence of each.
 fn reference_candidates(
     o: &Observation,
@@ -199,16 +235,11 @@ fn reference_candidates(
     excluded: Option<usize>,
     points: &[Vec<usize>],
     pointed: bool,
+    semantics: bool,
 ) -> Vec<Candidate> {
-    let words: Vec<&str> = r.noun.split_whitespace().collect();
-    let names = |c: &crate::observation::CandidateSpec| {
-        let label = c.label.to_lowercase();
-        words
-            .iter()
-            .any(|w| label.split_whitespace().any(|l| l == *w))
-    };
+    let names = |c: &crate::observation::CandidateSpec| names(r, c);
     let role_allows = |i: usize, c: &crate::observation::CandidateSpec| {
-        (r.role == Role::Destination || c.kind == Kind::Object) && Some(i) != excluded
+        (r.role == Role::Destination || (c.kind == Kind::Object && !c.fixed)) && Some(i) != excluded
     };
     // Without a gesture, a noun narrows the candidates to those it names (when any).
     let by_noun = !pointed
@@ -217,12 +248,31 @@ fn reference_candidates(
             .iter()
             .enumerate()
             .any(|(i, c)| role_allows(i, c) && names(c));
+    // What the phrase says of its referent ("the yellow apple") holds of it, as a "yes" to
+    // that question would: candidates of another value are out, unless none is left.
+    let stated = if semantics {
+        stated_attributes(o, r)
+    } else {
+        BTreeMap::new()
+    };
+    let agrees = |c: &crate::observation::CandidateSpec| {
+        stated
+            .iter()
+            .all(|(a, vs)| c.attributes.get(a).is_some_and(|v| vs.contains(v)))
+    };
+    let by_attributes = !stated.is_empty()
+        && o.vlm
+            .candidates
+            .iter()
+            .enumerate()
+            .any(|(i, c)| role_allows(i, c) && (!by_noun || names(c)) && agrees(c));
     o.vlm
         .candidates
         .iter()
         .enumerate()
         .map(|(i, c)| {
-            let allowed = role_allows(i, c) && (!by_noun || names(c));
+            let allowed =
+                role_allows(i, c) && (!by_noun || names(c)) && (!by_attributes || agrees(c));
             Candidate {
                 label: c.label.clone(),
                 confidence: c
@@ -332,7 +382,14 @@ pub fn ground_with(
     let mut references = Vec::new();
     let mut pending = None;
     let mut object_choice = None;
+    let mut immovable = None;
     for (k, r) in instruction.references.iter().enumerate() {
+        if named[k].is_none()
+            && let Some(why) = cannot_move(o, r)
+        {
+            immovable = Some(why);
+            break;
+        }
         let p = hold_of(k);
         let gesture_unread = match (p, pointed.contains(&k)) {
             (Some(_), _) => None,
@@ -345,7 +402,15 @@ pub fn ground_with(
             })),
             (None, false) => Some("the reference is not pointed at".into()),
         };
-        let cands = reference_candidates(o, k, r, object_choice, &per_candidate, p.is_some());
+        let cands = reference_candidates(
+            o,
+            k,
+            r,
+            object_choice,
+            &per_candidate,
+            p.is_some(),
+            !s.uniform_semantics,
+        );
         let belief = fuse(&points, &cands, p, &model, &s.noise, semantics);
         let (mut decision, pruned) =
             decide(&belief.hypotheses, &attrs, &o.instruction, &s.decision);
@@ -404,9 +469,10 @@ pub fn ground_with(
         }
         references.push(out);
     }
-    let (goal, refused) = match pending {
-        Some(_) => (None, None),
-        None => match goal(o, &instruction, &references) {
+    let (goal, refused) = match (pending.as_ref(), immovable) {
+        (_, Some(why)) => (None, Some(why)),
+        (Some(_), None) => (None, None),
+        (None, None) => match goal(o, &instruction, &references) {
             Ok(g) => (Some(g), None),
             Err(why) => (None, Some(why.to_string())),
         },

@@ -7,7 +7,7 @@ use super::errors::{E2eError, Result};
 use migu_grounding::goal::GroundedGoal;
 use migu_grounding::instruction::Relation;
 use migu_grounding::observation::{Kind, Observation};
-use migu_tamp::manipulation::footprint;
+use migu_tamp::manipulation::{footprint, object_grasps};
 use migu_tamp::scene::{GoalPoint, Scene, Shape};
 use std::collections::BTreeMap;
 
@@ -113,6 +113,16 @@ pub fn bind(obs: &mut Observation, scene: &Scene, file: &str) -> Result<()> {
             _ => {}
         }
     }
+    // What the robot cannot move is never the object of an instruction: fixtures, and
+    // objects no grasp fits (the planner would refuse them for the same reason).
+    for c in &mut obs.vlm.candidates {
+        c.fixed = match c.id.as_deref().and_then(|id| resolve(scene, id)) {
+            Some(SceneRef::Object(name)) => {
+                object_named(scene, &name).is_none_or(|o| object_grasps(o).is_empty())
+            }
+            _ => true,
+        };
+    }
     if let Some(m) = &obs.moved_object
         && !matches!(resolve(scene, m), Some(SceneRef::Object(_)))
     {
@@ -180,6 +190,51 @@ pub fn near_radius(spread: Option<f64>) -> f64 {
         .clamp(NEAR_MIN_RADIUS, NEAR_MAX_RADIUS)
 }
 
+/// Grid step (m) of the search for a free spot near a pointed one.
+const SPOT_STEP: f64 = 0.01;
+
+/// The point nearest `p` (within [`NEAR_MAX_RADIUS`], on surface `on` when given) where
+/// `object` can stand clear of every other object by [`NEXT_TO_GAP`], for the gripper; `p`
+/// itself when it is such a point, `None` when there is none. A person pointing at a spot
+/// another object covers means beside it: a disc centred on the covered spot may hold no
+/// placement at all, and one centred beside it always holds this one.
+pub fn free_spot(
+    scene: &Scene,
+    object: &migu_tamp::scene::Movable,
+    p: [f64; 3],
+    on: Option<&str>,
+) -> Option<[f64; 3]> {
+    let r = footprint(&object.shape);
+    let others: Vec<([f64; 3], f64)> = scene
+        .objects
+        .iter()
+        .filter(|o| o.name != object.name)
+        .map(|o| (o.pose.xyz, footprint(&o.shape)))
+        .collect();
+    let surface = on.and_then(|n| scene.surface(n));
+    let clear = |x: f64, y: f64| {
+        let on_surface = surface.is_none_or(|(s, ob)| {
+            let l = ob.pose.isometry().inverse() * nalgebra::Point3::new(x, y, p[2]);
+            let (lo, hi) = s.origin_region(r);
+            (lo[0]..=hi[0]).contains(&l.x) && (lo[1]..=hi[1]).contains(&l.y)
+        });
+        on_surface
+            && others
+                .iter()
+                .all(|(c, rc)| (x - c[0]).hypot(y - c[1]) >= r + rc + NEXT_TO_GAP)
+    };
+    if clear(p[0], p[1]) {
+        return Some(p);
+    }
+    let n = (NEAR_MAX_RADIUS / SPOT_STEP).ceil() as i64;
+    (-n..=n)
+        .flat_map(|i| (-n..=n).map(move |j| (i as f64 * SPOT_STEP, j as f64 * SPOT_STEP)))
+        .filter(|(dx, dy)| dx.hypot(*dy) <= NEAR_MAX_RADIUS)
+        .filter(|(dx, dy)| clear(p[0] + dx, p[1] + dy))
+        .min_by(|a, b| a.0.hypot(a.1).total_cmp(&b.0.hypot(b.1)))
+        .map(|(dx, dy)| [p[0] + dx, p[1] + dy, p[2]])
+}
+
 /// The scene goal of a grounded goal, or why the scene's domain cannot express it.
 pub fn scene_goal(scene: &Scene, goal: &GroundedGoal) -> Result<SceneGoal> {
     let refuse = |why: String| E2eError::Refused(why);
@@ -218,6 +273,7 @@ pub fn scene_goal(scene: &Scene, goal: &GroundedGoal) -> Result<SceneGoal> {
                         Some(SceneRef::Obstacle(ob)) => surface_of(scene, &ob, Some(p)),
                         _ => None,
                     };
+                    let p = free_spot(scene, object, p, on.as_deref()).unwrap_or(p);
                     (p, near_radius(goal.spread), on)
                 }
             };
@@ -314,6 +370,39 @@ mod tests {
         )
         .unwrap();
         assert_eq!(g.literals, vec!["(on apple left)"]);
+    }
+
+    #[test]
+    fn a_pointed_spot_another_object_covers_moves_beside_it() {
+        let free = scene_goal(
+            &scene(),
+            &goal(Relation::Near, Some(("left", Kind::Region)), Some(0.07)),
+        )
+        .unwrap();
+        assert_eq!(free.points["r_g"].xyz, [0.66, 0.25, 0.74]);
+        let mut s = scene();
+        let mut cup = s.objects[0].clone();
+        cup.name = "cup".into();
+        cup.shape = Shape::Cylinder {
+            radius: 0.04,
+            length: 0.1,
+        };
+        cup.pose.xyz = [0.66, 0.25, 0.79];
+        s.objects.push(cup);
+        let g = scene_goal(
+            &s,
+            &goal(Relation::Near, Some(("left", Kind::Region)), Some(0.07)),
+        )
+        .unwrap();
+        let [x, y, z] = g.points["r_g"].xyz;
+        assert_eq!(z, 0.74);
+        // The cup stands where the person pointed: the spot moves clear of it, not far.
+        let moved = (x - 0.66).hypot(y - 0.25);
+        assert!(moved >= 0.035 + 0.04 + NEXT_TO_GAP - 1e-9, "{x} {y}");
+        assert!(moved <= NEAR_MAX_RADIUS);
+        // On the left region (table x 0.57..0.76, y 0.1..0.4) with the apple's footprint.
+        assert!((0.605 - 1e-9..=0.725 + 1e-9).contains(&x), "{x}");
+        assert!((0.135 - 1e-9..=0.365 + 1e-9).contains(&y), "{y}");
     }
 
     #[test]
