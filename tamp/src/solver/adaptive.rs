@@ -66,7 +66,16 @@ pub fn run<V: Clone + 'static>(s: &mut Session<'_, V>) -> Result<TampSolution<V>
         // With instances disabled, the search only probes for another way; failing to find
         // one leads to a reset, not to a verdict, so it need not be exhaustive.
         let probing = s.instances.iter().any(|i| i.disabled);
-        let budget = probing.then_some(PROBE_EXPANSIONS);
+        // Below the deepest level, a search that finds nothing leads one level deeper, where
+        // every plan of this level still is: it need not be exhaustive either. Proving a
+        // shallow level empty can take longer than the whole time limit (a blocks tower the
+        // level cannot build, over thousands of optimistic poses).
+        let shallow =
+            (depth < s.config.max_depth).then(|| SHALLOW_EXPANSIONS << (2 * (depth - 1)).min(16));
+        let budget = match (probing, shallow) {
+            (true, _) => Some(PROBE_EXPANSIONS),
+            (false, b) => b,
+        };
         match s.search(Some(&opt.facts), budget) {
             Some(plan) => match s.replay(&plan, Some(&opt.facts)) {
                 Some(needs) if needs.is_empty() => {
@@ -576,6 +585,10 @@ fn dependency_order(items: Vec<Item>, locals: usize) -> Vec<Item> {
 
 /// Expansions allowed to a search made while instances are disabled.
 const PROBE_EXPANSIONS: u64 = 2_000;
+
+/// Expansions allowed to a search at depth 1 below the deepest; four times more at each
+/// level deeper.
+const SHALLOW_EXPANSIONS: u64 = 20_000;
 
 /// Times an item is re-asked, in one context of the values before it, when a value it made
 /// is blamed for a failure.
