@@ -85,6 +85,9 @@ pub struct BenchResult {
     pub counts: BTreeMap<String, usize>,
     /// Metrics by kind of scenario, then by variant.
     pub by_kind: BTreeMap<String, BTreeMap<String, Metrics>>,
+    /// Scenarios whose pointing gesture could not be read, by why (see
+    /// [`crate::pointing::unread_kind`]): every variant scores them on semantics alone.
+    pub unread: BTreeMap<String, usize>,
 }
 
 /// Runs every variant on every scenario folder under `dir` (those with observation.json
@@ -139,6 +142,14 @@ pub fn evaluate(dir: &Path, noise: &GestureNoise) -> Result<BenchResult> {
                     message: e.to_string(),
                 }
             })?;
+            if name == "migu"
+                && let Some(why) = &g.target().gesture_unread
+            {
+                *result
+                    .unread
+                    .entry(crate::pointing::unread_kind(why).to_string())
+                    .or_default() += 1;
+            }
             let b = &g.target().belief.hypotheses;
             let mut order: Vec<usize> = (0..b.len()).collect();
             order.sort_by(|&x, &y| b[y].total_cmp(&b[x]).then(x.cmp(&y)));

@@ -60,38 +60,93 @@ pub fn finger_straight(index: &[[f64; 2]; 4], rules: &KeyframeRules) -> bool {
     })
 }
 
+/// What the keyframe rules see in one frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Seen {
+    /// No (valid) hand.
+    NoHand,
+    /// The finger is not straight (or too short in the image).
+    Bent,
+    /// Straight, the first of a run: no speed yet.
+    First,
+    /// Straight, the fingertip faster than the rule allows.
+    Fast,
+    /// Straight and slow.
+    Slow,
+}
+
+/// The rules' verdict on every frame. Continuity resets on an invalid frame or a gap longer
+/// than `max_gap_s`.
+fn seen(frames: &[FingerFrame], rules: &KeyframeRules) -> Vec<Seen> {
+    let mut prev: Option<(f64, [f64; 2])> = None;
+    frames
+        .iter()
+        .map(|f| {
+            let Some(index) = f.index else {
+                prev = None;
+                return Seen::NoHand;
+            };
+            if !finger_straight(&index, rules) {
+                prev = None;
+                return Seen::Bent;
+            }
+            let tip = index[3];
+            let v = match prev {
+                Some((t, p)) if f.time - t <= rules.max_gap_s && f.time > t => {
+                    let speed = (tip[0] - p[0]).hypot(tip[1] - p[1]) / (f.time - t);
+                    if speed <= rules.max_speed_px {
+                        Seen::Slow
+                    } else {
+                        Seen::Fast
+                    }
+                }
+                _ => Seen::First,
+            };
+            prev = Some((f.time, tip));
+            v
+        })
+        .collect()
+}
+
 /// Indices of keyframes: frames whose finger is straight and whose fingertip has moved at
 /// most `max_speed_px` per second over `stable_frames` consecutive valid observations.
 /// Continuity resets on an invalid frame or a gap longer than `max_gap_s`.
 pub fn keyframes(frames: &[FingerFrame], rules: &KeyframeRules) -> Vec<usize> {
     let mut out = Vec::new();
     let mut run = 0usize; // consecutive slow, straight observations
-    let mut prev: Option<(f64, [f64; 2])> = None;
-    for (i, f) in frames.iter().enumerate() {
-        let Some(index) = f.index.filter(|ix| finger_straight(ix, rules)) else {
-            run = 0;
-            prev = None;
-            continue;
+    for (i, v) in seen(frames, rules).into_iter().enumerate() {
+        run = match v {
+            Seen::NoHand | Seen::Bent => 0,
+            Seen::First | Seen::Fast => 1,
+            Seen::Slow => run + 1,
         };
-        let tip = index[3];
-        match prev {
-            Some((t, p)) if f.time - t <= rules.max_gap_s && f.time > t => {
-                let speed = (tip[0] - p[0]).hypot(tip[1] - p[1]) / (f.time - t);
-                run = if speed <= rules.max_speed_px {
-                    run + 1
-                } else {
-                    1
-                };
-            }
-            _ => run = 1,
-        }
-        prev = Some((f.time, tip));
         // `run` counts observations; the speed is defined from the second one on.
         if run > rules.stable_frames {
             out.push(i);
         }
     }
     out
+}
+
+/// Why no frame of the stream is a keyframe: how many frames each rule turned away (no
+/// hand; finger not straight; fingertip too fast; in a slow run too short to count).
+pub fn why_no_keyframe(frames: &[FingerFrame], rules: &KeyframeRules) -> String {
+    let v = seen(frames, rules);
+    let count = |k: &[Seen]| v.iter().filter(|s| k.contains(s)).count();
+    format!(
+        "none of {} frames shows a steady, straight index finger: {} without a hand, {} with \
+         the finger bent or foreshortened (a segment under {} px or a cosine under {}), {} with \
+         the fingertip faster than {} px/s, {} in slow runs shorter than {} frames",
+        frames.len(),
+        count(&[Seen::NoHand]),
+        count(&[Seen::Bent]),
+        rules.min_segment_px,
+        rules.min_cosine,
+        count(&[Seen::Fast]),
+        rules.max_speed_px,
+        count(&[Seen::First, Seen::Slow]),
+        rules.stable_frames + 1
+    )
 }
 
 /// Keyframes further apart than this (s) belong to different holds.

@@ -6,6 +6,7 @@ use crate::errors::{GroundingError, Result};
 use crate::images::{Depth, read_depth_png, read_depth_raw};
 use crate::keyframes::{
     FingerFrame, INDEX, KeyframeRules, fit_direction, holds, keyframes, median_depth,
+    why_no_keyframe,
 };
 use crate::likelihood::Pointing;
 use crate::observation::{DepthSource, Eye, Observation};
@@ -214,21 +215,31 @@ pub fn pointings(o: &Observation, depth: &Depth, rules: &KeyframeRules) -> Resul
         .collect();
     let keys = keyframes(&frames, rules);
     if keys.is_empty() {
-        return Err(GroundingError::NoGesture(format!(
-            "none of {} frames shows a steady, straight index finger",
-            frames.len()
-        )));
+        return Err(GroundingError::NoGesture(why_no_keyframe(&frames, rules)));
     }
     let mut out = Vec::new();
     for hold in holds(&frames, &keys) {
         out.extend(hold_pointing(o, depth, &frames, &hold, rules)?);
     }
     if out.is_empty() {
-        return Err(GroundingError::NoGesture(
-            "every keyframe has invalid depth at the index finger".into(),
-        ));
+        return Err(GroundingError::NoGesture(NO_DEPTH.into()));
     }
     Ok(out)
+}
+
+/// Why a gesture is unread when its keyframes have no depth at the finger.
+const NO_DEPTH: &str = "every keyframe has invalid depth at the index finger";
+
+/// The kind of reason a gesture went unread, for counting: `no keyframe`, `no depth at the
+/// finger`, or `other` (fewer holds than pointed references, say).
+pub fn unread_kind(why: &str) -> &'static str {
+    if why.starts_with("none of") {
+        "no keyframe"
+    } else if why == NO_DEPTH {
+        "no depth at the finger"
+    } else {
+        "other"
+    }
 }
 
 /// The pointing of the last hold with a usable keyframe.

@@ -4,7 +4,7 @@ use migu_grounding::boxes::{BoxConvention, to_pixels};
 use migu_grounding::decision::Decision;
 use migu_grounding::images::decode_rle;
 use migu_grounding::keyframes::{
-    FingerFrame, KeyframeRules, finger_straight, fit_direction, keyframes,
+    FingerFrame, KeyframeRules, finger_straight, fit_direction, keyframes, why_no_keyframe,
 };
 use migu_grounding::observation::Observation;
 use migu_grounding::pipeline::{ScriptedAnswers, Settings, ground};
@@ -56,6 +56,16 @@ fn keyframes_need_three_slow_observations_and_reset_on_gaps_and_misses() {
         .map(|i| frame(i as f64 / 30.0, 100.0 + 3.0 * i as f64))
         .collect();
     assert!(keyframes(&fast, &r).is_empty());
+    // The reason names the rule: the first frame has no speed yet, the other four are fast.
+    let why = why_no_keyframe(&fast, &r);
+    assert!(
+        why.contains("4 with the fingertip faster than 80 px/s"),
+        "{why}"
+    );
+    assert!(
+        why.contains("1 in slow runs shorter than 4 frames"),
+        "{why}"
+    );
     // A gap over 0.5 s resets continuity.
     let mut gap = still.clone();
     for f in &mut gap[2..] {
@@ -66,6 +76,11 @@ fn keyframes_need_three_slow_observations_and_reset_on_gaps_and_misses() {
     let mut miss = still.clone();
     miss[2].index = None;
     assert!(keyframes(&miss, &r).is_empty());
+    let why = why_no_keyframe(&miss, &r);
+    assert!(
+        why.contains("none of 6 frames") && why.contains("1 without a hand"),
+        "{why}"
+    );
 }
 
 #[test]
@@ -190,6 +205,23 @@ fn generated_benchmark_is_deterministic_and_evaluates() {
     }
     assert!(migu_grounding::bench::table(results).contains("MIGU (full)"));
     assert!(migu_grounding::bench::kind_table(&r).contains("semantic"));
+    // A scenario whose hand is never seen is counted as unread, not scored silently.
+    let path = a.join("0002/observation.json");
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    for f in v["hands"].as_array_mut().unwrap() {
+        f["hands"] = serde_json::json!([]);
+    }
+    std::fs::write(&path, v.to_string()).unwrap();
+    let before: usize = r.unread.values().sum();
+    let r = migu_grounding::bench::evaluate(&a, &Default::default()).unwrap();
+    assert_eq!(
+        r.unread.values().sum::<usize>(),
+        before + 1,
+        "{:?}",
+        r.unread
+    );
+    assert!(r.unread.get("no keyframe").copied().unwrap_or(0) >= 1);
     std::fs::remove_dir_all(base).unwrap();
 }
 
@@ -251,6 +283,10 @@ fn without_a_readable_gesture_the_instruction_alone_grounds() {
     let g = ground(&o, &Settings::default(), &mut ScriptedAnswers::default()).unwrap();
     let t = g.target();
     assert!(t.gesture_unread.is_some() && t.fingertip.is_none());
+    let why = t.gesture_unread.as_deref().unwrap();
+    let bent = format!("{} with the finger bent", o.hands.len());
+    assert!(why.contains(&bent), "{why}");
+    assert_eq!(migu_grounding::pointing::unread_kind(why), "no keyframe");
     let b = &t.belief.hypotheses;
     assert!(
         (b[0] - 0.5).abs() < 1e-9 && (b[1] - 0.5).abs() < 1e-9,

@@ -120,9 +120,17 @@ pub fn run(a: &GroundArgs) -> Result<ExitCode, CliError> {
         Some(GroundCommand::Bench { dir, report, noise }) => {
             let r = migu_grounding::bench::evaluate(dir, &noise.noise())?;
             report.report(&r, || {
+                let unread: Vec<String> =
+                    r.unread.iter().map(|(k, n)| format!("{k} {n}")).collect();
                 format!(
-                    "{} scenarios\n{}\n{}",
+                    "{} scenarios; gestures unread: {}{}\n{}\n{}",
                     r.scenarios,
+                    r.unread.values().sum::<usize>(),
+                    if unread.is_empty() {
+                        String::new()
+                    } else {
+                        format!(" ({})", unread.join(", "))
+                    },
                     migu_grounding::bench::table(&r.variants),
                     migu_grounding::bench::kind_table(&r)
                 )
