@@ -128,13 +128,16 @@ pub fn keyframes(frames: &[FingerFrame], rules: &KeyframeRules) -> Vec<usize> {
     out
 }
 
+/// How the reason that no keyframe formed begins (see [`why_no_keyframe`]).
+pub const NO_KEYFRAME: &str = "none of";
+
 /// Why no frame of the stream is a keyframe: how many frames each rule turned away (no
 /// hand; finger not straight; fingertip too fast; in a slow run too short to count).
 pub fn why_no_keyframe(frames: &[FingerFrame], rules: &KeyframeRules) -> String {
     let v = seen(frames, rules);
     let count = |k: &[Seen]| v.iter().filter(|s| k.contains(s)).count();
     format!(
-        "none of {} frames shows a steady, straight index finger: {} without a hand, {} with \
+        "{NO_KEYFRAME} {} frames shows a steady, straight index finger: {} without a hand, {} with \
          the finger bent or foreshortened (a segment under {} px or a cosine under {}), {} with \
          the fingertip faster than {} px/s, {} in slow runs shorter than {} frames",
         frames.len(),

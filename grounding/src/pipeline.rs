@@ -237,7 +237,6 @@ fn reference_candidates(
     pointed: bool,
     semantics: bool,
 ) -> Vec<Candidate> {
-    let names = |c: &crate::observation::CandidateSpec| names(r, c);
     let role_allows = |i: usize, c: &crate::observation::CandidateSpec| {
         (r.role == Role::Destination || (c.kind == Kind::Object && !c.fixed)) && Some(i) != excluded
     };
@@ -247,7 +246,7 @@ fn reference_candidates(
             .candidates
             .iter()
             .enumerate()
-            .any(|(i, c)| role_allows(i, c) && names(c));
+            .any(|(i, c)| role_allows(i, c) && names(r, c));
     // What the phrase says of its referent ("the yellow apple") holds of it, as a "yes" to
     // that question would: candidates of another value are out, unless none is left.
     let stated = if semantics {
@@ -265,14 +264,14 @@ fn reference_candidates(
             .candidates
             .iter()
             .enumerate()
-            .any(|(i, c)| role_allows(i, c) && (!by_noun || names(c)) && agrees(c));
+            .any(|(i, c)| role_allows(i, c) && (!by_noun || names(r, c)) && agrees(c));
     o.vlm
         .candidates
         .iter()
         .enumerate()
         .map(|(i, c)| {
             let allowed =
-                role_allows(i, c) && (!by_noun || names(c)) && (!by_attributes || agrees(c));
+                role_allows(i, c) && (!by_noun || names(r, c)) && (!by_attributes || agrees(c));
             Candidate {
                 label: c.label.clone(),
                 confidence: c

@@ -5,7 +5,7 @@
 use crate::errors::{GroundingError, Result};
 use crate::images::{Depth, read_depth_png, read_depth_raw};
 use crate::keyframes::{
-    FingerFrame, INDEX, KeyframeRules, fit_direction, holds, keyframes, median_depth,
+    FingerFrame, INDEX, KeyframeRules, NO_KEYFRAME, fit_direction, holds, keyframes, median_depth,
     why_no_keyframe,
 };
 use crate::likelihood::Pointing;
@@ -233,7 +233,7 @@ const NO_DEPTH: &str = "every keyframe has invalid depth at the index finger";
 /// The kind of reason a gesture went unread, for counting: `no keyframe`, `no depth at the
 /// finger`, or `other` (fewer holds than pointed references, say).
 pub fn unread_kind(why: &str) -> &'static str {
-    if why.starts_with("none of") {
+    if why.starts_with(NO_KEYFRAME) {
         "no keyframe"
     } else if why == NO_DEPTH {
         "no depth at the finger"

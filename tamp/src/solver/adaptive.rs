@@ -72,9 +72,10 @@ pub fn run<V: Clone + 'static>(s: &mut Session<'_, V>) -> Result<TampSolution<V>
         // level cannot build, over thousands of optimistic poses).
         let shallow =
             (depth < s.config.max_depth).then(|| SHALLOW_EXPANSIONS << (2 * (depth - 1)).min(16));
-        let budget = match (probing, shallow) {
-            (true, _) => Some(PROBE_EXPANSIONS),
-            (false, b) => b,
+        let budget = if probing {
+            Some(PROBE_EXPANSIONS)
+        } else {
+            shallow
         };
         match s.search(Some(&opt.facts), budget) {
             Some(plan) => match s.replay(&plan, Some(&opt.facts)) {
