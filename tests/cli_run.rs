@@ -260,18 +260,57 @@ fn what_the_robot_cannot_move_is_never_the_object_moved() {
 
 #[test]
 fn what_the_instruction_says_of_the_object_holds_of_it() {
-    // "Red" names one bottle, whichever the hand points nearer: no question, that bottle.
-    let (dir, scene) = edited("tabletop_bottles/r1", |v| {
-        v["instruction"] = "grab that red bottle".into();
+    // "Red" names one bottle, whichever the hand points nearer; "cup" names the one cup while
+    // the hand points among the bottles: no question, that object.
+    for (instruction, goal) in [
+        ("grab that red bottle", "(holding bottle_red)"),
+        ("grab that cup", "(holding cup)"),
+    ] {
+        let (dir, scene) = edited("tabletop_bottles/r1", |v| {
+            v["instruction"] = instruction.into();
+        });
+        let out = run(dir.path(), &scene, &[]);
+        let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(out.status.code(), Some(0), "{report}");
+        assert!(
+            report["questions"].as_array().unwrap().is_empty(),
+            "{report}"
+        );
+        assert_eq!(report["goal"]["literals"][0], goal);
+    }
+}
+
+#[test]
+fn what_cannot_carry_things_is_never_where_they_are_put() {
+    // The VLM all but names the can as the place of "there"; nothing stands on a can, so
+    // the destination is a region of the table.
+    let (dir, scene) = edited("tabletop_this_there/r1", |v| {
+        for c in v["vlm"]["candidates"].as_array_mut().unwrap() {
+            c["confidences"] = match (c["id"].as_str().unwrap(), c["kind"].as_str().unwrap()) {
+                ("can", _) => serde_json::json!([0.05, 0.99]),
+                (_, "region") => serde_json::json!([0.05, 0.02]),
+                _ => serde_json::json!([0.9, 0.05]),
+            };
+        }
     });
-    let out = run(dir.path(), &scene, &[]);
+    let out = run(dir.path(), &scene, &["--answer", "no", "--answer", "no"]);
     let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(out.status.code(), Some(0), "{report}");
+    let destination = &report["grounding"]["references"][1];
+    let ids: Vec<&str> = destination["candidates"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["id"].as_str().unwrap())
+        .collect();
+    assert!(!ids.contains(&"can"), "{ids:?}");
     assert!(
-        report["questions"].as_array().unwrap().is_empty(),
+        report["goal"]["literals"][0]
+            .as_str()
+            .unwrap()
+            .ends_with("r_g)"),
         "{report}"
     );
-    assert_eq!(report["goal"]["literals"][0], "(holding bottle_red)");
 }
 
 #[test]

@@ -119,6 +119,8 @@ pub fn parse(text: &str) -> Instruction {
         .or_else(|| {
             (start + 1..words.len())
                 .find(|&i| PLACE_DEICTIC.contains(&words[i]))
+                // "over there" is one place.
+                .map(|i| i - usize::from(i > start + 1 && words[i - 1] == "over"))
                 .map(|i| (i, i, None))
         });
     match split {
@@ -207,6 +209,14 @@ mod tests {
             vec![
                 ("this", Role::Object, "", true),
                 ("there", Role::Destination, "", true)
+            ]
+        );
+        let i = parse("put that over there");
+        assert_eq!(
+            refs(&i),
+            vec![
+                ("that", Role::Object, "", true),
+                ("over there", Role::Destination, "", true)
             ]
         );
     }

@@ -168,6 +168,14 @@ pub struct CandidateSpec {
     /// never the object an instruction moves, only a destination. Binding to a scene sets it.
     #[serde(default)]
     pub fixed: bool,
+    /// Things can be put on it (a region, a surface, a tray, a stackable box), so it may be the
+    /// destination of "put ... on": binding to a scene clears it for what cannot carry.
+    #[serde(default = "carries_by_default")]
+    pub carries: bool,
+}
+
+fn carries_by_default() -> bool {
+    true
 }
 
 /// The VLM output.

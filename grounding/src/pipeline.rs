@@ -9,7 +9,7 @@ use crate::errors::{GroundingError, Result};
 use crate::fusion::{Belief, Candidate, Semantics, fuse, gesture_log_score};
 use crate::goal::{GroundedGoal, goal};
 use crate::images::{Depth, decode_rle, read_mask_png};
-use crate::instruction::{Instruction, Reference, Role, parse};
+use crate::instruction::{Instruction, Reference, Relation, Role, parse};
 use crate::keyframes::KeyframeRules;
 use crate::likelihood::{GestureNoise, Pointing};
 use crate::observation::{Kind, MaskSource, Observation};
@@ -202,16 +202,29 @@ fn names(r: &Reference, c: &crate::observation::CandidateSpec) -> bool {
         .any(|w| label.split_whitespace().any(|l| l == w))
 }
 
-/// Why the object a reference names cannot be moved: its noun names candidates, and every
-/// one is fixed (see [`crate::observation::CandidateSpec::fixed`]).
-fn cannot_move(o: &Observation, r: &Reference) -> Option<String> {
+/// Why what a reference names cannot play its role: every candidate its noun names is fixed
+/// (see [`crate::observation::CandidateSpec::fixed`]) for the object, or cannot carry
+/// things for the destination of "on" (`near` is false).
+fn cannot_serve(o: &Observation, r: &Reference, near: bool) -> Option<String> {
     let named: Vec<_> = o.vlm.candidates.iter().filter(|c| names(r, c)).collect();
-    (r.role == Role::Object && !named.is_empty() && named.iter().all(|c| c.fixed)).then(|| {
-        format!(
-            "the robot cannot move the {}: it is a fixture of the scene or too wide to grasp",
-            r.noun
-        )
-    })
+    if named.is_empty() {
+        return None;
+    }
+    match r.role {
+        Role::Object => named.iter().all(|c| c.fixed).then(|| {
+            format!(
+                "the robot cannot move the {}: it is a fixture of the scene or too wide to grasp",
+                r.noun
+            )
+        }),
+        Role::Destination => (!near && named.iter().all(|c| !c.carries)).then(|| {
+            format!(
+                "the {} cannot carry objects: nothing can be put on it (only surfaces, trays \
+                 and stackable boxes can)",
+                r.noun
+            )
+        }),
+    }
 }
 
 /// The attribute values the reference's phrase states, by attribute: those of any
@@ -227,21 +240,45 @@ fn stated_attributes(o: &Observation, r: &Reference) -> BTreeMap<String, BTreeSe
     out
 }
 
+/// What narrows a reference's candidates besides its words.
+#[derive(Clone, Copy)]
+struct Narrowing {
+    /// A candidate another reference took (the object, for the destination).
+    excluded: Option<usize>,
+    /// A gesture points for the reference.
+    pointed: bool,
+    /// The semantic prior is on (words narrow only then, when a gesture points).
+    semantics: bool,
+    /// The relation is a stated "near", which any candidate can be the destination of.
+    near: bool,
+}
+
 /// Which candidates a reference may be, and the semantic confidence of each.
 fn reference_candidates(
     o: &Observation,
     k: usize,
     r: &Reference,
-    excluded: Option<usize>,
     points: &[Vec<usize>],
-    pointed: bool,
-    semantics: bool,
+    n: &Narrowing,
 ) -> Vec<Candidate> {
+    let Narrowing {
+        excluded,
+        pointed,
+        semantics,
+        near,
+    } = *n;
     let role_allows = |i: usize, c: &crate::observation::CandidateSpec| {
-        (r.role == Role::Destination || (c.kind == Kind::Object && !c.fixed)) && Some(i) != excluded
+        Some(i) != excluded
+            && match r.role {
+                Role::Object => c.kind == Kind::Object && !c.fixed,
+                // "On" (said, or left to the destination's kind) needs one that carries.
+                Role::Destination => c.carries || near,
+            }
     };
-    // Without a gesture, a noun narrows the candidates to those it names (when any).
-    let by_noun = !pointed
+    // A noun narrows the candidates to those it names (when any): without a gesture it is
+    // all there is to go by; with one, what the phrase says of its referent holds of it,
+    // as with its attributes below.
+    let by_noun = (!pointed || semantics)
         && o.vlm
             .candidates
             .iter()
@@ -378,15 +415,17 @@ pub fn ground_with(
         .iter()
         .map(|c| c.attributes.clone())
         .collect();
+    // A stated "near": any candidate can be the destination; "on" needs one that carries.
+    let near = instruction.relation_stated && instruction.relation == Relation::Near;
     let mut references = Vec::new();
     let mut pending = None;
     let mut object_choice = None;
-    let mut immovable = None;
+    let mut unserved = None;
     for (k, r) in instruction.references.iter().enumerate() {
         if named[k].is_none()
-            && let Some(why) = cannot_move(o, r)
+            && let Some(why) = cannot_serve(o, r, near)
         {
-            immovable = Some(why);
+            unserved = Some(why);
             break;
         }
         let p = hold_of(k);
@@ -405,10 +444,13 @@ pub fn ground_with(
             o,
             k,
             r,
-            object_choice,
             &per_candidate,
-            p.is_some(),
-            !s.uniform_semantics,
+            &Narrowing {
+                excluded: object_choice,
+                pointed: p.is_some(),
+                semantics: !s.uniform_semantics,
+                near,
+            },
         );
         let belief = fuse(&points, &cands, p, &model, &s.noise, semantics);
         let (mut decision, pruned) =
@@ -468,7 +510,7 @@ pub fn ground_with(
         }
         references.push(out);
     }
-    let (goal, refused) = match (pending.as_ref(), immovable) {
+    let (goal, refused) = match (pending.as_ref(), unserved) {
         (_, Some(why)) => (None, Some(why)),
         (Some(_), None) => (None, None),
         (None, None) => match goal(o, &instruction, &references) {

@@ -115,11 +115,18 @@ pub fn bind(obs: &mut Observation, scene: &Scene, file: &str) -> Result<()> {
     }
     // What the robot cannot move is never the object of an instruction: fixtures, and
     // objects no grasp fits (the planner would refuse them for the same reason).
+    // And only what things can stand on is where "put ... on" puts them.
     for c in &mut obs.vlm.candidates {
-        c.fixed = match c.id.as_deref().and_then(|id| resolve(scene, id)) {
+        let what = c.id.as_deref().and_then(|id| resolve(scene, id));
+        c.fixed = match &what {
             Some(SceneRef::Object(name)) => {
-                object_named(scene, &name).is_none_or(|o| object_grasps(o).is_empty())
+                object_named(scene, name).is_none_or(|o| object_grasps(o).is_empty())
             }
+            _ => true,
+        };
+        c.carries = match &what {
+            Some(SceneRef::Object(name)) => object_named(scene, name).is_some_and(carries),
+            Some(SceneRef::Obstacle(ob)) => scene.surfaces.iter().any(|s| &s.on == ob),
             _ => true,
         };
     }
@@ -158,6 +165,12 @@ fn object_named<'a>(scene: &'a Scene, id: &str) -> Option<&'a migu_tamp::scene::
         .objects
         .iter()
         .find(|o| o.name.eq_ignore_ascii_case(id))
+}
+
+/// Whether objects can be stacked on `o`: a box marked stackable.
+fn carries(o: &migu_tamp::scene::Movable) -> bool {
+    o.attributes.get("stackable").and_then(|v| v.as_bool()) == Some(true)
+        && matches!(o.shape, Shape::Box { .. })
 }
 
 /// The surface of obstacle `ob` under a point (or its only surface).
@@ -287,13 +300,10 @@ pub fn scene_goal(scene: &Scene, goal: &GroundedGoal) -> Result<SceneGoal> {
                     .ok_or_else(|| refuse(format!("`{ob}` has no surface to put things on")))?,
                 Some(SceneRef::Object(n)) => {
                     let below = object_named(scene, &n).ok_or_else(|| refuse(n.clone()))?;
-                    let carries = below.attributes.get("stackable").and_then(|v| v.as_bool())
-                        == Some(true)
-                        && matches!(below.shape, Shape::Box { .. });
                     if below.name == object.name {
                         return Err(refuse(format!("`{o}` cannot be put on itself")));
                     }
-                    if !carries {
+                    if !carries(below) {
                         return Err(refuse(format!(
                             "`{n}` cannot carry objects (only boxes marked stackable can)"
                         )));
