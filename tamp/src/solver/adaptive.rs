@@ -62,7 +62,7 @@ pub fn run<V: Clone + 'static>(s: &mut Session<'_, V>) -> Result<TampSolution<V>
         s.stats.iterations += 1;
         let mut progressed = false;
         let mut queued = false;
-        let opt = s.optimistic(depth);
+        let mut opt = s.optimistic(depth);
         // With instances disabled, the search only probes for another way; failing to find
         // one leads to a reset, not to a verdict, so it need not be exhaustive.
         let probing = s.instances.iter().any(|i| i.disabled);
@@ -77,7 +77,7 @@ pub fn run<V: Clone + 'static>(s: &mut Session<'_, V>) -> Result<TampSolution<V>
         } else {
             shallow
         };
-        match s.search(Some(&opt.facts), budget) {
+        match s.search(Some(&mut opt), budget) {
             Some(plan) => match s.replay(&plan, Some(&opt.facts)) {
                 Some(needs) if needs.is_empty() => {
                     if let Ok(sol) = s.finish(&plan) {
@@ -423,6 +423,12 @@ fn attempt<V: Clone + 'static>(s: &mut Session<'_, V>, sk: &mut Skeleton) -> Att
                     {
                         super::trace(|| format!("   item {k} failed for every input it can get"));
                         return Attempt::Failed { dead: true };
+                    }
+                    // Nothing of this binding to blame: the next attempt asks it again.
+                    None if local_terms(inputs).is_empty() => {
+                        super::trace(|| format!("   item {k} produced nothing this time"));
+                        sk.binding = b;
+                        return Attempt::Failed { dead: false };
                     }
                     None => local_terms(inputs),
                 }

@@ -51,6 +51,9 @@ impl<V: Clone + 'static> Session<'_, V> {
         loop {
             let mut changed = false;
             for (s, seen_s) in seen.iter_mut().enumerate() {
+                if self.replaced.contains(&s) {
+                    continue; // a motion in halves: made when a plan uses it
+                }
                 // New bindings only, and no more than the budget has room for: with
                 // thousands of configurations, the pairs alone would take seconds to list.
                 let room = self
@@ -79,12 +82,7 @@ impl<V: Clone + 'static> Session<'_, V> {
                     if !seen_s.insert(inputs.clone()) {
                         continue;
                     }
-                    let level = u32::from(!self.streams[s].leaf)
-                        + inputs
-                            .iter()
-                            .map(|&o| self.objects.level(o))
-                            .max()
-                            .unwrap_or(0);
+                    let level = self.instance_level(s, &inputs);
                     if level > depth {
                         continue;
                     }
@@ -97,7 +95,6 @@ impl<V: Clone + 'static> Session<'_, V> {
                     {
                         continue;
                     }
-                    let k = opt.instances.len();
                     let key = (self.streams[s].recursive && !all_real).then(|| {
                         let pattern = inputs
                             .iter()
@@ -106,35 +103,10 @@ impl<V: Clone + 'static> Session<'_, V> {
                         (s, pattern)
                     });
                     let reused = key.as_ref().and_then(|k| shared.get(k)).cloned();
-                    let outputs = match reused {
-                        Some(outputs) => outputs,
-                        None => {
-                            let outputs: Vec<Obj> = (0..self.streams[s].outputs.len())
-                                .map(|j| self.objects.add_optimistic(k, j, level))
-                                .collect();
-                            if let Some(key) = key {
-                                shared.insert(key, outputs.clone());
-                            }
-                            outputs
-                        }
-                    };
-
-                    let mut binding = inputs.clone();
-                    binding.extend(&outputs);
-                    for c in &self.streams[s].certified {
-                        let f = c.ground(&binding);
-                        let known = self.real.contains(f.0, &f.1)
-                            || self.tests.get(&f).copied().unwrap_or(false);
-                        if !known {
-                            opt.facts.insert(f.clone());
-                            opt.producers.entry(f).or_default().push(k);
-                        }
+                    let outputs = self.push_optimistic(&mut opt, s, inputs, reused, level);
+                    if let Some(key) = key {
+                        shared.entry(key).or_insert(outputs);
                     }
-                    opt.instances.push(OptInstance {
-                        stream: s,
-                        inputs,
-                        outputs,
-                    });
                     changed = true;
                 }
             }
@@ -160,5 +132,51 @@ impl<V: Clone + 'static> Session<'_, V> {
             )
         });
         opt
+    }
+
+    /// The depth of an instance of stream `s` on `inputs`: one more than its deepest input,
+    /// except for a leaf stream, which starts no chain.
+    pub fn instance_level(&self, s: usize, inputs: &[Obj]) -> u32 {
+        u32::from(!self.streams[s].leaf)
+            + inputs
+                .iter()
+                .map(|&o| self.objects.level(o))
+                .max()
+                .unwrap_or(0)
+    }
+
+    /// Adds an optimistic instance of stream `s` on `inputs` to `opt`: its outputs (`outputs`,
+    /// or new placeholders at `level`) and the facts it certifies that are not known yet.
+    pub fn push_optimistic(
+        &mut self,
+        opt: &mut Optimistic,
+        s: usize,
+        inputs: Vec<Obj>,
+        outputs: Option<Vec<Obj>>,
+        level: u32,
+    ) -> Vec<Obj> {
+        let k = opt.instances.len();
+        let outputs = outputs.unwrap_or_else(|| {
+            (0..self.streams[s].outputs.len())
+                .map(|j| self.objects.add_optimistic(k, j, level))
+                .collect()
+        });
+        let mut binding = inputs.clone();
+        binding.extend(&outputs);
+        for c in &self.streams[s].certified {
+            let f = c.ground(&binding);
+            let known =
+                self.real.contains(f.0, &f.1) || self.tests.get(&f).copied().unwrap_or(false);
+            if !known {
+                opt.facts.insert(f.clone());
+                opt.producers.entry(f).or_default().push(k);
+            }
+        }
+        opt.instances.push(OptInstance {
+            stream: s,
+            inputs,
+            outputs: outputs.clone(),
+        });
+        outputs
     }
 }

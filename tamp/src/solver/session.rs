@@ -17,6 +17,7 @@ use std::collections::BTreeMap;
 use std::time::Instant;
 
 mod evaluate;
+mod halves;
 mod planning;
 
 /// A stream of the file that is instantiated explicitly (generators and non-oracle tests).
@@ -87,6 +88,10 @@ pub struct Session<'a, V> {
     pub instances: Vec<Instance<V>>,
     by_key: FxHashMap<(usize, Vec<Obj>, Vec<Fact>), usize>,
     planning_domain: Domain,
+    /// The planning domain with its motions in halves, for optimistic searches.
+    split: Option<halves::SplitDomain>,
+    /// Streams (indices) whose optimistic instances the halves replace.
+    pub replaced: FxHashSet<usize>,
     declared: FxHashSet<u32>,
     pub stats: SolverStatistics,
     counter: usize,
@@ -288,13 +293,24 @@ impl<'a, V: Clone + 'static> Session<'a, V> {
             (streams[i].recursive, streams[i].leaf) = (recursive, leaf);
         }
         kinds.resize(preds.len(), PredKind::Static);
+        let planning = planning_domain(domain, &oracle_names);
+        let leaf = |name: &str| streams.iter().any(|s| s.leaf && s.name == name);
+        let split = halves::split(&planning, file, &leaf);
+        let replaced = split.as_ref().map_or_else(FxHashSet::default, |sd| {
+            let names = halves::replaced_streams(domain, &problem.goal, file, &sd.halves);
+            (0..streams.len())
+                .filter(|&i| names.contains(&streams[i].name))
+                .collect()
+        });
 
         let mut session = Session {
             task,
             registry,
             config: *config,
             start: Instant::now(),
-            planning_domain: planning_domain(domain, &oracle_names),
+            planning_domain: planning,
+            split,
+            replaced,
             preds,
             kinds,
             objects,

@@ -2,25 +2,31 @@
 //! support-tracking replay of a plan, and the final checks of a bound plan.
 
 use super::*;
+use crate::solver::optimistic::Optimistic;
 
 impl<V: Clone + 'static> Session<'_, V> {
     /// Searches the planning task over real facts and, if given, optimistic ones, within
-    /// `max_expansions` if given.
+    /// `max_expansions` if given. With optimistic facts, motions the domain splits are
+    /// searched in halves; a pair in the plan becomes its action over a new optimistic
+    /// instance of its stream, added to `opt` (see [`halves`](super::halves)).
     pub fn search(
         &mut self,
-        opt: Option<&FactBase>,
+        mut opt: Option<&mut Optimistic>,
         max_expansions: Option<u64>,
     ) -> Option<IdPlan> {
         let t0 = Instant::now();
         self.stats.searches += 1;
-        let problem = self.planning_problem(opt);
+        let split = opt.as_ref().and(self.split.as_ref());
+        let problem = self.planning_problem(opt.as_deref().map(|o| &o.facts), split.is_some());
+        let domain = split.map_or(&self.planning_domain, |s| &s.domain);
+        let halves: Vec<halves::Halves> = split.map_or_else(Vec::new, |s| s.halves.clone());
         let remaining = self.config.time_limit.saturating_sub(self.start.elapsed());
         let cfg = SearchConfig {
             algorithm: Algorithm::Lama,
             time_limit: Some(remaining),
             max_expansions,
         };
-        let result = migu_pddl::solve(&self.planning_domain, &problem, &cfg);
+        let result = migu_pddl::solve(domain, &problem, &cfg);
         if let Ok(r) = &result {
             crate::solver::trace(|| {
                 format!(
@@ -49,24 +55,71 @@ impl<V: Clone + 'static> Session<'_, V> {
             }
         };
         let mut plan = Vec::new();
+        let mut begun: Option<(usize, Vec<Obj>)> = None;
         for s in steps {
+            let args = s
+                .args
+                .iter()
+                .map(|n| self.objects.id(n))
+                .collect::<Option<Vec<_>>>()?;
+            if let Some(h) = halves.iter().position(|h| h.begin == s.action) {
+                begun = Some((h, args));
+                continue;
+            }
+            if let Some(h) = halves.iter().position(|h| h.end == s.action) {
+                let (b, first) = begun.take().filter(|(b, _)| *b == h)?;
+                let opt = opt.as_deref_mut()?;
+                plan.push(self.join_halves(&halves[b], &first, &args, opt)?);
+                continue;
+            }
             let a = self
                 .task
                 .domain
                 .actions
                 .iter()
                 .position(|x| x.name.text == s.action)?;
-            let args = s
-                .args
-                .iter()
-                .map(|n| self.objects.id(n))
-                .collect::<Option<Vec<_>>>()?;
             plan.push((a, args));
         }
         Some(plan)
     }
 
-    pub(super) fn planning_problem(&self, opt: Option<&FactBase>) -> Problem {
+    /// The action a begin-end pair of halves stands for, its trajectory a placeholder of a new
+    /// optimistic instance of the motion's stream.
+    fn join_halves(
+        &mut self,
+        h: &halves::Halves,
+        begin: &[Obj],
+        end: &[Obj],
+        opt: &mut Optimistic,
+    ) -> Option<(usize, Vec<Obj>)> {
+        let s = self.streams.iter().position(|x| x.name == h.stream)?;
+        let mut args: Vec<Option<Obj>> = h
+            .args
+            .iter()
+            .map(|from| match *from {
+                halves::ArgFrom::Begin(i) => begin.get(i).copied(),
+                halves::ArgFrom::End(i) => end.get(i).copied(),
+                halves::ArgFrom::Output(_) => None,
+            })
+            .collect();
+        let inputs = h
+            .inputs
+            .iter()
+            .map(|&i| args[i])
+            .collect::<Option<Vec<Obj>>>()?;
+        let level = self.instance_level(s, &inputs);
+        let outputs = self.push_optimistic(opt, s, inputs, None, level);
+        for (slot, from) in args.iter_mut().zip(&h.args) {
+            if let halves::ArgFrom::Output(j) = *from {
+                *slot = outputs.get(j).copied();
+            }
+        }
+        Some((h.action, args.into_iter().collect::<Option<Vec<_>>>()?))
+    }
+
+    /// The planning task over real facts and `opt`; with `halves`, for the domain whose
+    /// motions are split (no motion half done at the start or the end).
+    pub(super) fn planning_problem(&self, opt: Option<&FactBase>, halves: bool) -> Problem {
         let p = &self.task.problem;
         let mut objects = p.objects.clone();
         let known: FxHashSet<&str> = p
@@ -113,13 +166,23 @@ impl<V: Clone + 'static> Session<'_, V> {
         for (pr, a) in failed {
             push(&failed_name(self.preds.name(*pr)), a);
         }
+        let mut goal = rewrite_condition(&p.goal, &self.oracle_names());
+        if halves {
+            let idle = Atom {
+                predicate: Name::new(halves::IDLE),
+                args: Vec::new(),
+                span: Default::default(),
+            };
+            init.push(InitItem::Fact(idle.clone()));
+            goal = Condition::And(vec![goal, Condition::Atom(idle)]);
+        }
         Problem {
             name: p.name.clone(),
             domain: p.domain.clone(),
             requirements: p.requirements.clone(),
             objects,
             init,
-            goal: rewrite_condition(&p.goal, &self.oracle_names()),
+            goal,
             metric: None,
             source: p.source.clone(),
             warnings: Vec::new(),
@@ -233,7 +296,7 @@ impl<V: Clone + 'static> Session<'_, V> {
 
     /// The problem over real facts and evaluated tests, with function values for the plan.
     pub(super) fn real_problem(&self, plan: &IdPlan) -> Problem {
-        let mut problem = self.planning_problem(None);
+        let mut problem = self.planning_problem(None, false);
         problem.goal = self.task.problem.goal.clone();
         problem.metric = self.task.problem.metric.clone();
         // Only the problem's objects and the plan's arguments matter to the plan's checks;
