@@ -314,6 +314,27 @@ fn what_cannot_carry_things_is_never_where_they_are_put() {
 }
 
 #[test]
+fn one_hold_for_two_pointed_references_points_for_both() {
+    // "Put this here" with the hand held once (two targets along one line of sight): the
+    // destination is read along the same line, not left to the VLM's prior alone.
+    let (dir, scene) = edited("tabletop_this_there/r1", |v| {
+        let frames = v["hands"].as_array_mut().unwrap();
+        let first_hold_end = frames
+            .iter()
+            .position(|f| f.get("depth").is_some())
+            .and_then(|start| (start..frames.len()).find(|&i| frames[i].get("depth").is_none()))
+            .unwrap();
+        frames.truncate(first_hold_end);
+    });
+    let out = run(dir.path(), &scene, &["--answer", "no", "--answer", "no"]);
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let refs = report["grounding"]["references"].as_array().unwrap();
+    assert_eq!(refs.len(), 2, "{report}");
+    assert!(refs[1]["direction"].is_array(), "{report}");
+    assert_eq!(refs[0]["direction"], refs[1]["direction"], "{report}");
+}
+
+#[test]
 fn bench_e2e_writes_the_four_variant_table() {
     let dir = tempfile::tempdir().unwrap();
     let json = dir.path().join("e2e.json");

@@ -379,7 +379,9 @@ pub fn ground_with(
     let n = instruction.references.len();
     // The reference a name resolves need not be grounded; the rest share the holds: the
     // i-th pointed reference takes the i-th hold, the last pointed one the last hold. With
-    // no deictic word at all, the gesture informs the last reference.
+    // fewer holds than pointed references the rest share the last hold (two targets along
+    // one line of sight make one hold). With no deictic word at all, the gesture informs the
+    // last reference.
     let named: Vec<Option<String>> = instruction
         .references
         .iter()
@@ -397,10 +399,10 @@ pub fn ground_with(
     }
     let hold_of = |k: usize| -> Option<&Pointing> {
         let j = pointed.iter().position(|&p| p == k)?;
-        if j + 1 == pointed.len() && held.len() >= pointed.len() {
+        if j + 1 == pointed.len() {
             held.last()
         } else {
-            held.get(j)
+            held.get(j).or_else(|| held.last())
         }
     };
     let model = s.model.unwrap_or(GestureModel::Geometric);
