@@ -55,6 +55,13 @@ pub fn variants(noise: &GestureNoise) -> Vec<(&'static str, Settings)> {
                 ..s
             },
         ),
+        (
+            "sem -> VLM+detector",
+            Settings {
+                boxes_only: true,
+                ..s
+            },
+        ),
         ("migu", s),
     ]
 }

@@ -34,13 +34,18 @@ pub struct Settings {
     /// Execute the most likely candidate without ever asking (the ablation without
     /// clarification).
     pub never_ask: bool,
+    /// Each candidate's points are all those inside its box, its mask unused: the semantic
+    /// prior of an open-vocabulary detector, uniform within each box (the paper's
+    /// VLM+detector ablation).
+    pub boxes_only: bool,
 }
 
-/// The scene points under every candidate's mask (or box), back-projected once: the points
+/// The scene points under every candidate's mask (or box, when it has none or the settings
+/// say so), back-projected once: the points
 /// and, per candidate, the indices of its points.
 type CandidatePoints = (Vec<Point3<f64>>, Vec<Vec<usize>>);
 
-fn candidate_points(o: &Observation, depth: &Depth) -> Result<CandidatePoints> {
+fn candidate_points(o: &Observation, depth: &Depth, boxes_only: bool) -> Result<CandidatePoints> {
     let (w, h) = (o.camera.width, o.camera.height);
     let mut points: Vec<Point3<f64>> = Vec::new();
     let mut index_of = vec![u32::MAX; w * h];
@@ -54,7 +59,7 @@ fn candidate_points(o: &Observation, depth: &Depth) -> Result<CandidatePoints> {
         };
         let bx =
             to_pixels(c.bbox, o.vlm.convention, w, h).map_err(|m| field(format!("box: {m}")))?;
-        let mask: Option<Vec<bool>> = match &c.mask {
+        let mask: Option<Vec<bool>> = match c.mask.as_ref().filter(|_| !boxes_only) {
             Some(MaskSource::Png(path)) => Some(read_mask_png(&o.resolve(path), w, h)?),
             Some(MaskSource::Rle { size, counts }) => {
                 Some(decode_rle(*size, counts, w, h).map_err(|m| field(format!("mask: {m}")))?)
@@ -375,7 +380,7 @@ pub fn ground_with(
         Err(GroundingError::NoGesture(why)) => (Vec::new(), Some(why)),
         Err(e) => return Err(e),
     };
-    let (points, per_candidate) = candidate_points(o, &depth)?;
+    let (points, per_candidate) = candidate_points(o, &depth, s.boxes_only)?;
     let n = instruction.references.len();
     // The reference a name resolves need not be grounded; the rest share the holds: the
     // i-th pointed reference takes the i-th hold, the last pointed one the last hold. With

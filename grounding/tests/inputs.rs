@@ -294,3 +294,29 @@ fn without_a_readable_gesture_the_instruction_alone_grounds() {
     );
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+#[test]
+fn the_detector_ablation_reads_every_point_of_a_box_its_mask_leaves_out() {
+    use migu_grounding::observation::MaskSource;
+    let (dir, mut o) = synthetic("detector");
+    // The pointed candidate's mask covers nothing: under the method it has no point to be,
+    // under the VLM+detector ablation its box still holds the points it covers.
+    let (w, h) = (o.camera.width, o.camera.height);
+    o.vlm.candidates[0].mask = Some(MaskSource::Rle {
+        size: [h, w],
+        counts: vec![w * h],
+    });
+    let method = ground(&o, &Settings::default(), &mut ScriptedAnswers::default()).unwrap();
+    assert_eq!(method.target().belief.hypotheses[0], 0.0);
+    let detector = Settings {
+        boxes_only: true,
+        ..Settings::default()
+    };
+    let boxes = ground(&o, &detector, &mut ScriptedAnswers::default()).unwrap();
+    assert!(
+        boxes.target().belief.hypotheses[0] > 0.9,
+        "{:?}",
+        boxes.target().belief.hypotheses
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}
