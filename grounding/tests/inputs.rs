@@ -183,7 +183,7 @@ fn generated_benchmark_is_deterministic_and_evaluates() {
     let r = migu_grounding::bench::evaluate(&a, &Default::default()).unwrap();
     assert_eq!(r.scenarios, 6);
     let results = &r.variants;
-    assert_eq!(results.len(), 6, "MIGU and five variants");
+    assert_eq!(results.len(), 7, "MIGU and six variants");
     // Every scenario has one ambiguity and one range; the kinds' counts add up.
     let count = |ks: &[&str]| {
         ks.iter()

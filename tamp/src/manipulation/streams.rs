@@ -398,30 +398,32 @@ fn base_pose_for_grasp(
         let Some(cand) = list.next() else {
             return Batch::done();
         };
+        // The path serves both ways: the empty hand goes past the object where it stands,
+        // the hand holding it comes back. Planned among either and checked among the other:
+        // the arm may sweep through the object's place while it holds it, never before.
         let carried = w.scene_at(Some(cand.base), &BTreeMap::new(), Some((&o, &g)));
-        let Ok(mut checker) = Checker::new(&w.robot, &carried, w.spec.arm_group) else {
-            return Batch::done();
-        };
-        let opts = motion_options(seed ^ cand.drawn as u64);
-        let Ok(m) = plan_with(
-            &mut checker,
-            &w.robot,
-            &carried,
-            &w.carry,
-            std::slice::from_ref(&cand.pre),
-            &opts,
-        ) else {
-            return Batch::empty();
-        };
-        // The empty hand goes the same way past the object where it stands.
         let mut at = BTreeMap::new();
         at.insert(o.clone(), Pose::from_isometry(&p));
         let past = w.scene_at(Some(cand.base), &at, None);
-        let clear = Rechecker::new(&w.robot, &past, w.spec.arm_group)
-            .is_ok_and(|mut re| re.check_path(&m.path, RESOLUTION).is_none());
-        if !clear {
+        let opts = motion_options(seed ^ cand.drawn as u64);
+        let both_ways = |plan_in: &crate::scene::Scene, check_in: &crate::scene::Scene| {
+            let mut checker = Checker::new(&w.robot, plan_in, w.spec.arm_group).ok()?;
+            let m = plan_with(
+                &mut checker,
+                &w.robot,
+                plan_in,
+                &w.carry,
+                std::slice::from_ref(&cand.pre),
+                &opts,
+            )
+            .ok()?;
+            let clear = Rechecker::new(&w.robot, check_in, w.spec.arm_group)
+                .is_ok_and(|mut re| re.check_path(&m.path, RESOLUTION).is_none());
+            clear.then_some(m)
+        };
+        let Some(m) = both_ways(&carried, &past).or_else(|| both_ways(&past, &carried)) else {
             return Batch::empty();
-        }
+        };
         let mut path = m.path;
         path.extend(cand.approach[1..].iter().cloned());
         Batch::one(vec![
