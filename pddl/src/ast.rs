@@ -147,10 +147,88 @@ pub enum Condition {
     Compare(Comparison, NumExpr, NumExpr, Span),
 }
 
+impl NumExpr {
+    /// The function terms of the expression, in order.
+    pub fn functions<'a>(&'a self, out: &mut Vec<&'a Atom>) {
+        match self {
+            NumExpr::Number(_) => {}
+            NumExpr::Fluent(f) => out.push(f),
+            NumExpr::Binary(_, a, b) => {
+                a.functions(out);
+                b.functions(out);
+            }
+            NumExpr::Neg(a) => a.functions(out),
+        }
+    }
+}
+
 impl Condition {
     /// The empty conjunction.
     pub fn truth() -> Self {
         Condition::And(Vec::new())
+    }
+
+    /// Calls `f` on every predicate atom of the condition, under negations, implications and
+    /// quantifiers too.
+    pub fn for_each_atom<'a>(&'a self, f: &mut dyn FnMut(&'a Atom)) {
+        match self {
+            Condition::And(cs) | Condition::Or(cs) => cs.iter().for_each(|c| c.for_each_atom(f)),
+            Condition::Not(c) | Condition::Exists(_, c) | Condition::Forall(_, c) => {
+                c.for_each_atom(f)
+            }
+            Condition::Imply(a, b) => {
+                a.for_each_atom(f);
+                b.for_each_atom(f);
+            }
+            Condition::Atom(a) => f(a),
+            Condition::Equals(..) | Condition::Compare(..) => {}
+        }
+    }
+
+    /// The variables of the condition bound neither by `bound` nor by a quantifier inside
+    /// it (function terms' arguments included), in order of first use.
+    pub fn free_variables(&self, bound: &[String]) -> Vec<Name> {
+        fn walk(c: &Condition, bound: &mut Vec<String>, out: &mut Vec<Name>) {
+            let terms = |ts: &[Term], bound: &Vec<String>, out: &mut Vec<Name>| {
+                for t in ts {
+                    if let Term::Var(v) = t
+                        && !bound.contains(&v.text)
+                        && !out.iter().any(|o| o.text == v.text)
+                    {
+                        out.push(v.clone());
+                    }
+                }
+            };
+            match c {
+                Condition::And(cs) | Condition::Or(cs) => {
+                    cs.iter().for_each(|c| walk(c, bound, out))
+                }
+                Condition::Not(c) => walk(c, bound, out),
+                Condition::Imply(a, b) => {
+                    walk(a, bound, out);
+                    walk(b, bound, out);
+                }
+                Condition::Exists(vars, c) | Condition::Forall(vars, c) => {
+                    let n = bound.len();
+                    bound.extend(vars.iter().map(|v| v.name.text.clone()));
+                    walk(c, bound, out);
+                    bound.truncate(n);
+                }
+                Condition::Atom(a) => terms(&a.args, bound, out),
+                Condition::Equals(a, b, _) => terms(&[a.clone(), b.clone()], bound, out),
+                Condition::Compare(_, a, b, _) => {
+                    let mut fs = Vec::new();
+                    a.functions(&mut fs);
+                    b.functions(&mut fs);
+                    for f in fs {
+                        terms(&f.args, bound, out);
+                    }
+                }
+            }
+        }
+        let mut out = Vec::new();
+        walk(self, &mut bound.to_vec(), &mut out);
+        out
     }
 }
 

@@ -328,7 +328,7 @@ pub fn check_streams(domain: &Domain, streams: &StreamFile) -> Result<()> {
     }
     for f in streams.functions.iter().chain(&streams.predicates) {
         let scope: Vec<&str> = f.head.args.iter().map(|t| t.name().text.as_str()).collect();
-        collect_atoms(&f.domain, &mut |a| {
+        f.domain.for_each_atom(&mut |a| {
             decl.predicates
                 .entry(a.predicate.text.as_str())
                 .or_insert(a.args.len());
@@ -336,21 +336,6 @@ pub fn check_streams(domain: &Domain, streams: &StreamFile) -> Result<()> {
         decl.check_condition(&f.domain, &scope)?;
     }
     Ok(())
-}
-
-fn collect_atoms<'a>(c: &'a Condition, f: &mut dyn FnMut(&'a Atom)) {
-    match c {
-        Condition::And(cs) | Condition::Or(cs) => cs.iter().for_each(|c| collect_atoms(c, f)),
-        Condition::Not(c) | Condition::Exists(_, c) | Condition::Forall(_, c) => {
-            collect_atoms(c, f)
-        }
-        Condition::Imply(a, b) => {
-            collect_atoms(a, f);
-            collect_atoms(b, f);
-        }
-        Condition::Atom(a) => f(a),
-        Condition::Equals(..) | Condition::Compare(..) => {}
-    }
 }
 
 /// Drops the `:init` facts that name an object the problem and domain never declare, each

@@ -4,7 +4,7 @@
 //! with a warning (file, line and column) instead of refused, as PDDLStream and Fast Downward
 //! run such files.
 
-use crate::ast::{Condition, Domain, Effect, NumExpr, Signature, Term, Typed};
+use crate::ast::{Condition, Domain, Effect, Signature, Typed};
 use crate::source::Source;
 
 /// Drops the second of two identical declarations, with a warning; different declarations
@@ -36,18 +36,6 @@ fn dedupe(source: &Source, list: &mut Vec<Signature>, what: &str, warnings: &mut
     *list = kept;
 }
 
-fn functions_in_num<'a>(e: &'a NumExpr, out: &mut Vec<&'a crate::ast::Atom>) {
-    match e {
-        NumExpr::Number(_) => {}
-        NumExpr::Fluent(f) => out.push(f),
-        NumExpr::Binary(_, a, b) => {
-            functions_in_num(a, out);
-            functions_in_num(b, out);
-        }
-        NumExpr::Neg(a) => functions_in_num(a, out),
-    }
-}
-
 fn functions_in_condition<'a>(c: &'a Condition, out: &mut Vec<&'a crate::ast::Atom>) {
     match c {
         Condition::And(cs) | Condition::Or(cs) => {
@@ -61,8 +49,8 @@ fn functions_in_condition<'a>(c: &'a Condition, out: &mut Vec<&'a crate::ast::At
             functions_in_condition(b, out);
         }
         Condition::Compare(_, a, b, _) => {
-            functions_in_num(a, out);
-            functions_in_num(b, out);
+            a.functions(out);
+            b.functions(out);
         }
         Condition::Atom(_) | Condition::Equals(..) => {}
     }
@@ -78,7 +66,7 @@ fn functions_in_effect<'a>(e: &'a Effect, out: &mut Vec<&'a crate::ast::Atom>) {
         }
         Effect::Numeric(_, f, v, _) => {
             out.push(f);
-            functions_in_num(v, out);
+            v.functions(out);
         }
         Effect::Add(_) | Effect::Delete(_) => {}
     }
@@ -170,55 +158,14 @@ fn declare_used_types(d: &mut Domain) -> Vec<String> {
     warnings
 }
 
-/// The variables of `c` bound neither by `bound` nor by a quantifier inside it, in order of
-/// first use.
-fn free_variables(c: &Condition, bound: &mut Vec<String>, out: &mut Vec<crate::ast::Name>) {
-    let terms = |ts: &[Term], bound: &Vec<String>, out: &mut Vec<crate::ast::Name>| {
-        for t in ts {
-            if let Term::Var(v) = t {
-                if !bound.contains(&v.text) && !out.iter().any(|o| o.text == v.text) {
-                    out.push(v.clone());
-                }
-            }
-        }
-    };
-    match c {
-        Condition::And(cs) | Condition::Or(cs) => {
-            cs.iter().for_each(|c| free_variables(c, bound, out))
-        }
-        Condition::Not(c) => free_variables(c, bound, out),
-        Condition::Imply(a, b) => {
-            free_variables(a, bound, out);
-            free_variables(b, bound, out);
-        }
-        Condition::Exists(vars, c) | Condition::Forall(vars, c) => {
-            let n = bound.len();
-            bound.extend(vars.iter().map(|v| v.name.text.clone()));
-            free_variables(c, bound, out);
-            bound.truncate(n);
-        }
-        Condition::Atom(a) => terms(&a.args, bound, out),
-        Condition::Equals(a, b, _) => terms(&[a.clone(), b.clone()], bound, out),
-        Condition::Compare(_, a, b, _) => {
-            let mut fs = Vec::new();
-            functions_in_num(a, &mut fs);
-            functions_in_num(b, &mut fs);
-            for f in fs {
-                terms(&f.args, bound, out);
-            }
-        }
-    }
-}
-
 /// Quantifies existentially the variables a derived rule's body uses but neither its head
 /// nor a quantifier binds (PDDLStream's `ffrob` domain has one), with a warning.
 pub(super) fn bind_free_variables(d: &mut Domain) -> Vec<String> {
     let mut warnings = Vec::new();
     let source = d.source.clone();
     for r in &mut d.derived {
-        let mut bound: Vec<String> = r.head.params.iter().map(|p| p.name.text.clone()).collect();
-        let mut free = Vec::new();
-        free_variables(&r.body, &mut bound, &mut free);
+        let bound: Vec<String> = r.head.params.iter().map(|p| p.name.text.clone()).collect();
+        let free = r.body.free_variables(&bound);
         if free.is_empty() {
             continue;
         }

@@ -11,7 +11,7 @@
 //! may happen between two halves (a global idle fact), and trajectories already computed keep
 //! their whole action.
 
-use super::{Domain, FxHashSet, Name, Signature, Term, Typed};
+use super::{Domain, FxHashSet, Name, Signature, Term};
 use migu_pddl::ast::{Action, Atom, Condition, Effect};
 use migu_pddl::stream::StreamFile;
 
@@ -263,47 +263,40 @@ fn split_action(
     let mid_name = format!("migu__mid__{name}");
     let mid = atom(&mid_name, &shared);
     let idle = atom(IDLE, &[]);
-    let to_effect = |(add, a): Change| {
-        if add {
-            Effect::Add(a)
-        } else {
-            Effect::Delete(a)
-        }
-    };
-    let begin = Action {
-        name: Name::new(format!("migu__begin__{name}")),
-        params: begin_params.iter().filter_map(|p| typed(p)).collect(),
-        precondition: Condition::And(
-            begin_pre
-                .into_iter()
-                .chain([Condition::Atom(idle.clone())])
-                .collect(),
-        ),
-        effect: Effect::And(
-            begin_eff
-                .into_iter()
-                .map(to_effect)
-                .chain([Effect::Delete(idle.clone()), Effect::Add(mid.clone())])
-                .collect(),
-        ),
-    };
-    let end = Action {
-        name: Name::new(format!("migu__end__{name}")),
-        params: end_params.iter().filter_map(|p| typed(p)).collect(),
-        precondition: Condition::And(
-            end_pre
-                .into_iter()
-                .chain([Condition::Atom(mid.clone())])
-                .collect(),
-        ),
-        effect: Effect::And(
-            end_eff
-                .into_iter()
-                .map(to_effect)
-                .chain([Effect::Delete(mid), Effect::Add(idle)])
-                .collect(),
-        ),
-    };
+    // Each half asks for one token and gives the other: idle, then mid-motion, then idle.
+    let half =
+        |prefix: &str, ps: &[&str], pre: Vec<Condition>, eff: Vec<Change>, token: (Atom, Atom)| {
+            let (asked, given) = token;
+            Action {
+                name: Name::new(format!("migu__{prefix}__{name}")),
+                params: ps.iter().filter_map(|p| typed(p)).collect(),
+                precondition: Condition::And(
+                    pre.into_iter()
+                        .chain([Condition::Atom(asked.clone())])
+                        .collect(),
+                ),
+                effect: Effect::And(
+                    eff.into_iter()
+                        .map(|(add, a)| {
+                            if add {
+                                Effect::Add(a)
+                            } else {
+                                Effect::Delete(a)
+                            }
+                        })
+                        .chain([Effect::Delete(asked), Effect::Add(given)])
+                        .collect(),
+                ),
+            }
+        };
+    let begin = half(
+        "begin",
+        &begin_params,
+        begin_pre,
+        begin_eff,
+        (idle.clone(), mid.clone()),
+    );
+    let end = half("end", &end_params, end_pre, end_eff, (mid, idle));
     let args = params
         .iter()
         .map(|p| {
@@ -428,57 +421,12 @@ fn atom_vars(a: &Atom) -> Vec<String> {
 
 /// The free variables of a condition.
 fn vars(c: &Condition) -> Vec<String> {
-    fn walk(c: &Condition, bound: &mut Vec<String>, out: &mut Vec<String>) {
-        let term = |t: &Term, bound: &[String], out: &mut Vec<String>| {
-            if let Term::Var(v) = t
-                && !bound.contains(&v.text)
-            {
-                out.push(v.text.clone());
-            }
-        };
-        match c {
-            Condition::And(cs) | Condition::Or(cs) => cs.iter().for_each(|c| walk(c, bound, out)),
-            Condition::Not(c) => walk(c, bound, out),
-            Condition::Imply(a, b) => {
-                walk(a, bound, out);
-                walk(b, bound, out);
-            }
-            Condition::Exists(vs, b) | Condition::Forall(vs, b) => {
-                let n = bound.len();
-                bound.extend(vs.iter().map(|v: &Typed| v.name.text.clone()));
-                walk(b, bound, out);
-                bound.truncate(n);
-            }
-            Condition::Atom(a) => a.args.iter().for_each(|t| term(t, bound, out)),
-            Condition::Equals(a, b, _) => {
-                term(a, bound, out);
-                term(b, bound, out);
-            }
-            // Numeric comparisons are refused by the planner; their terms are not objects.
-            Condition::Compare(..) => {}
-        }
-    }
-    let mut out = Vec::new();
-    walk(c, &mut Vec::new(), &mut out);
-    out
+    c.free_variables(&[]).into_iter().map(|n| n.text).collect()
 }
 
 /// The predicates a condition reads.
 fn condition_predicates<'a>(c: &'a Condition, out: &mut Vec<&'a str>) {
-    match c {
-        Condition::And(cs) | Condition::Or(cs) => {
-            cs.iter().for_each(|c| condition_predicates(c, out))
-        }
-        Condition::Not(c) | Condition::Exists(_, c) | Condition::Forall(_, c) => {
-            condition_predicates(c, out)
-        }
-        Condition::Imply(a, b) => {
-            condition_predicates(a, out);
-            condition_predicates(b, out);
-        }
-        Condition::Atom(a) => out.push(&a.predicate.text),
-        Condition::Equals(..) | Condition::Compare(..) => {}
-    }
+    c.for_each_atom(&mut |a| out.push(&a.predicate.text));
 }
 
 #[cfg(test)]
