@@ -159,6 +159,13 @@ scene("33_shelf_with_20cm_bays", BAYS,
 scene("34_nook_behind_a_bottle", NOOK + [], [LEFT, RIGHT],
       [obj("can", CAN, 0.72, -0.25, 0.74), obj("bottle", BOTTLE, 0.6, -0.25, 0.74)],
       ["(on can left)"])
+# The spot asked for lies between two cans: the arm reaching it, or the can put there, touches
+# one of them wherever in the spot it goes; moving a neighbour first is the quick way.
+scene("35_spot_between_cans", [FRONT],
+      [surface("left", "table", [-0.38, 0.2], [-0.17, 0.45]), MIDDLE, RIGHT],
+      [obj("can_2", CAN, 0.645, 0.215, 0.74), obj("can_0", CAN, 0.658, 0.327, 0.74),
+       obj("can_1", CAN, 0.672, -0.243, 0.74)],
+      ["(near can_1 spot)"], points={"spot": {"xyz": [0.573, 0.256, 0.74], "radius": 0.098}})
 # Infeasible, each of another kind.
 scene("26_infeasible_out_of_reach", [table("dining", 1.9, 0.0, 0.74, 0.4, 0.6)],
       [surface("dining_near", "dining", [-0.38, -0.3], [-0.2, 0.3])],

@@ -20,6 +20,15 @@ fn solved(name: &str, seed: u64) -> migu_tamp::manipulation::ScenePlan {
     }
 }
 
+/// The objects a plan picks, in order.
+fn picked(p: &migu_tamp::manipulation::ScenePlan) -> Vec<&str> {
+    p.steps
+        .iter()
+        .filter(|s| s.action == "pick")
+        .map(|s| s.args[0].as_str())
+        .collect()
+}
+
 #[test]
 fn the_solved_scenes_give_replayed_plans() {
     for (name, min_steps) in [
@@ -55,14 +64,24 @@ fn the_solved_scenes_give_replayed_plans() {
 #[test]
 fn blocked_retrieval_moves_the_blocker_before_taking_the_bottle() {
     let p = solved("02_blocked", 0);
-    let picks: Vec<&str> = p
-        .steps
-        .iter()
-        .filter(|s| s.action == "pick")
-        .map(|s| s.args[0].as_str())
-        .collect();
+    let picks = picked(&p);
     assert_eq!(picks.first(), Some(&"blocker"), "{picks:?}");
     assert_eq!(picks.last(), Some(&"bottle"), "{picks:?}");
+}
+
+#[test]
+fn a_spot_between_two_objects_is_reached_by_moving_one_of_them_first() {
+    // Nearly wherever in the spot the can goes, it or the arm touches a neighbour: the plans
+    // to find move one first, and resampling the spot over and over must give way to them.
+    for seed in 0..3 {
+        let p = solved("35_spot_between_cans", seed);
+        let picks = picked(&p);
+        assert!(picks.len() >= 2, "seed {seed}: {picks:?}");
+        assert!(
+            ["can_0", "can_2"].contains(&picks[0]) && picks.last() == Some(&"can_1"),
+            "seed {seed}: {picks:?}"
+        );
+    }
 }
 
 #[test]

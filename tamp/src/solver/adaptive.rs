@@ -86,7 +86,20 @@ pub fn run<V: Clone + 'static>(s: &mut Session<'_, V>) -> Result<TampSolution<V>
                 }
                 Some(needs) => {
                     let sk = skeleton(s, &plan, &needs, &opt, s.stats.skeletons);
-                    if live.insert(sk.key.clone()) {
+                    let new = live.insert(sk.key.clone());
+                    super::trace(|| {
+                        let steps: Vec<String> = plan
+                            .iter()
+                            .map(|(a, args)| {
+                                let args: Vec<&str> =
+                                    args.iter().map(|&o| s.objects.name(o)).collect();
+                                format!("({} {})", s.task.domain.actions[*a].name, args.join(" "))
+                            })
+                            .collect();
+                        let what = if new { "queued" } else { "already queued" };
+                        format!("   {what}: {}", steps.join(" "))
+                    });
+                    if new {
                         futile = 0;
                         queued = true;
                         s.stats.skeletons += 1;
@@ -98,9 +111,14 @@ pub fn run<V: Clone + 'static>(s: &mut Session<'_, V>) -> Result<TampSolution<V>
             },
             None => {
                 if s.instances.iter().any(|i| i.disabled) {
+                    // The probe found no other way: search again with every instance, before
+                    // attempts disable some and make the next search a probe again.
                     s.reset();
-                    progressed = true;
-                } else if depth < s.config.max_depth {
+                    s.objects.clear_optimistic();
+                    continue;
+                } else if depth < s.config.max_depth || opt.deferred {
+                    // Past the deepest chain, the depth bounds complexity alone: instances
+                    // called often wait until nothing simpler is left.
                     depth += 1;
                     progressed = true;
                 } else if queue.is_empty() {

@@ -59,12 +59,38 @@ pub enum Origin<V> {
     },
 }
 
+/// How far an object is from the problem's: the chain of streams that made it, and its
+/// complexity, PDDLStream's count of the evaluations it took (the chain, with every earlier call
+/// of each instance on it counted, so the tenth sample of a generator is ten deep).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Level {
+    /// Streams in the longest chain from problem objects.
+    pub depth: u32,
+    /// Evaluations: the chain plus the calls each instance on it had made before.
+    pub complexity: u32,
+}
+
+impl Level {
+    /// The level of an output of an instance on inputs of `inputs` levels, `calls` calls made
+    /// before; `step` is whether the stream lengthens a chain (a leaf, as a motion, does not).
+    pub fn of_output(inputs: impl IntoIterator<Item = Level>, calls: u32, step: bool) -> Level {
+        let deepest = inputs.into_iter().fold(Level::default(), |a, b| Level {
+            depth: a.depth.max(b.depth),
+            complexity: a.complexity.max(b.complexity),
+        });
+        Level {
+            depth: deepest.depth + u32::from(step),
+            complexity: deepest.complexity + u32::from(step) + calls,
+        }
+    }
+}
+
 /// The object table.
 #[derive(Debug, Clone)]
 pub struct Objects<V> {
     names: Vec<String>,
     origins: Vec<Origin<V>>,
-    levels: Vec<u32>,
+    levels: Vec<Level>,
     ids: FxHashMap<String, Obj>,
     real: usize,
 }
@@ -83,7 +109,7 @@ impl<V> Default for Objects<V> {
 
 impl<V> Objects<V> {
     /// Adds a real object; must not be called while optimistic objects exist.
-    pub fn add_real(&mut self, name: String, object: Object<V>, level: u32) -> Obj {
+    pub fn add_real(&mut self, name: String, object: Object<V>, level: Level) -> Obj {
         debug_assert_eq!(self.real, self.names.len());
         let id = self.push(name, Origin::Real(object), level);
         self.real += 1;
@@ -91,12 +117,12 @@ impl<V> Objects<V> {
     }
 
     /// Adds an optimistic object.
-    pub fn add_optimistic(&mut self, instance: usize, index: usize, level: u32) -> Obj {
+    pub fn add_optimistic(&mut self, instance: usize, index: usize, level: Level) -> Obj {
         let name = format!("#o{}", self.names.len() - self.real);
         self.push(name, Origin::Optimistic { instance, index }, level)
     }
 
-    fn push(&mut self, name: String, origin: Origin<V>, level: u32) -> Obj {
+    fn push(&mut self, name: String, origin: Origin<V>, level: Level) -> Obj {
         let id = self.names.len() as Obj;
         self.ids.insert(name.clone(), id);
         self.names.push(name);
@@ -142,8 +168,8 @@ impl<V> Objects<V> {
         (o as usize) >= self.real
     }
 
-    /// The stream depth of an object: 0 for problem objects.
-    pub fn level(&self, o: Obj) -> u32 {
+    /// The stream level of an object: zero for problem objects.
+    pub fn level(&self, o: Obj) -> Level {
         self.levels[o as usize]
     }
 

@@ -60,7 +60,7 @@ fn evaluate_all<V: Clone + 'static>(s: &mut Session<'_, V>, depth: u32) -> bool 
             };
             let level = 1 + inputs
                 .iter()
-                .map(|&o| s.objects.level(o))
+                .map(|&o| s.objects.level(o).depth)
                 .max()
                 .unwrap_or(0);
             if level <= depth {

@@ -1,7 +1,7 @@
 //! Optimistic instantiation: every stream whose domain holds gets placeholder outputs, up to a
 //! depth, so the planner can plan with values not sampled yet.
 
-use super::facts::{Fact, FactBase, Obj, join_while};
+use super::facts::{Fact, FactBase, Level, Obj, join_while};
 use super::session::Session;
 use rustc_hash::{FxHashMap, FxHashSet};
 use std::time::Instant;
@@ -22,6 +22,9 @@ pub struct Optimistic {
     pub producers: FxHashMap<Fact, Vec<usize>>,
     /// Whether `max_optimistic` cut the instantiation short.
     pub truncated: bool,
+    /// Whether an instance within the depth was left out for its complexity alone: a deeper
+    /// search may still find a plan.
+    pub deferred: bool,
 }
 
 impl<V: Clone + 'static> Session<'_, V> {
@@ -43,6 +46,7 @@ impl<V: Clone + 'static> Session<'_, V> {
             instances: Vec::new(),
             producers: FxHashMap::default(),
             truncated: false,
+            deferred: false,
         };
         // Input tuples already considered, per stream (looked up by slice, without copying).
         let mut seen: Vec<FxHashSet<Vec<Obj>>> = vec![FxHashSet::default(); self.streams.len()];
@@ -83,7 +87,11 @@ impl<V: Clone + 'static> Session<'_, V> {
                         continue;
                     }
                     let level = self.instance_level(s, &inputs);
-                    if level > depth {
+                    if level.depth > depth.min(self.config.max_depth) {
+                        continue;
+                    }
+                    if level.complexity > depth {
+                        opt.deferred = true;
                         continue;
                     }
                     let all_real = inputs.iter().all(|&o| !self.objects.is_optimistic(o));
@@ -134,15 +142,21 @@ impl<V: Clone + 'static> Session<'_, V> {
         opt
     }
 
-    /// The depth of an instance of stream `s` on `inputs`: one more than its deepest input,
-    /// except for a leaf stream, which starts no chain.
-    pub fn instance_level(&self, s: usize, inputs: &[Obj]) -> u32 {
-        u32::from(!self.streams[s].leaf)
-            + inputs
-                .iter()
-                .map(|&o| self.objects.level(o))
-                .max()
-                .unwrap_or(0)
+    /// The level of an optimistic output of stream `s` on `inputs`: one deeper than its
+    /// deepest input, except for a leaf stream, which starts no chain; as complex as the next
+    /// call of its instance on real inputs would make it.
+    pub fn instance_level(&self, s: usize, inputs: &[Obj]) -> Level {
+        let calls = inputs
+            .iter()
+            .all(|&o| !self.objects.is_optimistic(o))
+            .then(|| self.existing(s, inputs))
+            .flatten()
+            .map_or(0, |i| self.instances[i].calls);
+        Level::of_output(
+            inputs.iter().map(|&o| self.objects.level(o)),
+            calls,
+            !self.streams[s].leaf,
+        )
     }
 
     /// Adds an optimistic instance of stream `s` on `inputs` to `opt`: its outputs (`outputs`,
@@ -153,7 +167,7 @@ impl<V: Clone + 'static> Session<'_, V> {
         s: usize,
         inputs: Vec<Obj>,
         outputs: Option<Vec<Obj>>,
-        level: u32,
+        level: Level,
     ) -> Vec<Obj> {
         let k = opt.instances.len();
         let outputs = outputs.unwrap_or_else(|| {

@@ -1,7 +1,7 @@
 //! What both algorithms share: the compiled task, the store of real values and facts, stream
 //! instances and their evaluation, optimistic instantiation, planning calls, plan checks.
 
-use super::facts::{Fact, FactBase, Obj, Objects, Pattern, Slot, join};
+use super::facts::{Fact, FactBase, Level, Obj, Objects, Pattern, Slot, join};
 use super::logic::{Facts, Logic, Need, PredKind};
 use super::{
     SolverConfig, SolverError, SolverStatistics, TampFailure, TampProblem, TampSolution, TampStep,
@@ -58,6 +58,8 @@ pub struct Instance<V> {
     /// Disabled for optimistic use until the next reset.
     pub disabled: bool,
     pub failures: u32,
+    /// Calls made so far: each makes the outputs of the next one more complex.
+    pub calls: u32,
     pub produced: Vec<Vec<Obj>>,
 }
 
@@ -204,7 +206,7 @@ impl<'a, V: Clone + 'static> Session<'a, V> {
                 Some(v) => Object::Value(v.clone()),
                 None => Object::Symbol(o.name.text.clone()),
             };
-            let id = objects.add_real(o.name.text.clone(), obj, 0);
+            let id = objects.add_real(o.name.text.clone(), obj, Default::default());
             if let Some(t) = o.types.first() {
                 types.insert(id, t.text.clone());
             }

@@ -106,6 +106,7 @@ impl<V: Clone + 'static> Session<'_, V> {
             exhausted: false,
             disabled: false,
             failures: 0,
+            calls: 0,
             produced: Vec::new(),
         });
         self.by_key.insert(key, i);
@@ -190,12 +191,15 @@ impl<V: Clone + 'static> Session<'_, V> {
         let outputs_len = self.streams[stream].outputs.len();
         let mut new = Vec::new();
         let mut made_facts: Vec<Fact> = Vec::new();
-        let level = 1 + self.instances[i]
-            .inputs
-            .iter()
-            .map(|&o| self.objects.level(o))
-            .max()
-            .unwrap_or(0);
+        let level = Level::of_output(
+            self.instances[i]
+                .inputs
+                .iter()
+                .map(|&o| self.objects.level(o)),
+            self.instances[i].calls,
+            true,
+        );
+        self.instances[i].calls += 1;
         for tuple in batch.outputs {
             if tuple.len() != outputs_len {
                 continue;
