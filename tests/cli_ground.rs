@@ -10,15 +10,20 @@ fn migu(args: &[&str]) -> std::process::Output {
         .unwrap()
 }
 
-#[test]
-fn shipped_observation_grounds_to_a_goal() {
-    let o = migu(&["ground", "domains/observations/near_here/observation.json"]);
+/// Asserts that the run exited 0, showing its stderr if not.
+fn succeeded(o: &std::process::Output) {
     assert_eq!(
         o.status.code(),
         Some(0),
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
+}
+
+#[test]
+fn shipped_observation_grounds_to_a_goal() {
+    let o = migu(&["ground", "domains/observations/near_here/observation.json"]);
+    succeeded(&o);
     let s = String::from_utf8_lossy(&o.stdout);
     assert!(
         s.contains("decision: execute left spot") && s.contains("goal: (near apple r_g)"),
@@ -86,12 +91,7 @@ fn bad_observation_exits_2() {
 fn noise_parameters_are_options_and_bad_ones_are_refused() {
     let obs = "domains/observations/near_here/observation.json";
     let o = migu(&["ground", obs, "--sigma-u", "0.08", "--alpha-d", "0.05"]);
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    succeeded(&o);
     let o = migu(&["ground", obs, "--sigma-u=0"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(
@@ -99,4 +99,65 @@ fn noise_parameters_are_options_and_bad_ones_are_refused() {
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
+}
+
+#[test]
+fn a_bias_learned_on_a_stream_is_saved_and_read_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let set = dir.path().join("set");
+    let bias = dir.path().join("bias.json");
+    let (set_s, bias_s) = (set.to_str().unwrap(), bias.to_str().unwrap());
+    let o = migu(&[
+        "ground",
+        "generate",
+        "--out",
+        set_s,
+        "--count",
+        "12",
+        "--seed",
+        "2",
+        "--side-bias-deg",
+        "4",
+    ]);
+    succeeded(&o);
+    let o = migu(&["ground", "bench", set_s, "--stream", "--save-bias", bias_s]);
+    succeeded(&o);
+    let s = String::from_utf8_lossy(&o.stdout);
+    assert!(s.contains("12 tasks by one person"), "{s}");
+    let learned: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&bias).unwrap()).unwrap();
+    assert!(learned["mean"][0].as_f64().unwrap() > 0.0, "{learned}");
+    let obs = set.join("0000/observation.json");
+    // The gesture is read with the bias taken out: another direction than without it.
+    let direction = |extra: &[&str]| {
+        let mut args = vec!["ground", obs.to_str().unwrap(), "--json", "--answer", "yes"];
+        args.extend(extra);
+        let o = migu(&args);
+        succeeded(&o);
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        v["references"][0]["direction"].clone()
+    };
+    assert!(direction(&[]).is_array());
+    assert_ne!(direction(&[]), direction(&["--bias", bias_s]));
+    // A file that is not a bias is refused with where it goes wrong.
+    std::fs::write(
+        &bias,
+        "{\"mean\": [0.0, 0.0],\n \"covariance\": [[1, 0], [0]]}",
+    )
+    .unwrap();
+    let o = migu(&["ground", obs.to_str().unwrap(), "--bias", bias_s]);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_ne!(o.status.code(), Some(0));
+    assert!(
+        e.contains("bias.json") && e.contains("line 2, column"),
+        "{e}"
+    );
+    std::fs::write(
+        &bias,
+        "{\"mean\": [0.0, 0.0], \"covariance\": [[1, 0], [0, -1]], \"updates\": 0}",
+    )
+    .unwrap();
+    let o = migu(&["ground", obs.to_str().unwrap(), "--bias", bias_s]);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("positive definite"), "{e}");
 }

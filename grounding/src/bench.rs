@@ -10,6 +10,8 @@ use crate::pipeline::{ScriptedAnswers, Settings, ground};
 use std::collections::BTreeMap;
 use std::path::Path;
 
+pub mod stream;
+
 /// Beliefs below this count as this much in the NLL, so one confident miss stays finite.
 const MIN_PROBABILITY: f64 = 1e-6;
 
@@ -100,38 +102,13 @@ pub struct BenchResult {
 /// Runs every variant on every scenario folder under `dir` (those with observation.json
 /// and truth.json): metrics by variant, over all scenarios and by ambiguity and range.
 pub fn evaluate(dir: &Path, noise: &GestureNoise) -> Result<BenchResult> {
-    let mut folders: Vec<_> = std::fs::read_dir(dir)
-        .map_err(|e| GroundingError::Io {
-            path: dir.display().to_string(),
-            message: e.to_string(),
-        })?
-        .flatten()
-        .map(|e| e.path())
-        .filter(|p| p.join("observation.json").is_file() && p.join("truth.json").is_file())
-        .collect();
-    folders.sort();
-    if folders.is_empty() {
-        return Err(GroundingError::Io {
-            path: dir.display().to_string(),
-            message: "no scenarios (folders with observation.json and truth.json)".into(),
-        });
-    }
+    let folders = scenario_folders(dir)?;
     let mut result = BenchResult {
         scenarios: folders.len(),
         ..Default::default()
     };
     for f in &folders {
-        let obs = Observation::load(&f.join("observation.json"))?;
-        let tpath = f.join("truth.json");
-        let text = std::fs::read_to_string(&tpath).map_err(|e| GroundingError::Io {
-            path: tpath.display().to_string(),
-            message: e.to_string(),
-        })?;
-        let truth: Truth = serde_json::from_str(&text).map_err(|e| GroundingError::Input {
-            file: tpath.display().to_string(),
-            path: String::new(),
-            message: e.to_string(),
-        })?;
+        let (obs, truth) = load_scenario(f)?;
         let cam = &obs.camera;
         let project = |p: &[f64; 3]| {
             let c = cam.pose().inverse() * nalgebra::Point3::from(*p);
@@ -210,6 +187,44 @@ pub fn evaluate(dir: &Path, noise: &GestureNoise) -> Result<BenchResult> {
         }
     }
     Ok(result)
+}
+
+/// The scenario folders under `dir` (those with observation.json and truth.json), in name
+/// order.
+pub(crate) fn scenario_folders(dir: &Path) -> Result<Vec<std::path::PathBuf>> {
+    let mut folders: Vec<_> = std::fs::read_dir(dir)
+        .map_err(|e| GroundingError::Io {
+            path: dir.display().to_string(),
+            message: e.to_string(),
+        })?
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.join("observation.json").is_file() && p.join("truth.json").is_file())
+        .collect();
+    folders.sort();
+    if folders.is_empty() {
+        return Err(GroundingError::Io {
+            path: dir.display().to_string(),
+            message: "no scenarios (folders with observation.json and truth.json)".into(),
+        });
+    }
+    Ok(folders)
+}
+
+/// A scenario folder's observation and truth.
+pub(crate) fn load_scenario(f: &Path) -> Result<(Observation, Truth)> {
+    let obs = Observation::load(&f.join("observation.json"))?;
+    let tpath = f.join("truth.json");
+    let text = std::fs::read_to_string(&tpath).map_err(|e| GroundingError::Io {
+        path: tpath.display().to_string(),
+        message: e.to_string(),
+    })?;
+    let truth: Truth = serde_json::from_str(&text).map_err(|e| GroundingError::Input {
+        file: tpath.display().to_string(),
+        path: String::new(),
+        message: e.to_string(),
+    })?;
+    Ok((obs, truth))
 }
 
 /// Top-1 and top-2 hits of the target under belief `b`, counting ties at a cut as a

@@ -198,8 +198,10 @@ fn sample_scenario(
     // Up in the world is -y (image y points down); side is horizontal.
     let up = (-Vector3::y() + to_target * to_target.y).normalize();
     let side = to_target.cross(&up).normalize();
-    let bias = person.vertical_bias_deg.to_radians();
-    let (yaw, pitch) = (n01.sample(rng) * sigma, n01.sample(rng) * sigma + bias);
+    let (yaw, pitch) = (
+        n01.sample(rng) * sigma + person.side_bias_deg.to_radians(),
+        n01.sample(rng) * sigma + person.vertical_bias_deg.to_radians(),
+    );
     let aim_dir = (to_target + up * pitch.tan() + side * yaw.tan()).normalize();
     let fingertip = eye + aim_dir * 0.55;
     let finger = aim_dir; // the finger lies along the eye-fingertip line
@@ -265,12 +267,15 @@ fn sample_scenario(
 pub struct Person {
     /// Systematic upward error of the aim (degrees): people point above distal targets.
     pub vertical_bias_deg: f64,
+    /// Systematic error of the aim to the person's right (degrees; negative is left).
+    pub side_bias_deg: f64,
 }
 
 impl Default for Person {
     fn default() -> Self {
         Person {
             vertical_bias_deg: 3.0,
+            side_bias_deg: 0.0,
         }
     }
 }

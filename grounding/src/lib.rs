@@ -3,6 +3,7 @@
 
 pub mod baselines;
 pub mod bench;
+pub mod bias;
 pub mod boxes;
 pub mod decision;
 pub mod errors;
@@ -20,6 +21,7 @@ pub mod summary;
 pub mod synthetic;
 
 pub use baselines::GestureModel;
+pub use bias::PointingBias;
 pub use decision::{Decision, DecisionParams, Query, decide};
 pub use errors::{GroundingError, Result};
 pub use fusion::{Belief, Candidate, Semantics, fuse};

@@ -38,6 +38,16 @@ pub struct Camera {
 }
 
 impl Camera {
+    /// The world's vertical: `+z` of a posed camera's world, else the image's up (`-y` of
+    /// the camera's own frame, vertical for a level camera).
+    pub fn up(&self) -> nalgebra::Vector3<f64> {
+        if self.xyz.is_some() || self.quaternion.is_some() {
+            nalgebra::Vector3::z()
+        } else {
+            -nalgebra::Vector3::y()
+        }
+    }
+
     /// Camera-to-world transform.
     pub fn pose(&self) -> Isometry3<f64> {
         let [x, y, z, w] = self.quaternion.unwrap_or([0.0, 0.0, 0.0, 1.0]);

@@ -1,6 +1,7 @@
 //! From an observation to a belief, a decision and a grounded goal.
 
 use crate::baselines::GestureModel;
+use crate::bias::PointingBias;
 use crate::boxes::to_pixels;
 use crate::decision::{
     Decision, DecisionParams, Query, decide, execute_value, states, update, words_of,
@@ -38,6 +39,9 @@ pub struct Settings {
     /// prior of an open-vocabulary detector, uniform within each box (the paper's
     /// VLM+detector ablation).
     pub boxes_only: bool,
+    /// The person's pointing bias, taken out of every pointing (see [`crate::bias`]); off
+    /// by default, as in the method.
+    pub bias: Option<PointingBias>,
 }
 
 /// The scene points under every candidate's mask (or box, when it has none or the settings
@@ -126,6 +130,9 @@ pub struct ReferenceGrounding {
     pub direction: Option<[f64; 3]>,
     /// Why no gesture informed this reference, when none did.
     pub gesture_unread: Option<String>,
+    /// The pointing as observed, before any bias correction (what a bias learns from).
+    #[serde(skip)]
+    pub observed: Option<Pointing>,
 }
 
 /// Everything the pipeline found.
@@ -146,6 +153,10 @@ pub struct Grounding {
     /// The world point of each scene point index used.
     #[serde(skip)]
     pub points: Vec<Point3<f64>>,
+    /// Per candidate, where a person pointing at it aims: an object's centroid (none for a
+    /// region, whose aimed spot is what grounding finds).
+    #[serde(skip)]
+    pub aim_points: Vec<Option<Point3<f64>>>,
 }
 
 impl Grounding {
@@ -157,6 +168,14 @@ impl Grounding {
             .rev()
             .find(|r| r.named.is_none())
             .unwrap_or(&self.references[self.references.len() - 1])
+    }
+
+    /// What confirming `candidate` as the referent of reference `reference` teaches about
+    /// the person's pointing: the pointing as observed and the point they aimed at; `None`
+    /// without a gesture or for a region.
+    pub fn confirmed(&self, reference: usize, candidate: usize) -> Option<(Pointing, Point3<f64>)> {
+        let p = self.references.get(reference)?.observed?;
+        Some((p, (*self.aim_points.get(candidate)?)?))
     }
 }
 
@@ -380,7 +399,29 @@ pub fn ground_with(
         Err(GroundingError::NoGesture(why)) => (Vec::new(), Some(why)),
         Err(e) => return Err(e),
     };
+    let observed = held;
+    let held: Vec<Pointing> = match &s.bias {
+        Some(b) => {
+            let up = o.camera.up();
+            observed.iter().map(|p| b.correct(p, &up)).collect()
+        }
+        None => observed.clone(),
+    };
     let (points, per_candidate) = candidate_points(o, &depth, s.boxes_only)?;
+    let aim_points = o
+        .vlm
+        .candidates
+        .iter()
+        .zip(&per_candidate)
+        .map(|(c, idx)| {
+            (c.kind == Kind::Object && !idx.is_empty()).then(|| {
+                let sum = idx
+                    .iter()
+                    .fold(nalgebra::Vector3::zeros(), |a, &i| a + points[i].coords);
+                Point3::from(sum / idx.len() as f64)
+            })
+        })
+        .collect();
     let n = instruction.references.len();
     // The reference a name resolves need not be grounded; the rest share the holds: the
     // i-th pointed reference takes the i-th hold, the last pointed one the last hold. With
@@ -402,13 +443,14 @@ pub fn ground_with(
     if pointed.is_empty() {
         pointed.extend((0..n).rev().find(|&k| named[k].is_none()));
     }
-    let hold_of = |k: usize| -> Option<&Pointing> {
+    let hold_index = |k: usize| -> Option<usize> {
         let j = pointed.iter().position(|&p| p == k)?;
-        if j + 1 == pointed.len() {
-            held.last()
+        let last = held.len().checked_sub(1)?;
+        Some(if j + 1 == pointed.len() {
+            last
         } else {
-            held.get(j).or_else(|| held.last())
-        }
+            j.min(last)
+        })
     };
     let model = s.model.unwrap_or(GestureModel::Geometric);
     let semantics = if s.uniform_semantics {
@@ -435,7 +477,7 @@ pub fn ground_with(
             unserved = Some(why);
             break;
         }
-        let p = hold_of(k);
+        let p = hold_index(k).map(|j| &held[j]);
         let gesture_unread = match (p, pointed.contains(&k)) {
             (Some(_), _) => None,
             (None, true) => Some(unread.clone().unwrap_or_else(|| {
@@ -483,6 +525,7 @@ pub fn ground_with(
             fingertip: p.map(|p| p.fingertip.coords.into()),
             direction: p.map(|p| p.direction.into_inner().into()),
             gesture_unread,
+            observed: hold_index(k).map(|j| observed[j]),
         };
         if named[k].is_some() {
             references.push(out);
@@ -533,5 +576,6 @@ pub fn ground_with(
         refused,
         pending,
         points,
+        aim_points,
     })
 }

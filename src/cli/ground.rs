@@ -2,8 +2,9 @@
 
 use super::CliError;
 use super::contract::{self, NO_RESULT, QUESTION_UNANSWERED, positive};
-use super::output::ReportArgs;
+use super::output::{ReportArgs, write_json};
 use clap::{Args, ValueEnum};
+use migu_grounding::PointingBias;
 use migu_grounding::decision::{Decision, Query};
 use migu_grounding::generate::Person;
 use migu_grounding::likelihood::GestureNoise;
@@ -44,6 +45,10 @@ pub struct GroundArgs {
     spatial: bool,
     #[command(flatten)]
     noise: NoiseArgs,
+    /// Take this person's pointing bias out of the gesture (a file written by `migu ground
+    /// bench --stream --save-bias`); off by default, as in the method.
+    #[arg(long)]
+    bias: Option<PathBuf>,
 }
 
 /// The gesture model's noise (the method's literature values by default).
@@ -83,6 +88,10 @@ pub enum GroundCommand {
         /// The simulated person's systematic upward pointing error (degrees).
         #[arg(long, default_value_t = Person::default().vertical_bias_deg, allow_negative_numbers = true)]
         vertical_bias_deg: f64,
+        /// The simulated person's systematic pointing error to their right (degrees;
+        /// negative is to the left).
+        #[arg(long, default_value_t = Person::default().side_bias_deg, allow_negative_numbers = true)]
+        side_bias_deg: f64,
     },
     /// Runs MIGU and every ablation variant on a benchmark set and prints the table.
     Bench {
@@ -92,6 +101,14 @@ pub enum GroundCommand {
         report: ReportArgs,
         #[command(flatten)]
         noise: NoiseArgs,
+        /// Instead of the variant table: the scenarios as one person's stream of tasks,
+        /// MIGU's accuracy without and with their pointing bias learned online, and the
+        /// learning curve.
+        #[arg(long)]
+        stream: bool,
+        /// With `--stream`: write the bias learned by the end here (JSON), for `--bias`.
+        #[arg(long, requires = "stream")]
+        save_bias: Option<PathBuf>,
     },
 }
 
@@ -103,21 +120,48 @@ pub fn run(a: &GroundArgs) -> Result<ExitCode, CliError> {
             count,
             seed,
             vertical_bias_deg,
+            side_bias_deg,
         }) => {
-            if !vertical_bias_deg.is_finite() || vertical_bias_deg.abs() > 45.0 {
-                return Err(CliError::invalid(
-                    "--vertical-bias-deg",
-                    format!("expected degrees within ±45, got {vertical_bias_deg}"),
-                ));
+            for (flag, v) in [
+                ("--vertical-bias-deg", vertical_bias_deg),
+                ("--side-bias-deg", side_bias_deg),
+            ] {
+                if !v.is_finite() || v.abs() > 45.0 {
+                    return Err(CliError::invalid(
+                        flag,
+                        format!("expected degrees within ±45, got {v}"),
+                    ));
+                }
             }
             let person = Person {
                 vertical_bias_deg: *vertical_bias_deg,
+                side_bias_deg: *side_bias_deg,
             };
             migu_grounding::generate::generate(out, *count, *seed, &person)?;
             eprintln!("wrote {count} scenarios to {}", out.display());
             return Ok(ExitCode::SUCCESS);
         }
-        Some(GroundCommand::Bench { dir, report, noise }) => {
+        Some(GroundCommand::Bench {
+            dir,
+            report,
+            noise,
+            stream: true,
+            save_bias,
+        }) => {
+            let r = migu_grounding::bench::stream::stream(
+                dir,
+                &noise.noise(),
+                PointingBias::default(),
+            )?;
+            if let Some(path) = save_bias {
+                write_json(path, &r.bias)?;
+            }
+            report.report(&r, || migu_grounding::bench::stream::stream_table(&r))?;
+            return Ok(ExitCode::SUCCESS);
+        }
+        Some(GroundCommand::Bench {
+            dir, report, noise, ..
+        }) => {
             let r = migu_grounding::bench::evaluate(dir, &noise.noise())?;
             report.report(&r, || {
                 let unread: Vec<String> =
@@ -153,6 +197,7 @@ pub fn run(a: &GroundArgs) -> Result<ExitCode, CliError> {
     }
     let settings = Settings {
         noise: a.noise.noise(),
+        bias: a.bias.as_deref().map(PointingBias::load).transpose()?,
         ..Settings::default()
     };
     let mut answers = CliAnswers::new(&a.answer);
