@@ -97,6 +97,9 @@ pub struct BenchResult {
     /// Scenarios whose pointing gesture could not be read, by why (see
     /// [`crate::pointing::unread_kind`]): every variant scores them on semantics alone.
     pub unread: BTreeMap<String, usize>,
+    /// Scenarios whose pointing the self-check flagged (and repaired or partly dropped; see
+    /// [`crate::pointing::plausible`]).
+    pub flagged: usize,
 }
 
 /// Runs every variant on every scenario folder under `dir` (those with observation.json
@@ -126,13 +129,14 @@ pub fn evaluate(dir: &Path, noise: &GestureNoise) -> Result<BenchResult> {
                     message: e.to_string(),
                 }
             })?;
-            if name == "migu"
-                && let Some(why) = &g.target().gesture_unread
-            {
-                *result
-                    .unread
-                    .entry(crate::pointing::unread_kind(why).to_string())
-                    .or_default() += 1;
+            if name == "migu" {
+                if let Some(why) = &g.target().gesture_unread {
+                    *result
+                        .unread
+                        .entry(crate::pointing::unread_kind(why).to_string())
+                        .or_default() += 1;
+                }
+                result.flagged += usize::from(!g.gesture_flags.is_empty());
             }
             let b = &g.target().belief.hypotheses;
             let mut order: Vec<usize> = (0..b.len()).collect();

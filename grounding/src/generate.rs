@@ -239,6 +239,14 @@ fn sample_scenario(
         );
         let (un, vn) = (u + pix.sample(rng), v + pix.sample(rng));
         lm[5 + k] = vec![un / WIDTH as f64, vn / HEIGHT as f64];
+        if k == 0 {
+            // The rest of the hand is not modelled: its landmarks sit at the knuckle.
+            for (j, l) in lm.iter_mut().enumerate() {
+                if !(5..9).contains(&j) {
+                    *l = vec![un / WIDTH as f64, vn / HEIGHT as f64];
+                }
+            }
+        }
         for dv in -2i64..=2 {
             for du in -2i64..=2 {
                 let (x, y) = (u.floor() as i64 + du, v.floor() as i64 + dv);

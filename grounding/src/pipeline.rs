@@ -150,6 +150,10 @@ pub struct Grounding {
     pub refused: Option<String>,
     /// The question waiting for an answer (no goal until it is answered).
     pub pending: Option<Query>,
+    /// What the self-check of the pointing found implausible and did about it (see
+    /// [`crate::pointing::plausible`]).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub gesture_flags: Vec<String>,
     /// The world point of each scene point index used.
     #[serde(skip)]
     pub points: Vec<Point3<f64>>,
@@ -394,9 +398,9 @@ pub fn ground_with(
     answers: &mut dyn Answerer,
 ) -> Result<Grounding> {
     let depth = load_depth(o)?;
-    let (held, unread) = match pointings(o, &depth, &s.rules) {
-        Ok(p) => (p, None),
-        Err(GroundingError::NoGesture(why)) => (Vec::new(), Some(why)),
+    let (held, gesture_flags, unread) = match pointings(o, &depth, &s.rules) {
+        Ok(r) => (r.holds, r.flags, None),
+        Err(GroundingError::NoGesture(why)) => (Vec::new(), Vec::new(), Some(why)),
         Err(e) => return Err(e),
     };
     let observed = held;
@@ -575,6 +579,7 @@ pub fn ground_with(
         goal,
         refused,
         pending,
+        gesture_flags,
         points,
         aim_points,
     })

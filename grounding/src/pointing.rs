@@ -12,6 +12,17 @@ use crate::likelihood::Pointing;
 use crate::observation::{DepthSource, Eye, Observation};
 use nalgebra::{Matrix3, Point3};
 
+pub mod plausible;
+
+/// The pointings read from an observation's landmark stream.
+#[derive(Debug, Clone, Default)]
+pub struct Reading {
+    /// One pointing per hold, in order.
+    pub holds: Vec<Pointing>,
+    /// What the self-check found implausible, per keyframe, and what was done about it.
+    pub flags: Vec<String>,
+}
+
 /// The observation's depth image.
 pub fn load_depth(o: &Observation) -> Result<Depth> {
     read_depth(o, &o.depth)
@@ -155,9 +166,11 @@ fn hold_pointing(
     frames: &[FingerFrame],
     hold: &[usize],
     rules: &KeyframeRules,
+    flags: &mut Vec<String>,
 ) -> Result<Option<Pointing>> {
     let mut own: std::collections::BTreeMap<&std::path::Path, Depth> = Default::default();
     let mut found: Vec<Pointing> = Vec::new();
+    let camera = Point3::from(o.camera.pose().translation.vector);
     for &k in hold {
         let Some(index) = frames[k].index else {
             continue;
@@ -174,7 +187,26 @@ fn hold_pointing(
             }
             None => depth,
         };
-        found.extend(keyframe_pointing(o, d, &index, rules));
+        let Some(p) = keyframe_pointing(o, d, &index, rules) else {
+            continue;
+        };
+        let found_wrong = plausible::check(&p, wrist_point(o, d, k, &index), &camera);
+        let at = format!("t = {:.3} s", frames[k].time);
+        if found_wrong.iter().any(plausible::Implausible::tip) {
+            for f in &found_wrong {
+                flags.push(format!("{at}: {f}; the keyframe is dropped"));
+            }
+            continue;
+        }
+        match (found_wrong.first(), plausible::along_sight(&p)) {
+            (Some(f), Some(fallback)) => {
+                flags.push(format!(
+                    "{at}: {f}; the eye's line through the fingertip is used"
+                ));
+                found.push(fallback);
+            }
+            _ => found.push(p),
+        }
     }
     let Some(last) = found.last().copied() else {
         return Ok(None);
@@ -196,10 +228,29 @@ fn hold_pointing(
     }))
 }
 
+/// The wrist of keyframe `k` in the world, when its landmark is seen on the hand: within a
+/// few finger lengths of the knuckle in the image, with depth there.
+fn wrist_point(o: &Observation, d: &Depth, k: usize, index: &[[f64; 2]; 4]) -> Option<Point3<f64>> {
+    let (w, h) = (o.camera.width as f64, o.camera.height as f64);
+    let hand = o.hands[k]
+        .hands
+        .iter()
+        .max_by(|a, b| a.score.total_cmp(&b.score))?;
+    let (u, v) = (hand.landmarks[0][0] * w, hand.landmarks[0][1] * h);
+    let px = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).hypot(a[1] - b[1]);
+    let finger = px(index[0], index[3]);
+    if px([u, v], index[0]) > 4.0 * finger {
+        return None;
+    }
+    let z = median_depth(&|x, y| d.at(x, y), d.width, d.height, u, v, 2)?;
+    Some(o.camera.back_project(u, v, z))
+}
+
 /// The pointing of every hold of the landmark stream, in order (a hold is a run of
-/// keyframes; see [`holds`]). Holds whose keyframes all lack depth at the finger are left
-/// out. `NoGesture` says why none could be read.
-pub fn pointings(o: &Observation, depth: &Depth, rules: &KeyframeRules) -> Result<Vec<Pointing>> {
+/// keyframes; see [`holds`]), and what the self-check flagged. Holds whose keyframes all lack
+/// depth at the finger, or are all implausible, are left out. `NoGesture` says why none could
+/// be read.
+pub fn pointings(o: &Observation, depth: &Depth, rules: &KeyframeRules) -> Result<Reading> {
     let (w, h) = (o.camera.width as f64, o.camera.height as f64);
     let frames: Vec<FingerFrame> = o
         .hands
@@ -217,15 +268,28 @@ pub fn pointings(o: &Observation, depth: &Depth, rules: &KeyframeRules) -> Resul
     if keys.is_empty() {
         return Err(GroundingError::NoGesture(why_no_keyframe(&frames, rules)));
     }
-    let mut out = Vec::new();
+    let mut out = Reading::default();
     for hold in holds(&frames, &keys) {
-        out.extend(hold_pointing(o, depth, &frames, &hold, rules)?);
+        out.holds.extend(hold_pointing(
+            o,
+            depth,
+            &frames,
+            &hold,
+            rules,
+            &mut out.flags,
+        )?);
     }
-    if out.is_empty() {
-        return Err(GroundingError::NoGesture(NO_DEPTH.into()));
+    if out.holds.is_empty() {
+        return Err(GroundingError::NoGesture(match out.flags.first() {
+            Some(f) => format!("{IMPLAUSIBLE}: {f}"),
+            None => NO_DEPTH.into(),
+        }));
     }
     Ok(out)
 }
+
+/// Why a gesture is unread when every keyframe's fingertip failed the self-check.
+const IMPLAUSIBLE: &str = "every keyframe's fingertip is implausible";
 
 /// Why a gesture is unread when its keyframes have no depth at the finger.
 const NO_DEPTH: &str = "every keyframe has invalid depth at the index finger";
@@ -237,6 +301,8 @@ pub fn unread_kind(why: &str) -> &'static str {
         "no keyframe"
     } else if why == NO_DEPTH {
         "no depth at the finger"
+    } else if why.starts_with(IMPLAUSIBLE) {
+        "implausible fingertip"
     } else {
         "other"
     }
@@ -244,7 +310,7 @@ pub fn unread_kind(why: &str) -> &'static str {
 
 /// The pointing of the last hold with a usable keyframe.
 pub fn pointing(o: &Observation, depth: &Depth, rules: &KeyframeRules) -> Result<Pointing> {
-    let mut all = pointings(o, depth, rules)?;
+    let mut all = pointings(o, depth, rules)?.holds;
     all.pop()
         .ok_or_else(|| GroundingError::NoGesture("no usable hold".into()))
 }

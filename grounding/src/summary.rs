@@ -71,6 +71,9 @@ pub struct GroundingSummary {
     pub refused: Option<String>,
     /// The question waiting for an answer.
     pub pending: Option<Query>,
+    /// What the pointing's self-check flagged, and what was done about it.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub gesture_flags: Vec<String>,
 }
 
 impl GroundingSummary {
@@ -120,6 +123,7 @@ impl GroundingSummary {
             goal: g.goal.clone(),
             refused: g.refused.clone(),
             pending: g.pending.clone(),
+            gesture_flags: g.gesture_flags.clone(),
         }
     }
 }

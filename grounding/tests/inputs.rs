@@ -320,3 +320,69 @@ fn the_detector_ablation_reads_every_point_of_a_box_its_mask_leaves_out() {
     );
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+#[test]
+fn a_finger_read_on_the_wall_is_dropped_and_a_fit_off_the_sight_falls_back_with_a_flag() {
+    use migu_grounding::images::{read_depth_png, write_depth_png};
+    use migu_grounding::observation::Eye;
+    let (dir, o) = synthetic("wall");
+    let (w, h) = (o.camera.width, o.camera.height);
+    let clean = ground(&o, &Settings::default(), &mut ScriptedAnswers::default()).unwrap();
+    assert!(clean.gesture_flags.is_empty(), "{:?}", clean.gesture_flags);
+    let tip: [f64; 3] = clean.target().fingertip.unwrap();
+    let dir_clean: [f64; 3] = clean.target().direction.unwrap();
+    // Every index landmark's window sees the wall 4 m away: the finger is too thin there.
+    let mut depth = read_depth_png(&dir.join("depth.png"), w, h).unwrap();
+    for f in &o.hands {
+        for k in 5..9 {
+            let l = &f.hands[0].landmarks[k];
+            let (u, v) = ((l[0] * w as f64) as i64, (l[1] * h as f64) as i64);
+            for dv in -3..=3 {
+                for du in -3..=3 {
+                    let (x, y) = ((u + du) as usize, (v + dv) as usize);
+                    if x < w && y < h {
+                        depth.metres[y * w + x] = 4.0;
+                    }
+                }
+            }
+        }
+    }
+    let saved = read_depth_png(&dir.join("depth.png"), w, h).unwrap();
+    write_depth_png(&dir.join("depth.png"), &depth).unwrap();
+    let g = ground(&o, &Settings::default(), &mut ScriptedAnswers::default()).unwrap();
+    let why = g.target().gesture_unread.clone().unwrap_or_default();
+    assert_eq!(
+        migu_grounding::pointing::unread_kind(&why),
+        "implausible fingertip",
+        "{why}"
+    );
+    assert!(why.contains("from the eye, beyond an arm's reach"), "{why}");
+    write_depth_png(&dir.join("depth.png"), &saved).unwrap();
+    // An eye a little ahead of the fingertip: the fitted finger points back past it, which
+    // no eye-aligned pointing does; the eye's line through the fingertip stands in for it.
+    let mut ahead = o.clone();
+    let e = [
+        tip[0] + 0.3 * dir_clean[0] + 0.05,
+        tip[1] + 0.3 * dir_clean[1],
+        tip[2] + 0.3 * dir_clean[2],
+    ];
+    ahead.eye = Eye::Position(e);
+    let g = ground(
+        &ahead,
+        &Settings::default(),
+        &mut ScriptedAnswers::default(),
+    )
+    .unwrap();
+    assert!(
+        g.gesture_flags
+            .iter()
+            .any(|f| f.contains("off the eye's line") && f.contains("is used")),
+        "{:?}",
+        g.gesture_flags
+    );
+    let d = g.target().direction.unwrap();
+    let sight = nalgebra::Vector3::from(tip) - nalgebra::Vector3::from(e);
+    let cos = nalgebra::Vector3::from(d).dot(&sight.normalize());
+    assert!(cos > 0.99, "{d:?} against {sight:?}");
+    std::fs::remove_dir_all(dir).unwrap();
+}

@@ -167,7 +167,7 @@ pub fn run(a: &GroundArgs) -> Result<ExitCode, CliError> {
                 let unread: Vec<String> =
                     r.unread.iter().map(|(k, n)| format!("{k} {n}")).collect();
                 format!(
-                    "{} scenarios; gestures unread: {}{}\n{}\n{}",
+                    "{} scenarios; gestures unread: {}{}; flagged by the self-check: {}\n{}\n{}",
                     r.scenarios,
                     r.unread.values().sum::<usize>(),
                     if unread.is_empty() {
@@ -175,6 +175,7 @@ pub fn run(a: &GroundArgs) -> Result<ExitCode, CliError> {
                     } else {
                         format!(" ({})", unread.join(", "))
                     },
+                    r.flagged,
                     migu_grounding::bench::table(&r.variants),
                     migu_grounding::bench::kind_table(&r)
                 )
@@ -279,6 +280,9 @@ impl CliAnswers {
 
 /// Warns on stderr of every reference no gesture informed although it was pointed at.
 pub fn warn_unread(g: &Grounding) {
+    for f in &g.gesture_flags {
+        eprintln!("warning: pointing: {f}");
+    }
     for r in &g.references {
         if let (true, Some(why)) = (r.reference.pointed, &r.gesture_unread) {
             eprintln!(
