@@ -402,6 +402,28 @@ fn odd_arguments_are_bad_input_with_the_flag_named() {
             "--informativeness",
         ),
         (
+            vec![
+                "generate",
+                "e2e",
+                "--out",
+                "/tmp/x",
+                "--landmark-noise-px",
+                "-1",
+            ],
+            "--landmark-noise-px",
+        ),
+        (
+            vec![
+                "ground",
+                "generate",
+                "--out",
+                "/tmp/x",
+                "--side-bias-deg",
+                "90",
+            ],
+            "--side-bias-deg",
+        ),
+        (
             vec!["robots", "bench-ik", "fetch", "--targets", "0"],
             "--targets",
         ),

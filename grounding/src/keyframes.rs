@@ -13,14 +13,74 @@ pub struct KeyframeRules {
     pub min_segment_px: f64,
     /// Least cosine between adjacent segments.
     pub min_cosine: f64,
-    /// Fastest fingertip speed (px/s).
+    /// Fastest fingertip speed (px/s) for a finger [`REFERENCE_FINGER_PX`] long in the
+    /// image; a longer finger (a hand nearer the camera) is allowed proportionally more, and
+    /// every finger what landmark noise alone makes of the speed.
     pub max_speed_px: f64,
     /// Consecutive slow observations needed.
     pub stable_frames: usize,
     /// A gap longer than this resets continuity (s).
     pub max_gap_s: f64,
-    /// Pixel noise of detected landmarks, which bounds how well the direction is known.
+    /// Pixel noise of detected landmarks, which bounds how well the direction is known; the
+    /// least assumed (a stream that shows more is read with what it shows).
     pub landmark_noise_px: f64,
+    /// The landmark noise the stream itself shows (px), zero until measured (see
+    /// [`KeyframeRules::for_stream`]): the straightness and speed rules allow for it.
+    #[serde(default)]
+    pub stream_noise_px: f64,
+}
+
+/// The index finger's length in the image (px) the speed rule's `max_speed_px` is for: a
+/// 9 cm finger about 2 m from a 640x480 camera.
+pub const REFERENCE_FINGER_PX: f64 = 25.0;
+
+impl KeyframeRules {
+    /// The rules with the landmark noise the stream shows, when more than assumed: the
+    /// median absolute second difference of the index landmarks between consecutive frames
+    /// (white noise of σ px gives second differences of σ√6; a smooth motion at 30 Hz adds
+    /// little), over frames no further apart than `max_gap_s`.
+    pub fn for_stream(&self, frames: &[FingerFrame]) -> KeyframeRules {
+        let mut d2: Vec<f64> = Vec::new();
+        for w in frames.windows(3) {
+            let (Some(a), Some(b), Some(c)) = (w[0].index, w[1].index, w[2].index) else {
+                continue;
+            };
+            let (dt1, dt2) = (w[1].time - w[0].time, w[2].time - w[1].time);
+            if dt1 <= 0.0
+                || dt2 <= 0.0
+                || dt1.max(dt2) > self.max_gap_s
+                || (dt1 - dt2).abs() > 0.25 * dt1
+            {
+                continue;
+            }
+            for k in 0..4 {
+                for axis in 0..2 {
+                    d2.push((a[k][axis] - 2.0 * b[k][axis] + c[k][axis]).abs());
+                }
+            }
+        }
+        if d2.len() < 40 {
+            return *self;
+        }
+        d2.sort_by(f64::total_cmp);
+        let median = d2[d2.len() / 2];
+        // For a normal law, median |x| = 0.6745 sd.
+        let sigma = median / (0.6745 * 6f64.sqrt());
+        KeyframeRules {
+            landmark_noise_px: self.landmark_noise_px.max(sigma),
+            stream_noise_px: sigma,
+            ..*self
+        }
+    }
+
+    /// The fastest fingertip speed (px/s) allowed to a finger `finger_px` long between frames
+    /// `dt` apart: the rule's, scaled up for a finger longer than the reference, or the 95%
+    /// bound of the speed the stream's landmark noise alone makes (`2.45 √2 σ / dt`), if more.
+    pub fn speed_limit(&self, finger_px: f64, dt: f64) -> f64 {
+        let scale = (finger_px / REFERENCE_FINGER_PX).max(1.0);
+        let jitter = 2.45 * 2f64.sqrt() * self.stream_noise_px / dt.max(1e-6);
+        (self.max_speed_px * scale).max(jitter)
+    }
 }
 
 impl Default for KeyframeRules {
@@ -32,6 +92,7 @@ impl Default for KeyframeRules {
             stable_frames: 3,
             max_gap_s: 0.5,
             landmark_noise_px: 1.0,
+            stream_noise_px: 0.0,
         }
     }
 }
@@ -46,6 +107,13 @@ pub struct FingerFrame {
 }
 
 /// Whether the index finger is extended straight: segments long enough, directions aligned.
+///
+/// The bend between adjacent segments may exceed the rule's (`acos(min_cosine)`) by what
+/// landmark noise alone makes of it: a segment of `l` px between landmarks with noise `σ` px
+/// has a direction uncertain by `√2 σ / l` rad, so the bend is allowed two standard deviations
+/// of the difference more (never beyond a right angle). A short distal segment under a few
+/// pixels of detector noise is then not read as a bent finger; the direction's covariance
+/// still says how little it tells.
 pub fn finger_straight(index: &[[f64; 2]; 4], rules: &KeyframeRules) -> bool {
     let seg: Vec<[f64; 2]> = index
         .windows(2)
@@ -55,8 +123,13 @@ pub fn finger_straight(index: &[[f64; 2]; 4], rules: &KeyframeRules) -> bool {
     if seg.iter().any(|s| len(s) < rules.min_segment_px) {
         return false;
     }
+    let rule = rules.min_cosine.clamp(-1.0, 1.0).acos();
+    let var = |l: f64| 2.0 * (rules.stream_noise_px / l).powi(2);
     seg.windows(2).all(|w| {
-        (w[0][0] * w[1][0] + w[0][1] * w[1][1]) / (len(&w[0]) * len(&w[1])) >= rules.min_cosine
+        let (a, b) = (len(&w[0]), len(&w[1]));
+        let cos = (w[0][0] * w[1][0] + w[0][1] * w[1][1]) / (a * b);
+        let allowed = (rule + 2.0 * (var(a) + var(b)).sqrt()).min(std::f64::consts::FRAC_PI_2);
+        cos.clamp(-1.0, 1.0).acos() <= allowed.max(rule)
     })
 }
 
@@ -76,25 +149,53 @@ enum Seen {
 }
 
 /// The rules' verdict on every frame. Continuity resets on an invalid frame or a gap longer
-/// than `max_gap_s`.
+/// than `max_gap_s`. Straightness is judged on the finger averaged over the frame and the
+/// ones just before it (up to `stable_frames` in all, within `max_gap_s` of each other): a
+/// steady finger stays where it is, and the mean takes the detector's jitter down by the
+/// square root of the count.
 fn seen(frames: &[FingerFrame], rules: &KeyframeRules) -> Vec<Seen> {
     let mut prev: Option<(f64, [f64; 2])> = None;
+    let mut recent: std::collections::VecDeque<(f64, [[f64; 2]; 4])> = Default::default();
     frames
         .iter()
         .map(|f| {
             let Some(index) = f.index else {
                 prev = None;
+                recent.clear();
                 return Seen::NoHand;
             };
-            if !finger_straight(&index, rules) {
+            if recent
+                .back()
+                .is_some_and(|(t, _)| f.time - t > rules.max_gap_s)
+            {
+                recent.clear();
+            }
+            recent.push_back((f.time, index));
+            while recent.len() > rules.stable_frames.max(1) {
+                recent.pop_front();
+            }
+            let n = recent.len() as f64;
+            let mut mean = [[0.0; 2]; 4];
+            for (_, ix) in &recent {
+                for (m, l) in mean.iter_mut().zip(ix) {
+                    m[0] += l[0] / n;
+                    m[1] += l[1] / n;
+                }
+            }
+            let averaged = KeyframeRules {
+                stream_noise_px: rules.stream_noise_px / n.sqrt(),
+                ..*rules
+            };
+            if !finger_straight(&mean, &averaged) {
                 prev = None;
                 return Seen::Bent;
             }
             let tip = index[3];
+            let finger = (tip[0] - index[0][0]).hypot(tip[1] - index[0][1]);
             let v = match prev {
                 Some((t, p)) if f.time - t <= rules.max_gap_s && f.time > t => {
                     let speed = (tip[0] - p[0]).hypot(tip[1] - p[1]) / (f.time - t);
-                    if speed <= rules.max_speed_px {
+                    if speed <= rules.speed_limit(finger, f.time - t) {
                         Seen::Slow
                     } else {
                         Seen::Fast
@@ -138,15 +239,18 @@ pub fn why_no_keyframe(frames: &[FingerFrame], rules: &KeyframeRules) -> String 
     let count = |k: &[Seen]| v.iter().filter(|s| k.contains(s)).count();
     format!(
         "{NO_KEYFRAME} {} frames shows a steady, straight index finger: {} without a hand, {} with \
-         the finger bent or foreshortened (a segment under {} px or a cosine under {}), {} with \
-         the fingertip faster than {} px/s, {} in slow runs shorter than {} frames",
+         the finger bent or foreshortened (a segment under {} px or a cosine under {}, with \
+         {:.1} px of landmark noise), {} with the fingertip faster than {} px/s (for a {} px \
+         finger) and than the noise makes, {} in slow runs shorter than {} frames",
         frames.len(),
         count(&[Seen::NoHand]),
         count(&[Seen::Bent]),
         rules.min_segment_px,
         rules.min_cosine,
+        rules.stream_noise_px,
         count(&[Seen::Fast]),
         rules.max_speed_px,
+        REFERENCE_FINGER_PX,
         count(&[Seen::First, Seen::Slow]),
         rules.stable_frames + 1
     )

@@ -264,6 +264,7 @@ pub fn pointings(o: &Observation, depth: &Depth, rules: &KeyframeRules) -> Resul
             }
         })
         .collect();
+    let rules = &rules.for_stream(&frames);
     let keys = keyframes(&frames, rules);
     if keys.is_empty() {
         return Err(GroundingError::NoGesture(why_no_keyframe(&frames, rules)));

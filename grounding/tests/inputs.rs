@@ -20,6 +20,45 @@ fn straight(x: f64, y: f64) -> [[f64; 2]; 4] {
 }
 
 #[test]
+fn a_steady_finger_under_detector_jitter_is_read_with_the_noise_the_stream_shows() {
+    use rand::SeedableRng;
+    use rand_distr::{Distribution, Normal};
+    // A still, straight finger 24 px long seen through 2.5 px of landmark noise at 30 Hz.
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    let noise = Normal::new(0.0, 2.5).unwrap();
+    let frames: Vec<FingerFrame> = (0..30)
+        .map(|i| FingerFrame {
+            time: i as f64 / 30.0,
+            index: Some([0, 1, 2, 3].map(|k| {
+                [
+                    100.0 + 8.0 * k as f64 + noise.sample(&mut rng),
+                    100.0 + noise.sample(&mut rng),
+                ]
+            })),
+        })
+        .collect();
+    let r = KeyframeRules::default();
+    let measured = r.for_stream(&frames);
+    assert!(
+        (measured.stream_noise_px - 2.5).abs() < 0.6,
+        "{}",
+        measured.stream_noise_px
+    );
+    assert_eq!(measured.landmark_noise_px, measured.stream_noise_px);
+    // The rules as written read jitter as bends and speed; with the noise allowed for, most
+    // frames of the hold are keyframes.
+    let assumed = keyframes(&frames, &r).len();
+    let allowed = keyframes(&frames, &measured).len();
+    assert!(
+        assumed < 5 && allowed >= 15,
+        "{assumed} and {allowed} of 30"
+    );
+    // A clean stream keeps the rules as they are.
+    let still: Vec<FingerFrame> = (0..30).map(|i| frame(i as f64 / 30.0, 100.0)).collect();
+    assert_eq!(r.for_stream(&still), r);
+}
+
+#[test]
 fn finger_must_be_long_and_straight() {
     let r = KeyframeRules::default();
     assert!(finger_straight(&straight(100.0, 100.0), &r));
@@ -47,15 +86,28 @@ fn keyframes_need_three_slow_observations_and_reset_on_gaps_and_misses() {
     // 30 fps, still: frames 0-2 build up three speed observations; frame 3 is the first keyframe.
     let still: Vec<FingerFrame> = (0..6).map(|i| frame(i as f64 / 30.0, 100.0)).collect();
     assert_eq!(keyframes(&still, &r), vec![3, 4, 5]);
-    // 2 px per frame at 30 fps = 60 px/s: slow enough. 3 px = 90 px/s: too fast.
+    // 2 px per frame at 30 fps = 60 px/s: slow enough. 4 px = 120 px/s: too fast for this
+    // 30 px finger (80 px/s for 25 px, so 96 px/s).
     let slow: Vec<FingerFrame> = (0..5)
         .map(|i| frame(i as f64 / 30.0, 100.0 + 2.0 * i as f64))
         .collect();
     assert_eq!(keyframes(&slow, &r), vec![3, 4]);
     let fast: Vec<FingerFrame> = (0..5)
-        .map(|i| frame(i as f64 / 30.0, 100.0 + 3.0 * i as f64))
+        .map(|i| frame(i as f64 / 30.0, 100.0 + 4.0 * i as f64))
         .collect();
     assert!(keyframes(&fast, &r).is_empty());
+    // A hand twice as near the camera shows a finger twice as long, and its tremor twice as
+    // fast: the same 120 px/s is slow for it.
+    let near: Vec<FingerFrame> = fast
+        .iter()
+        .map(|f| FingerFrame {
+            time: f.time,
+            index: f
+                .index
+                .map(|ix| ix.map(|[u, v]| [ix[0][0] + 2.0 * (u - ix[0][0]), v])),
+        })
+        .collect();
+    assert_eq!(keyframes(&near, &r), vec![3, 4]);
     // The reason names the rule: the first frame has no speed yet, the other four are fast.
     let why = why_no_keyframe(&fast, &r);
     assert!(

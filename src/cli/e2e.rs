@@ -201,13 +201,27 @@ pub struct RenderArgs {
     /// The person's systematic upward pointing error (degrees).
     #[arg(long, default_value_t = RenderOptions::default().pointer.vertical_bias_deg, allow_negative_numbers = true)]
     vertical_bias_deg: f64,
+    /// The simulated hand detector's landmark noise (px).
+    #[arg(long, default_value_t = RenderOptions::default().pointer.landmark_noise_px, allow_negative_numbers = true)]
+    landmark_noise_px: f64,
     /// Output folder: observation.json, depth.png, hold_K.png, truth.json.
     #[arg(long)]
     out: PathBuf,
 }
 
-/// Checks the simulated VLM's informativeness (0 to 1) and the person's bias (±45°).
-pub fn check_person(informativeness: f64, vertical_bias_deg: f64) -> Result<(), CliError> {
+/// Checks the simulated VLM's informativeness (0 to 1), the person's bias (±45°) and the
+/// detector's landmark noise (0 to 20 px).
+pub fn check_person(
+    informativeness: f64,
+    vertical_bias_deg: f64,
+    landmark_noise_px: f64,
+) -> Result<(), CliError> {
+    if !(0.0..=20.0).contains(&landmark_noise_px) {
+        return Err(CliError::invalid(
+            "--landmark-noise-px",
+            format!("expected pixels in [0, 20], got {landmark_noise_px}"),
+        ));
+    }
     if !(0.0..=1.0).contains(&informativeness) {
         return Err(CliError::invalid(
             "--informativeness",
@@ -225,7 +239,7 @@ pub fn check_person(informativeness: f64, vertical_bias_deg: f64) -> Result<(), 
 
 /// Runs `migu render`.
 pub fn render_command(a: &RenderArgs) -> Result<ExitCode, CliError> {
-    check_person(a.informativeness, a.vertical_bias_deg)?;
+    check_person(a.informativeness, a.vertical_bias_deg, a.landmark_noise_px)?;
     let scene = Scene::load(&a.scene)?;
     let mut options = RenderOptions {
         seed: a.seed,
@@ -233,6 +247,7 @@ pub fn render_command(a: &RenderArgs) -> Result<ExitCode, CliError> {
         ..RenderOptions::default()
     };
     options.pointer.vertical_bias_deg = a.vertical_bias_deg;
+    options.pointer.landmark_noise_px = a.landmark_noise_px;
     let req = RenderRequest {
         target: a.target.clone(),
         moved: a.moved.clone(),

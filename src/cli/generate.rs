@@ -34,6 +34,9 @@ pub struct E2eArgs {
     /// The simulated person's systematic upward pointing error (degrees).
     #[arg(long, default_value_t = migu::render::Pointer::default().vertical_bias_deg, allow_negative_numbers = true)]
     vertical_bias_deg: f64,
+    /// The simulated hand detector's landmark noise (px).
+    #[arg(long, default_value_t = migu::render::Pointer::default().landmark_noise_px, allow_negative_numbers = true)]
+    landmark_noise_px: f64,
     /// Folder the tasks are written to (made if missing).
     #[arg(long)]
     out: PathBuf,
@@ -80,7 +83,7 @@ pub fn run(cmd: GenerateCommand) -> Result<ExitCode, CliError> {
 /// then writes the scene with its true goal beside the observation.
 fn e2e(a: &E2eArgs) -> Result<ExitCode, CliError> {
     use migu::render::{RenderOptions, render};
-    super::e2e::check_person(a.informativeness, a.vertical_bias_deg)?;
+    super::e2e::check_person(a.informativeness, a.vertical_bias_deg, a.landmark_noise_px)?;
     let mut kinds = std::collections::BTreeMap::<String, usize>::new();
     for k in 0..a.count {
         let dir = a.out.join(format!("task_{k:04}"));
@@ -106,6 +109,7 @@ fn e2e(a: &E2eArgs) -> Result<ExitCode, CliError> {
                 ..RenderOptions::default()
             };
             options.pointer.vertical_bias_deg = a.vertical_bias_deg;
+            options.pointer.landmark_noise_px = a.landmark_noise_px;
             let Ok(r) = render(&scene, &scene_path, &req, &options, &dir) else {
                 continue;
             };
