@@ -4,7 +4,9 @@
 //! their dominant eye, their fingertip and an aim point (eye-fingertip alignment), where the
 //! aim point misses the target by an angular error that grows with distance and carries a
 //! systematic upward bias; the observed landmarks get pixel noise. The simulated VLM ranks
-//! the named category higher but is sometimes confidently wrong.
+//! the named category higher but is sometimes confidently wrong. The camera is posed in a
+//! world frame (level, anywhere in a room, at any heading), and the eye and the true point
+//! are given in that frame.
 
 use crate::errors::{GroundingError, Result};
 use crate::images::{Depth, write_depth_png};
@@ -288,6 +290,31 @@ impl Default for Person {
     }
 }
 
+/// The world pose of scenario `s`'s camera: level (image up is the world's `+z`), 1.0-1.6 m
+/// high, anywhere in a 4 m room at any heading.
+fn camera_pose(seed: u64, s: usize) -> nalgebra::Isometry3<f64> {
+    use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion};
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ (s as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15));
+    // Camera axes (x right, y down, z ahead) in a world whose z is up, looking along +x.
+    let level = Rotation3::from_matrix_unchecked(Matrix3::new(
+        0.0, 0.0, 1.0, //
+        -1.0, 0.0, 0.0, //
+        0.0, -1.0, 0.0,
+    ));
+    let heading = Rotation3::from_axis_angle(
+        &Vector3::z_axis(),
+        rng.random_range(-std::f64::consts::PI..std::f64::consts::PI),
+    );
+    Isometry3::from_parts(
+        Translation3::new(
+            rng.random_range(-2.0..2.0),
+            rng.random_range(-2.0..2.0),
+            rng.random_range(1.0..1.6),
+        ),
+        UnitQuaternion::from_rotation_matrix(&(heading * level)),
+    )
+}
+
 /// Writes `count` scenarios into `dir/NNNN/` (observation.json, depth.png, truth.json), the
 /// person pointing as `person` says.
 pub fn generate(dir: &Path, count: usize, seed: u64, person: &Person) -> Result<()> {
@@ -361,11 +388,22 @@ pub fn generate(dir: &Path, count: usize, seed: u64, person: &Person) -> Result<
                 n01.sample(&mut rng),
                 n01.sample(&mut rng),
             ) * 0.02;
+        // The camera stands level somewhere in a room, at any heading: every position is
+        // given in that world. Drawn apart, so the scenario is the same one in any frame.
+        let pose = camera_pose(seed, s);
+        let world = |p: Point3<f64>| {
+            let q = pose * p;
+            [q.x, q.y, q.z]
+        };
+        let eye_noisy = world(eye_noisy);
+        let target_point = Point3::from(world(target_point));
+        let (t, r) = (pose.translation.vector, pose.rotation.coords);
         let obs = serde_json::json!({
-            "camera": {"fx": F, "fy": F, "cx": WIDTH as f64 / 2.0, "cy": HEIGHT as f64 / 2.0, "width": WIDTH, "height": HEIGHT},
+            "camera": {"fx": F, "fy": F, "cx": WIDTH as f64 / 2.0, "cy": HEIGHT as f64 / 2.0, "width": WIDTH, "height": HEIGHT,
+                       "xyz": [t.x, t.y, t.z], "quaternion": [r.x, r.y, r.z, r.w]},
             "depth": {"png_mm": "depth.png"},
             "hands": frames,
-            "eye": {"position": [eye_noisy.x, eye_noisy.y, eye_noisy.z]},
+            "eye": {"position": eye_noisy},
             "instruction": format!("pick up that {target_cat}"),
             "vlm": {"convention": "xyxy_pixels", "candidates": cands},
         });

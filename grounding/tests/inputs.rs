@@ -438,3 +438,43 @@ fn a_finger_read_on_the_wall_is_dropped_and_a_fit_off_the_sight_falls_back_with_
     assert!(cos > 0.99, "{d:?} against {sight:?}");
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+#[test]
+fn a_posed_camera_grounds_as_the_same_scene_seen_in_its_own_frame() {
+    let dir = tempfile::tempdir().unwrap();
+    migu_grounding::generate::generate(dir.path(), 4, 9, &Default::default()).unwrap();
+    for s in 0..4 {
+        let path = dir.path().join(format!("{s:04}/observation.json"));
+        let posed = Observation::load(&path).unwrap();
+        assert!(posed.camera.xyz.is_some() && posed.camera.quaternion.is_some());
+        // The same observation in the camera's own frame: the eye taken back, no pose.
+        let mut own: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        let back = posed.camera.pose().inverse();
+        let e = &own["eye"]["position"];
+        let eye = back
+            * Point3::new(
+                e[0].as_f64().unwrap(),
+                e[1].as_f64().unwrap(),
+                e[2].as_f64().unwrap(),
+            );
+        own["eye"]["position"] = serde_json::json!([eye.x, eye.y, eye.z]);
+        let cam = own["camera"].as_object_mut().unwrap();
+        cam.remove("xyz");
+        cam.remove("quaternion");
+        let own_path = dir.path().join(format!("{s:04}/own.json"));
+        std::fs::write(&own_path, own.to_string()).unwrap();
+        let own = Observation::load(&own_path).unwrap();
+        let a = ground(
+            &posed,
+            &Settings::default(),
+            &mut ScriptedAnswers::default(),
+        )
+        .unwrap();
+        let b = ground(&own, &Settings::default(), &mut ScriptedAnswers::default()).unwrap();
+        let (ba, bb) = (&a.target().belief.hypotheses, &b.target().belief.hypotheses);
+        for (x, y) in ba.iter().zip(bb) {
+            assert!((x - y).abs() < 1e-9, "scenario {s}: {ba:?} against {bb:?}");
+        }
+    }
+}
