@@ -45,6 +45,21 @@ struct Item {
 }
 
 const CATEGORIES: [&str; 4] = ["cup", "bottle", "bowl", "box"];
+
+/// How the person asks for the target (`{}` is its category), in turn.
+const REQUESTS: [&str; 6] = [
+    "pick up that {}",
+    "grab that {}",
+    "hand me this {}",
+    "could you get that {}, please",
+    "take this {}",
+    "that {} please",
+];
+
+/// The request of scenario `s` for a target of `category`.
+fn instruction(s: usize, category: &str) -> String {
+    REQUESTS[s % REQUESTS.len()].replace("{}", category)
+}
 const COLORS: [&str; 4] = ["red", "blue", "green", "yellow"];
 
 fn io(path: &Path, e: impl std::fmt::Display) -> GroundingError {
@@ -404,7 +419,7 @@ pub fn generate(dir: &Path, count: usize, seed: u64, person: &Person) -> Result<
             "depth": {"png_mm": "depth.png"},
             "hands": frames,
             "eye": {"position": eye_noisy},
-            "instruction": format!("pick up that {target_cat}"),
+            "instruction": instruction(s, target_cat),
             "vlm": {"convention": "xyxy_pixels", "candidates": cands},
         });
         let truth = Truth {
@@ -427,4 +442,20 @@ pub fn generate(dir: &Path, count: usize, seed: u64, person: &Person) -> Result<
         )?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn every_request_asks_to_hold_the_pointed_category() {
+        for s in 0..super::REQUESTS.len() {
+            let text = super::instruction(s, "bowl");
+            let i = crate::instruction::parse(&text);
+            assert_eq!(i.relation, crate::Relation::Holding, "{text}");
+            let [r] = i.references.as_slice() else {
+                panic!("{text}: {:?}", i.references);
+            };
+            assert!(r.pointed && r.noun == "bowl", "{text}: {r:?}");
+        }
+    }
 }
