@@ -142,20 +142,12 @@ pub fn evaluate(dir: &Path, noise: &GestureNoise) -> Result<BenchResult> {
             let mut order: Vec<usize> = (0..b.len()).collect();
             order.sort_by(|&x, &y| b[y].total_cmp(&b[x]).then(x.cmp(&y)));
             let (accuracy, top2) = ranked_hits(b, truth.target);
+            let (nll, brier) = calibration(b, truth.target);
             let mut one = Metrics {
                 accuracy,
                 top2,
-                nll: -b
-                    .get(truth.target)
-                    .copied()
-                    .unwrap_or(0.0)
-                    .max(MIN_PROBABILITY)
-                    .ln(),
-                brier: b
-                    .iter()
-                    .enumerate()
-                    .map(|(h, p)| (p - f64::from(u8::from(h == truth.target))).powi(2))
-                    .sum::<f64>(),
+                nll,
+                brier,
                 deviation: 0.0,
             };
             let predicted = g.target().belief.best_point[order[0]]
@@ -229,6 +221,23 @@ pub(crate) fn load_scenario(f: &Path) -> Result<(Observation, Truth)> {
         message: e.to_string(),
     })?;
     Ok((obs, truth))
+}
+
+/// The negative log-likelihood of the target under belief `b` (floored at
+/// [`MIN_PROBABILITY`]) and the Brier score.
+pub(crate) fn calibration(b: &[f64], target: usize) -> (f64, f64) {
+    let nll = -b
+        .get(target)
+        .copied()
+        .unwrap_or(0.0)
+        .max(MIN_PROBABILITY)
+        .ln();
+    let brier = b
+        .iter()
+        .enumerate()
+        .map(|(h, p)| (p - f64::from(u8::from(h == target))).powi(2))
+        .sum();
+    (nll, brier)
 }
 
 /// Top-1 and top-2 hits of the target under belief `b`, counting ties at a cut as a

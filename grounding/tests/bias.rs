@@ -31,6 +31,13 @@ fn a_biased_person_is_understood_better_once_their_bias_is_learned() {
         r.accuracy_with,
         r.accuracy_without
     );
+    // The belief is better calibrated too.
+    assert!(
+        r.nll[1] < r.nll[0] && r.brier[1] < r.brier[0],
+        "{:?} {:?}",
+        r.nll,
+        r.brier
+    );
     // Only accepted goals teach, one per task at most, and the curve records each step.
     assert!(r.bias.updates as usize <= r.tasks);
     assert_eq!(

@@ -8,7 +8,7 @@
 //! to execute is the one meant, the person accepting the result. Only an accepted goal
 //! updates the bias (a rejected one says what was not meant, not where the finger went).
 
-use super::{load_scenario, ranked_hits, scenario_folders};
+use super::{calibration, load_scenario, ranked_hits, scenario_folders};
 use crate::bias::PointingBias;
 use crate::errors::{GroundingError, Result};
 use crate::likelihood::GestureNoise;
@@ -22,6 +22,10 @@ pub struct StreamTask {
     pub hit_without: f64,
     /// Whether the belief with the learned bias taken out does.
     pub hit_with: f64,
+    /// The target's negative log-likelihood, without and with.
+    pub nll: [f64; 2],
+    /// The Brier score, without and with.
+    pub brier: [f64; 2],
     /// Whether the task's accepted goal updated the bias.
     pub learned: bool,
     /// The learned bias after the task, `(side, up)` (degrees).
@@ -41,6 +45,10 @@ pub struct StreamResult {
     pub accuracy_with: f64,
     /// Accuracy over the second half of the stream, without and with.
     pub second_half: [f64; 2],
+    /// Mean negative log-likelihood of the target, without and with.
+    pub nll: [f64; 2],
+    /// Mean Brier score, without and with.
+    pub brier: [f64; 2],
     /// The bias learned by the end.
     pub bias: PointingBias,
     /// Every task, in order: the learning curve.
@@ -74,6 +82,9 @@ pub fn stream(dir: &Path, noise: &GestureNoise, prior: PointingBias) -> Result<S
         let with = ground(&obs, &learning, &mut truthful).map_err(at)?;
         let k = with.references.len() - 1;
         let hit = |g: &crate::Grounding| ranked_hits(&g.target().belief.hypotheses, truth.target).0;
+        let scores =
+            |g: &crate::Grounding| calibration(&g.target().belief.hypotheses, truth.target);
+        let (a, b) = (scores(&without), scores(&with));
         let accepted = with.target().chosen == Some(truth.target);
         let learned = accepted
             && with
@@ -82,6 +93,8 @@ pub fn stream(dir: &Path, noise: &GestureNoise, prior: PointingBias) -> Result<S
         curve.push(StreamTask {
             hit_without: hit(&without),
             hit_with: hit(&with),
+            nll: [a.0, b.0],
+            brier: [a.1, b.1],
             learned,
             bias_deg: bias.mean_deg(),
             sd_deg: bias.sd_deg(),
@@ -96,6 +109,8 @@ pub fn stream(dir: &Path, noise: &GestureNoise, prior: PointingBias) -> Result<S
         accuracy_without: mean(&curve, |t| t.hit_without),
         accuracy_with: mean(&curve, |t| t.hit_with),
         second_half: [mean(half, |t| t.hit_without), mean(half, |t| t.hit_with)],
+        nll: [mean(&curve, |t| t.nll[0]), mean(&curve, |t| t.nll[1])],
+        brier: [mean(&curve, |t| t.brier[0]), mean(&curve, |t| t.brier[1])],
         bias,
         curve,
     })
@@ -106,13 +121,17 @@ pub fn stream(dir: &Path, noise: &GestureNoise, prior: PointingBias) -> Result<S
 pub fn stream_table(r: &StreamResult) -> String {
     let mut out = format!(
         "{} tasks by one person: accuracy {:.1}% without learning the bias, {:.1}% with \
-         (second half {:.1}% and {:.1}%); bias learned from {} accepted goals: side {:+.2}°, \
-         up {:+.2}° (sd {:.2}°, {:.2}°)\n",
+         (second half {:.1}% and {:.1}%; NLL {:.2} and {:.2}, Brier {:.2} and {:.2}); bias \
+         learned from {} accepted goals: side {:+.2}°, up {:+.2}° (sd {:.2}°, {:.2}°)\n",
         r.tasks,
         100.0 * r.accuracy_without,
         100.0 * r.accuracy_with,
         100.0 * r.second_half[0],
         100.0 * r.second_half[1],
+        r.nll[0],
+        r.nll[1],
+        r.brier[0],
+        r.brier[1],
         r.bias.updates,
         r.bias.mean_deg()[0],
         r.bias.mean_deg()[1],
