@@ -123,12 +123,7 @@ pub fn evaluate(dir: &Path, noise: &GestureNoise) -> Result<BenchResult> {
             *result.counts.entry(k.clone()).or_default() += 1;
         }
         for (name, settings) in variants(noise) {
-            let g = ground(&obs, &settings, &mut ScriptedAnswers::default()).map_err(|e| {
-                GroundingError::Io {
-                    path: f.display().to_string(),
-                    message: e.to_string(),
-                }
-            })?;
+            let g = scored(f, ground(&obs, &settings, &mut ScriptedAnswers::default()))?;
             if name == "migu" {
                 if let Some(why) = &g.target().gesture_unread {
                     *result
@@ -221,6 +216,24 @@ pub(crate) fn load_scenario(f: &Path) -> Result<(Observation, Truth)> {
         message: e.to_string(),
     })?;
     Ok((obs, truth))
+}
+
+/// A scenario's grounding, with a reference to score: an error naming the scenario when
+/// grounding failed or refused the instruction before grounding any reference.
+pub(crate) fn scored(f: &Path, g: Result<crate::Grounding>) -> Result<crate::Grounding> {
+    let at = |message: String| GroundingError::Io {
+        path: f.display().to_string(),
+        message,
+    };
+    let g = g.map_err(|e| at(e.to_string()))?;
+    if g.references.is_empty() {
+        return Err(at(format!(
+            "the instruction is refused before any reference is grounded, so there is no belief \
+             to score: {}",
+            g.refused.as_deref().unwrap_or("no reason given")
+        )));
+    }
+    Ok(g)
 }
 
 /// The negative log-likelihood of the target under belief `b` (floored at

@@ -478,3 +478,28 @@ fn a_posed_camera_grounds_as_the_same_scene_seen_in_its_own_frame() {
         }
     }
 }
+
+#[test]
+fn a_scenario_refused_before_grounding_is_an_error_of_the_bench_not_a_panic() {
+    let dir = tempfile::tempdir().unwrap();
+    migu_grounding::generate::generate(dir.path(), 2, 4, &Default::default()).unwrap();
+    // Everything the instruction can name is a fixture: the robot cannot pick any of it.
+    let path = dir.path().join("0001/observation.json");
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    for c in v["vlm"]["candidates"].as_array_mut().unwrap() {
+        c["fixed"] = serde_json::json!(true);
+    }
+    std::fs::write(&path, v.to_string()).unwrap();
+    for e in [
+        migu_grounding::bench::evaluate(dir.path(), &Default::default()).unwrap_err(),
+        migu_grounding::bench::stream::stream(dir.path(), &Default::default(), Default::default())
+            .unwrap_err(),
+    ] {
+        let e = e.to_string();
+        assert!(
+            e.contains("0001") && e.contains("refused") && e.contains("cannot move"),
+            "{e}"
+        );
+    }
+}

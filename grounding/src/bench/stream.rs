@@ -8,9 +8,9 @@
 //! to execute is the one meant, the person accepting the result. Only an accepted goal
 //! updates the bias (a rejected one says what was not meant, not where the finger went).
 
-use super::{calibration, load_scenario, ranked_hits, scenario_folders};
+use super::{calibration, load_scenario, ranked_hits, scenario_folders, scored};
 use crate::bias::PointingBias;
-use crate::errors::{GroundingError, Result};
+use crate::errors::Result;
 use crate::likelihood::GestureNoise;
 use crate::pipeline::{Settings, ground};
 use std::path::Path;
@@ -66,20 +66,19 @@ pub fn stream(dir: &Path, noise: &GestureNoise, prior: PointingBias) -> Result<S
     let mut curve = Vec::with_capacity(folders.len());
     for f in &folders {
         let (obs, truth) = load_scenario(f)?;
-        let at = |e: GroundingError| GroundingError::Io {
-            path: f.display().to_string(),
-            message: e.to_string(),
-        };
         let attrs = |i: usize| obs.vlm.candidates.get(i).map(|c| &c.attributes);
         let mut truthful = |_: usize, q: &crate::decision::Query| {
             Some(attrs(truth.target).and_then(|a| a.get(&q.attribute)) == Some(&q.value))
         };
-        let without = ground(&obs, &plain, &mut crate::ScriptedAnswers::default()).map_err(at)?;
+        let without = scored(
+            f,
+            ground(&obs, &plain, &mut crate::ScriptedAnswers::default()),
+        )?;
         let learning = Settings {
             bias: Some(bias),
             ..plain
         };
-        let with = ground(&obs, &learning, &mut truthful).map_err(at)?;
+        let with = scored(f, ground(&obs, &learning, &mut truthful))?;
         let k = with.references.len() - 1;
         let hit = |g: &crate::Grounding| ranked_hits(&g.target().belief.hypotheses, truth.target).0;
         let scores =
