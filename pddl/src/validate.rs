@@ -333,20 +333,24 @@ impl<'a> Model<'a> {
         f: &mut dyn FnMut(&FxHashMap<String, String>),
     ) {
         let mut req = Vec::new();
-        required(body, &mut req);
+        required(body, &[], &mut req);
         let names: Vec<&str> = vars.iter().map(|v| v.name.text.as_str()).collect();
-        let covered = |a: &Atom| {
+        let covered = |(a, shadow): &(&Atom, Vec<&str>)| {
             a.args
                 .iter()
-                .filter(|t| matches!(t, Term::Var(v) if names.contains(&v.text.as_str())))
+                .filter(|t| {
+                    matches!(t, Term::Var(v) if names.contains(&v.text.as_str())
+                        && !shadow.contains(&v.text.as_str()))
+                })
                 .count()
         };
         // The atom binding the most variables, the one with the fewest facts among equals.
-        let Some(atom) = req
-            .into_iter()
-            .filter(|a| covered(a) > 0)
-            .min_by_key(|a| (std::cmp::Reverse(covered(a)), s.of(&a.predicate.text).len()))
-        else {
+        let Some((atom, shadow)) = req.into_iter().filter(|a| covered(a) > 0).min_by_key(|a| {
+            (
+                std::cmp::Reverse(covered(a)),
+                s.of(&a.0.predicate.text).len(),
+            )
+        }) else {
             self.bindings(vars, env, f);
             return;
         };
@@ -358,6 +362,8 @@ impl<'a> Model<'a> {
             let mut local: FxHashMap<&str, &str> = FxHashMap::default();
             let ok = atom.args.iter().zip(args).all(|(t, o)| match t {
                 Term::Const(c) => c.text == *o,
+                // A variable of a quantifier inside: any object.
+                Term::Var(v) if shadow.contains(&v.text.as_str()) => true,
                 Term::Var(v) if names.contains(&v.text.as_str()) => {
                     match local.get(v.text.as_str()) {
                         Some(b) => *b == o,
@@ -604,12 +610,18 @@ impl<'a> Model<'a> {
     }
 }
 
-/// Atoms that must be in the state for `c` to hold.
-fn required<'c>(c: &'c Condition, out: &mut Vec<&'c Atom>) {
+/// Atoms that must be in the state for `c` to hold, each with the variables a quantifier
+/// between `c` and it binds: those are its own there, whatever the same name means outside
+/// (`(exists (?n) ...)` under a rule whose head has `?n`).
+fn required<'c>(c: &'c Condition, shadow: &[&'c str], out: &mut Vec<(&'c Atom, Vec<&'c str>)>) {
     match c {
-        Condition::And(cs) => cs.iter().for_each(|c| required(c, out)),
-        Condition::Atom(a) => out.push(a),
-        Condition::Exists(_, b) => required(b, out),
+        Condition::And(cs) => cs.iter().for_each(|c| required(c, shadow, out)),
+        Condition::Atom(a) => out.push((a, shadow.to_vec())),
+        Condition::Exists(vs, b) => {
+            let mut inner = shadow.to_vec();
+            inner.extend(vs.iter().map(|v| v.name.text.as_str()));
+            required(b, &inner, out)
+        }
         _ => {}
     }
 }

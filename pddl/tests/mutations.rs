@@ -136,7 +136,14 @@ fn located(e: &migu_pddl::PddlError) -> bool {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 4000, failure_persistence: None, ..ProptestConfig::default() })]
+    // A fixed seed: the same cases on every run, as CI needs (a random one found the
+    // shadowed quantifier of `the_validator_reads_a_quantifier_that_shadows_the_head` once).
+    #![proptest_config(ProptestConfig {
+        cases: 4000,
+        failure_persistence: None,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(20_261_223),
+        ..ProptestConfig::default()
+    })]
 
     #[test]
     fn mutated_domains_never_panic(which in 0..FILES.len(), m in mutation()) {

@@ -153,3 +153,31 @@ fn validator_agrees_with_grounding_on_random_walks() {
         }
     }
 }
+
+#[test]
+fn the_validator_reads_a_quantifier_that_shadows_the_head() {
+    // The rule's `exists (?n)` binds its own `?n`: the body does not read the head's, so
+    // one open valve from a wet node wets every node (a mutation the fuzz test found, where
+    // the planner's plan reached the goal and the validator bound the head's `?n` from
+    // `(open ?m ?n)` inside the quantifier).
+    let base = format!(
+        "{}/../domains/classical/irrigation",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let text = std::fs::read_to_string(format!("{base}/domain.pddl")).unwrap();
+    let shadowing = text.replace(
+        "(:derived (wet ?n - node) (exists (?m - node) (and (wet ?m) (open ?m ?n))))",
+        "(:derived (wet ?n - node) (exists (?n ?m - node) (and (wet ?m) (open ?m ?n))))",
+    );
+    assert_ne!(shadowing, text, "the rule is where the test expects it");
+    let d = parse_domain("domain.pddl", &shadowing).unwrap();
+    let p = parse_problem(
+        "p01.pddl",
+        &std::fs::read_to_string(format!("{base}/p01.pddl")).unwrap(),
+    )
+    .unwrap();
+    let sol = migu_pddl::solve(&d, &p, &Default::default()).unwrap();
+    let plan = sol.plan.expect("a plan");
+    let v = validate(&d, &p, &plan).unwrap();
+    assert!(v.is_ok(), "{v:?}");
+}
