@@ -112,6 +112,13 @@ pub struct HandFrame {
     pub depth: Option<DepthSource>,
 }
 
+impl HandFrame {
+    /// The hand the detector is surest of, the one whose finger is read.
+    pub fn best_hand(&self) -> Option<&Hand> {
+        self.hands.iter().max_by(|a, b| a.score.total_cmp(&b.score))
+    }
+}
+
 /// The eye: a world position, or an offset from the back-projected index base (landmark 5).
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]

@@ -232,10 +232,7 @@ fn hold_pointing(
 /// few finger lengths of the knuckle in the image, with depth there.
 fn wrist_point(o: &Observation, d: &Depth, k: usize, index: &[[f64; 2]; 4]) -> Option<Point3<f64>> {
     let (w, h) = (o.camera.width as f64, o.camera.height as f64);
-    let hand = o.hands[k]
-        .hands
-        .iter()
-        .max_by(|a, b| a.score.total_cmp(&b.score))?;
+    let hand = o.hands[k].best_hand()?;
     let (u, v) = (hand.landmarks[0][0] * w, hand.landmarks[0][1] * h);
     let px = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).hypot(a[1] - b[1]);
     let finger = px(index[0], index[3]);
@@ -256,7 +253,7 @@ pub fn pointings(o: &Observation, depth: &Depth, rules: &KeyframeRules) -> Resul
         .hands
         .iter()
         .map(|f| {
-            let hand = f.hands.iter().max_by(|a, b| a.score.total_cmp(&b.score));
+            let hand = f.best_hand();
             FingerFrame {
                 time: f.timestamp,
                 index: hand

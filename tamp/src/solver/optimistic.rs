@@ -86,7 +86,10 @@ impl<V: Clone + 'static> Session<'_, V> {
                     if !seen_s.insert(inputs.clone()) {
                         continue;
                     }
-                    let level = self.instance_level(s, &inputs);
+                    let all_real = inputs.iter().all(|&o| !self.objects.is_optimistic(o));
+                    let existing = all_real.then(|| self.existing(s, &inputs)).flatten();
+                    let calls = existing.map_or(0, |i| self.instances[i].calls);
+                    let level = self.level_of(s, &inputs, calls);
                     if level.depth > depth.min(self.config.max_depth) {
                         continue;
                     }
@@ -94,10 +97,8 @@ impl<V: Clone + 'static> Session<'_, V> {
                         opt.deferred = true;
                         continue;
                     }
-                    let all_real = inputs.iter().all(|&o| !self.objects.is_optimistic(o));
-                    if all_real
-                        && self.streams[s].fluents.is_empty()
-                        && self.existing(s, &inputs).is_some_and(|i| {
+                    if self.streams[s].fluents.is_empty()
+                        && existing.is_some_and(|i| {
                             self.instances[i].exhausted || self.instances[i].disabled
                         })
                     {
@@ -152,6 +153,11 @@ impl<V: Clone + 'static> Session<'_, V> {
             .then(|| self.existing(s, inputs))
             .flatten()
             .map_or(0, |i| self.instances[i].calls);
+        self.level_of(s, inputs, calls)
+    }
+
+    /// The level of an output of stream `s` on `inputs` after `calls` calls of its instance.
+    fn level_of(&self, s: usize, inputs: &[Obj], calls: u32) -> Level {
         Level::of_output(
             inputs.iter().map(|&o| self.objects.level(o)),
             calls,
