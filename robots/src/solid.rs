@@ -1,12 +1,12 @@
 //! Closed triangle meshes as solids. parry's queries on a triangle mesh see only its
 //! surface, so a shape wholly inside a mesh (two identical objects at one spot, a block
 //! sunk in a table) would pass as free. A convex mesh becomes a convex polyhedron, solid
-//! for every query; any other becomes an oriented triangle mesh whose inside is found by
-//! its pseudo-normals, and [`inside_either`] completes a surface query with it.
+//! for every query; any other becomes a triangle mesh, wound outward, whose inside is
+//! found by its winding number ([`winding_number`]), and [`inside_either`] completes a
+//! surface query with it.
 
 use nalgebra::Point3;
 use parry3d::math::{Isometry, Real};
-use parry3d::query::PointQuery;
 use parry3d::shape::{ConvexPolyhedron, Shape, SharedShape, TriMeshFlags};
 use std::collections::HashMap;
 use std::hash::{Hash, Hasher};
@@ -37,23 +37,21 @@ fn build(vertices: &[Point3<f64>], triangles: &[[u32; 3]]) -> Option<SharedShape
             return Some(SharedShape::new(hull));
         }
     }
-    // Outward winding, for the pseudo-normals to tell inside from outside.
+    // Outward winding, for a positive winding number inside. Doubled or opposed triangles
+    // are kept: they cancel or count as the file has them, which the winding number needs.
     let oriented: Vec<[u32; 3]> = if volume < 0.0 {
         triangles.iter().map(|&[a, b, c]| [a, c, b]).collect()
     } else {
         triangles.to_vec()
     };
-    let flags = TriMeshFlags::ORIENTED
-        | TriMeshFlags::MERGE_DUPLICATE_VERTICES
-        | TriMeshFlags::DELETE_DEGENERATE_TRIANGLES
-        | TriMeshFlags::DELETE_DUPLICATE_TRIANGLES;
+    let flags = TriMeshFlags::MERGE_DUPLICATE_VERTICES | TriMeshFlags::DELETE_DEGENERATE_TRIANGLES;
     SharedShape::trimesh_with_flags(points.clone(), oriented.clone(), flags)
         .or_else(|_| SharedShape::trimesh(points, oriented))
         .ok()
 }
 
 /// The parry shape of a closed mesh, made once per distinct mesh: a convex polyhedron when
-/// the mesh is convex, else an oriented triangle mesh. `None` for a mesh parry refuses
+/// the mesh is convex, else a triangle mesh wound outward. `None` for a mesh parry refuses
 /// (no triangle left).
 pub fn mesh_shape(vertices: &[Point3<f64>], triangles: &[[u32; 3]]) -> Option<SharedShape> {
     static CACHE: OnceLock<Mutex<HashMap<u64, Option<SharedShape>>>> = OnceLock::new();
@@ -81,12 +79,34 @@ pub fn reference_point(shape: &dyn Shape) -> Point3<Real> {
     }
 }
 
-/// Whether the world point `p` is inside `shape` at `pose` (solid for oriented meshes).
+/// The generalised winding number of a triangle mesh about a point (Jacobson, Kavan and
+/// Sorkine-Hornung 2013): the signed solid angle its triangles subtend, in full turns. ±1
+/// inside a closed mesh, 0 outside, and close to those for a mesh with small holes, doubled
+/// faces or seams, where a closest-feature (pseudo-normal) test can flip far from the mesh.
+pub fn winding_number(mesh: &parry3d::shape::TriMesh, p: &Point3<Real>) -> f64 {
+    let v = mesh.vertices();
+    let solid_angle: f64 = mesh
+        .indices()
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| (v[i as usize] - p).cast::<f64>());
+            let (la, lb, lc) = (a.norm(), b.norm(), c.norm());
+            let det = a.dot(&b.cross(&c));
+            let div = la * lb * lc + a.dot(&b) * lc + a.dot(&c) * lb + b.dot(&c) * la;
+            2.0 * det.atan2(div)
+        })
+        .sum();
+    solid_angle / (4.0 * std::f64::consts::PI)
+}
+
+/// Whether the world point `p` is inside `shape` at `pose`; a triangle mesh is solid where
+/// its winding number is at least a half turn.
 pub fn contains(pose: &Isometry<Real>, shape: &dyn Shape, p: &Point3<Real>) -> bool {
     let local = pose.inverse_transform_point(p);
     match shape.as_trimesh() {
-        Some(m) if m.pseudo_normals().is_some() => m.contains_local_point(&local),
-        Some(_) => false,
+        Some(m) => {
+            m.local_aabb().contains_local_point(&local) && winding_number(m, &local).abs() >= 0.5
+        }
         None => shape.contains_local_point(&local),
     }
 }
@@ -161,6 +181,30 @@ mod tests {
                 parry3d::query::intersection_test(&id, &*s, &id, &*s).unwrap()
             }
         );
+    }
+
+    #[test]
+    fn a_ring_with_a_face_missing_still_tells_inside_from_outside() {
+        // Exported meshes are often not watertight: the winding number degrades gracefully
+        // (a missing face costs its solid angle, less than a half turn from afar).
+        let (v, mut t) = ring();
+        t.remove(0);
+        let s = mesh_shape(&v, &t).unwrap();
+        let id = Isometry::identity();
+        assert!(contains(&id, &*s, &Point3::new(-0.15, 0.0, 0.05)));
+        assert!(contains(&id, &*s, &Point3::new(0.0, -0.15, 0.05)));
+        for p in [
+            [0.0, 0.0, 0.05],
+            [0.3, 0.0, 0.05],
+            [0.0, -0.25, 0.05],
+            [0.15, 0.0, 0.2],
+        ] {
+            let p = Point3::new(p[0], p[1], p[2]);
+            assert!(!contains(&id, &*s, &p), "{p} is outside");
+        }
+        let m = s.as_trimesh().unwrap();
+        assert!((winding_number(m, &Point3::new(-0.15, 0.0, 0.05)) - 1.0).abs() < 0.2);
+        assert!(winding_number(m, &Point3::new(2.0, 2.0, 2.0)).abs() < 0.01);
     }
 
     #[test]
