@@ -1,7 +1,11 @@
 //! The ground task: facts as indices, operators with conditional effects, axioms for
 //! derived predicates, and the state operations search needs.
 
+mod axioms;
+
+pub use axioms::AxiomIndex;
 use serde::Serialize;
+use std::sync::OnceLock;
 
 /// A fact (`fact << 1`) or its negation (`fact << 1 | 1`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
@@ -105,6 +109,10 @@ pub struct GroundTask {
     pub layer_starts: Vec<usize>,
     /// Whether action costs come from the model (`total-cost`) rather than unit costs.
     pub uses_costs: bool,
+    /// The axioms' watch lists, built on the first state expanded (the axioms must not
+    /// change after that).
+    #[serde(skip)]
+    pub axiom_index: OnceLock<AxiomIndex>,
 }
 
 /// A packed set of facts.
@@ -163,21 +171,20 @@ impl GroundTask {
         if nb % 64 != 0 {
             full[nb / 64] &= (1u64 << (nb % 64)) - 1;
         }
-        for layer in self.layer_starts.windows(2) {
-            let axioms = &self.axioms[layer[0]..layer[1]];
-            loop {
-                let mut changed = false;
-                for ax in axioms {
-                    if !bit(full, ax.head) && ax.body.iter().all(|&l| holds(full, l)) {
-                        set_bit(full, ax.head, true);
-                        changed = true;
-                    }
-                }
-                if !changed {
-                    break;
-                }
-            }
+        if self.axioms.is_empty() {
+            return;
         }
+        let index = self.axiom_index.get_or_init(|| {
+            let mut varies = vec![false; self.facts.len()];
+            varies[self.num_base..].fill(true);
+            for e in self.operators.iter().flat_map(|o| &o.effects) {
+                varies[e.fact as usize] = true;
+            }
+            AxiomIndex::new(&self.axioms, &self.layer_starts, self.facts.len(), |f| {
+                varies[f as usize]
+            })
+        });
+        index.derive(&self.axioms, nb.div_ceil(64), full);
     }
 
     /// Whether operator `op` is applicable in a full state.

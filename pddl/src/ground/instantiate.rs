@@ -471,6 +471,7 @@ impl Context<'_> {
             axioms,
             layer_starts,
             uses_costs,
+            axiom_index: Default::default(),
         })
     }
 

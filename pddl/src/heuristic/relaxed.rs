@@ -81,8 +81,50 @@ fn csr(n: usize, pairs: impl Iterator<Item = (u32, u32)> + Clone) -> (Vec<u32>, 
     (start, items)
 }
 
+/// The facts the delete relaxation needs: those a goal, an operator precondition or an
+/// effect condition asks to hold, and the positive body facts of axioms deriving them. A
+/// derived fact asked for only in negative form (a collision with something, in a
+/// task-and-motion domain) drops out with every axiom that derives it; the relaxation
+/// ignores negative conditions anyway.
+fn relevant_facts(task: &GroundTask) -> Vec<bool> {
+    let n = task.facts.len();
+    let mut relevant = vec![false; n];
+    let mut stack: Vec<u32> = Vec::new();
+    let positive = |l: &&crate::task::Literal| l.is_positive();
+    let asked = task.goal.iter().chain(task.operators.iter().flat_map(|o| {
+        o.pre
+            .iter()
+            .chain(o.effects.iter().flat_map(|e| &e.condition))
+    }));
+    for l in asked.filter(positive) {
+        if !relevant[l.fact() as usize] {
+            relevant[l.fact() as usize] = true;
+            stack.push(l.fact());
+        }
+    }
+    let (start, by_head) = csr(
+        n,
+        task.axioms
+            .iter()
+            .enumerate()
+            .map(|(i, a)| (a.head, i as u32)),
+    );
+    while let Some(f) = stack.pop() {
+        for &a in &by_head[start[f as usize] as usize..start[f as usize + 1] as usize] {
+            for l in task.axioms[a as usize].body.iter().filter(positive) {
+                if !relevant[l.fact() as usize] {
+                    relevant[l.fact() as usize] = true;
+                    stack.push(l.fact());
+                }
+            }
+        }
+    }
+    relevant
+}
+
 impl RelaxedTask {
-    /// Builds the relaxation of `task` with costs of the given type.
+    /// Builds the relaxation of `task` with costs of the given type, over the facts it
+    /// needs ([`relevant_facts`]).
     pub fn new(task: &GroundTask, cost_type: CostType) -> Self {
         let mut ops = Vec::new();
         let mut pre = Vec::new();
@@ -110,9 +152,14 @@ impl RelaxedTask {
                 op,
             });
         };
+        let relevant = relevant_facts(task);
         for (i, op) in task.operators.iter().enumerate() {
             let cost = cost_type.apply(op.cost);
-            for e in op.effects.iter().filter(|e| e.add) {
+            for e in op
+                .effects
+                .iter()
+                .filter(|e| e.add && relevant[e.fact as usize])
+            {
                 let mut p = op
                     .pre
                     .iter()
@@ -122,7 +169,7 @@ impl RelaxedTask {
                 add(&mut p, e.fact, cost, i as u32, &mut ops);
             }
         }
-        for ax in &task.axioms {
+        for ax in task.axioms.iter().filter(|a| relevant[a.head as usize]) {
             let mut p = ax.body.iter().filter(|l| l.is_positive()).map(|l| l.fact());
             add(&mut p, ax.head, 0, AXIOM, &mut ops);
         }
