@@ -456,10 +456,18 @@ fn attempt<V: Clone + 'static>(s: &mut Session<'_, V>, sk: &mut Skeleton) -> Att
                     super::trace(|| format!("   item {k}: a placeholder it reads is unbound"));
                     return Attempt::Failed { dead: false };
                 };
-                if s.test(&(*pred, real)) {
+                if s.test(&(*pred, real.clone())) {
                     Vec::new()
                 } else if fixed(args) {
-                    super::trace(|| format!("   test {k} failed for good"));
+                    s.generalize(&(*pred, real.clone()));
+                    super::trace(|| {
+                        let names: Vec<&str> = real.iter().map(|&o| s.objects.name(o)).collect();
+                        format!(
+                            "   test {k} ({} {}) failed for good",
+                            s.preds.name(*pred),
+                            names.join(" ")
+                        )
+                    });
                     return Attempt::Failed { dead: true };
                 } else {
                     local_terms(args)

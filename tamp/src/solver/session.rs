@@ -84,6 +84,13 @@ pub struct Session<'a, V> {
     types: FxHashMap<Obj, String>,
     pub real: FactBase,
     pub tests: FxHashMap<Fact, bool>,
+    /// Each stream output's lineage: its stream, output slot and the lineage of its inputs
+    /// (an object of the problem stands for itself). Values of one lineage are alike.
+    lineage: FxHashMap<Obj, u64>,
+    /// The values of each lineage, in the order they were made.
+    alike: FxHashMap<u64, Vec<Obj>>,
+    /// Tests that failed on a skeleton's values for good, tried on every value alike.
+    generalized: Vec<Fact>,
     pub init_state: FactBase,
     pub streams: Vec<StreamInfo>,
     oracles: FxHashMap<u32, Oracle>,
@@ -319,6 +326,9 @@ impl<'a, V: Clone + 'static> Session<'a, V> {
             types,
             real: FactBase::default(),
             tests: FxHashMap::default(),
+            lineage: FxHashMap::default(),
+            alike: FxHashMap::default(),
+            generalized: Vec::new(),
             init_state: FactBase::default(),
             streams,
             oracles,

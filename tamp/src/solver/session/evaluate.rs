@@ -244,7 +244,76 @@ impl<V: Clone + 'static> Session<'_, V> {
         self.stats.sampling_seconds += t0.elapsed().as_secs_f64();
         let made: Vec<Obj> = new.iter().flatten().copied().collect();
         self.test_against_start(&made, &made_facts);
+        self.register_alike(i, &new);
         new
+    }
+
+    /// The lineage of an output: a hash of its stream, its slot and its inputs' lineages.
+    fn lineage_of(&self, stream: usize, slot: usize, inputs: &[Obj]) -> u64 {
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325 ^ (stream as u64) << 32 ^ slot as u64;
+        for &o in inputs {
+            let x = self.lineage.get(&o).copied().unwrap_or(u64::from(o));
+            h = (h ^ x).wrapping_mul(0x0100_0000_01b3).rotate_left(17);
+        }
+        h
+    }
+
+    /// Records new output tuples of instance `i` by lineage, and tries on them the tests
+    /// that failed for good on values alike ([`Session::generalize`]).
+    fn register_alike(&mut self, i: usize, new: &[Vec<Obj>]) {
+        let stream = self.instances[i].stream;
+        let inputs = self.instances[i].inputs.clone();
+        let mut made = Vec::new();
+        for tuple in new {
+            for (slot, &o) in tuple.iter().enumerate() {
+                let l = self.lineage_of(stream, slot, &inputs);
+                self.lineage.insert(o, l);
+                self.alike.entry(l).or_default().push(o);
+                made.push((o, l));
+            }
+        }
+        let mut facts = Vec::new();
+        for (o, l) in made {
+            for (pred, args) in &self.generalized {
+                for (k, a) in args.iter().enumerate() {
+                    if *a != o && self.lineage.get(a) == Some(&l) {
+                        let mut swapped = args.clone();
+                        swapped[k] = o;
+                        facts.push((*pred, swapped));
+                    }
+                }
+            }
+        }
+        for f in facts {
+            self.test(&f);
+        }
+    }
+
+    /// A test that failed for good on a skeleton's values: tried at once on the values
+    /// alike each of them (one argument swapped at a time), and on those made later. The
+    /// values of one lineage are alike (approaches to the poses one sampler gives on one
+    /// surface, with grasps of one object): without this, a search would propose each in
+    /// turn against the value that ruled out the others, since a test not yet evaluated
+    /// is assumed to pass.
+    pub fn generalize(&mut self, fact: &Fact) {
+        let (pred, args) = fact;
+        let mut facts = Vec::new();
+        for (k, a) in args.iter().enumerate() {
+            let Some(l) = self.lineage.get(a) else {
+                continue;
+            };
+            for &o in self.alike.get(l).into_iter().flatten() {
+                if o != *a {
+                    let mut swapped = args.clone();
+                    swapped[k] = o;
+                    facts.push((*pred, swapped));
+                }
+            }
+        }
+        self.generalized.push(fact.clone());
+        for f in facts {
+            self.test(&f);
+        }
     }
 
     pub(super) fn add_real_fact(&mut self, f: Fact) {
