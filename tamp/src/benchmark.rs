@@ -18,7 +18,8 @@
 //!   takes objects (a surface, or an object with a stacking point);
 //! - the robot is Fetch, its base on the floor (the lowest point of the fixed geometry)
 //!   under the benchmark's base pose, with the base pose's heading; the mobile domain when
-//!   the base may move or something the plan must reach lies beyond the arm's reach.
+//!   the base may move, something the plan must reach lies beyond the arm's reach, or the
+//!   arm has no solution for any grasp of an object where it stands.
 
 mod build;
 mod meshes;

@@ -19,7 +19,7 @@ mod world;
 mod written;
 
 pub use base::{BasePoseCandidate, BasePoses, BaseSampler, RankingStats};
-pub use disproof::{ArmReach, arm_reach, disproof};
+pub use disproof::{ArmReach, arm_reach, disproof, ungraspable_from_base};
 pub use grasps::{TEMPLATE_TURNS, grasps, object_grasps, pre_grasp};
 pub use placement::footprint;
 pub use plan::{PlanStepOut, PlanningOptions, SceneOutcome, ScenePlan, plan_scene};

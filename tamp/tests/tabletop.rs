@@ -270,3 +270,20 @@ fn approaches_move_the_tool_on_a_straight_line() {
     }
     assert!(approaches >= 6);
 }
+
+#[test]
+fn an_object_the_arm_has_no_solution_for_is_found_before_planning() {
+    use migu_tamp::manipulation::{arm_reach, ungraspable_from_base};
+    use nalgebra::{Isometry3, Point3};
+    let robot = migu_robots::Robot::named("fetch").unwrap();
+    let spec = migu_tamp::tabletop::DOMAIN;
+    let mut s = scene("01_pick_place");
+    assert!(ungraspable_from_base(&robot, &s, spec).is_empty());
+    // On the floor behind the robot, close enough for the reach bound to allow it.
+    s.obstacles.clear();
+    s.surfaces.clear();
+    s.objects[0].pose.xyz = [-0.45, 0.0, 0.1];
+    let reach = arm_reach(&robot, robot.group(spec.arm_group).unwrap()).unwrap();
+    assert!(reach.beyond(&Isometry3::identity(), &Point3::new(-0.45, 0.0, 0.1)) < 0.0);
+    assert_eq!(ungraspable_from_base(&robot, &s, spec), vec!["bottle"]);
+}

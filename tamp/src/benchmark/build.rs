@@ -553,8 +553,10 @@ fn separate(scene: &mut Scene, file: &str, warnings: &mut Vec<String>) {
 
 /// Puts Fetch where the benchmark puts its robot: the base pose's x, y and heading, on the
 /// floor (the lowest point of the fixed geometry: the published base heights disagree with
-/// the tables' feet in several files); the mobile domain when the base may move or a
-/// support or object lies beyond the arm's reach from there. Returns the sentence saying so.
+/// the tables' feet in several files); the mobile domain when the base may move, a
+/// support or object lies beyond the arm's reach from there, or no grasp of an object
+/// where it stands has an arm solution clear of the fixed world. Returns the sentence
+/// saying so.
 fn place_robot(
     scene: &mut Scene,
     xml: &XmlProblem,
@@ -615,24 +617,35 @@ fn place_robot(
         }
     }
     let movebase = robot_xml.is_some_and(|r| r.movebase);
+    // Why the fixed base will not do: beyond the bound, or, within it, an object the arm
+    // finds no solution for (one low beside the base).
+    let beyond = far.map(|(what, d)| format!("`{what}` lies {d:.2} m beyond the arm's reach"));
+    let beyond = beyond.or_else(|| {
+        if movebase {
+            return None;
+        }
+        let unreached =
+            crate::manipulation::ungraspable_from_base(&robot, scene, crate::tabletop::DOMAIN);
+        unreached
+            .first()
+            .map(|o| format!("no grasp of `{o}` where it stands has an arm solution"))
+    });
     let sentence_base = format!(
         "Fetch's base at x {x:.3}, y {y:.3}, heading {:.1}° (the benchmark's base pose) on the floor at z {floor:.3} (the lowest point of the fixed geometry; the file gives {:.3})",
         yaw.to_degrees(),
         basepose.translation.z
     );
-    let placement = match (&far, movebase) {
+    let placement = match (&beyond, movebase) {
         (_, true) => {
             scene.domain = DomainName::Mobile;
             format!("{sentence_base}; the base may move: the mobile domain")
         }
-        (Some((what, d)), false) => {
+        (Some(why), false) => {
             scene.domain = DomainName::Mobile;
             warnings.push(format!(
-                "{file}: the benchmark fixes the base, but `{what}` lies {d:.2} m beyond the arm's reach from it: planned in the mobile domain"
+                "{file}: the benchmark fixes the base, but {why} from it: planned in the mobile domain"
             ));
-            format!(
-                "{sentence_base}; `{what}` is {d:.2} m beyond the arm's reach, so the base moves: the mobile domain"
-            )
+            format!("{sentence_base}; {why} from there, so the base moves: the mobile domain")
         }
         (None, false) => format!(
             "{sentence_base}; everything within the arm's reach: the tabletop domain, the base fixed"

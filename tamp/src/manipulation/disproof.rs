@@ -238,3 +238,36 @@ fn no_room(
         )
     })
 }
+
+/// How many IK restarts [`ungraspable_from_base`] gives each grasp and way in.
+const GRASP_CHECK_RESTARTS: u64 = 4;
+
+/// The movable objects that no grasp reaches where they stand with the base where the scene
+/// puts it: no approach to any of their grasps (backed off, or lifted from above) has an
+/// arm solution clear of the fixed world. A kinematic check, where [`ArmReach`] is a bound:
+/// an object low beside the robot may lie within the bound and still have no solution.
+pub fn ungraspable_from_base(robot: &Robot, scene: &Scene, spec: DomainSpec) -> Vec<String> {
+    let Ok(world) = super::world::World::new(robot, scene, spec) else {
+        return Vec::new();
+    };
+    scene
+        .objects
+        .iter()
+        .filter(|o| {
+            let pose = o.pose.isometry();
+            let name = o.name.to_lowercase();
+            !object_grasps(o).into_iter().any(|(in_tool, _)| {
+                let grasp = crate::scene::Pose::from_isometry(&in_tool);
+                let tool = pose * in_tool.inverse();
+                [false, true].into_iter().any(|lifted| {
+                    (0..GRASP_CHECK_RESTARTS).any(|seed| {
+                        world
+                            .approach(None, &name, &tool, &grasp, seed, lifted)
+                            .is_some()
+                    })
+                })
+            })
+        })
+        .map(|o| o.name.clone())
+        .collect()
+}
