@@ -294,6 +294,9 @@ pub struct Person {
     pub vertical_bias_deg: f64,
     /// Systematic error of the aim to the person's right (degrees; negative is left).
     pub side_bias_deg: f64,
+    /// Whether the camera sees the person's eye: if not, the observation says `unseen`
+    /// and the grounding puts an average eye on the finger's line.
+    pub eye_seen: bool,
 }
 
 impl Default for Person {
@@ -301,6 +304,7 @@ impl Default for Person {
         Person {
             vertical_bias_deg: 3.0,
             side_bias_deg: 0.0,
+            eye_seen: true,
         }
     }
 }
@@ -418,7 +422,7 @@ pub fn generate(dir: &Path, count: usize, seed: u64, person: &Person) -> Result<
                        "xyz": [t.x, t.y, t.z], "quaternion": [r.x, r.y, r.z, r.w]},
             "depth": {"png_mm": "depth.png"},
             "hands": frames,
-            "eye": {"position": eye_noisy},
+            "eye": if person.eye_seen { serde_json::json!({"position": eye_noisy}) } else { serde_json::json!("unseen") },
             "instruction": instruction(s, target_cat),
             "vlm": {"convention": "xyxy_pixels", "candidates": cands},
         });

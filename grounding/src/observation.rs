@@ -127,7 +127,15 @@ pub enum Eye {
     Position([f64; 3]),
     /// Offset added to the world position of landmark 5.
     OffsetFromHand([f64; 3]),
+    /// Not seen (`"eye": "unseen"`): an average eye, on the finger's line (eye–fingertip
+    /// alignment) [`AVERAGE_EYE_TO_FINGERTIP_M`] behind the fingertip.
+    Unseen,
 }
+
+/// How far behind the fingertip an unseen eye is put (m): an adult's eye to the fingertip
+/// of the arm stretched out to point, about 0.6 m (arm length, less the shoulder's offset
+/// from the eye along the line).
+pub const AVERAGE_EYE_TO_FINGERTIP_M: f64 = 0.6;
 
 /// A candidate mask.
 #[derive(Debug, Clone, PartialEq, Deserialize)]

@@ -9,7 +9,7 @@ use crate::keyframes::{
     why_no_keyframe,
 };
 use crate::likelihood::Pointing;
-use crate::observation::{DepthSource, Eye, Observation};
+use crate::observation::{AVERAGE_EYE_TO_FINGERTIP_M, DepthSource, Eye, Observation};
 use nalgebra::{Matrix3, Point3};
 
 pub mod plausible;
@@ -147,6 +147,7 @@ fn keyframe_pointing(
     let eye = match o.eye {
         Eye::Position(p) => Point3::from(p),
         Eye::OffsetFromHand(d) => pts[0] + nalgebra::Vector3::from(d),
+        Eye::Unseen => pts[pts.len() - 1] - direction.into_inner() * AVERAGE_EYE_TO_FINGERTIP_M,
     };
     Some(Pointing {
         eye,

@@ -16,6 +16,7 @@ fn a_biased_person_is_understood_better_once_their_bias_is_learned() {
         Person {
             vertical_bias_deg: 5.0,
             side_bias_deg: -5.0,
+            ..Default::default()
         },
         3,
     );
@@ -53,6 +54,7 @@ fn an_unbiased_person_is_learned_as_unbiased() {
         Person {
             vertical_bias_deg: 0.0,
             side_bias_deg: 0.0,
+            ..Default::default()
         },
         5,
     );

@@ -503,3 +503,29 @@ fn a_scenario_refused_before_grounding_is_an_error_of_the_bench_not_a_panic() {
         );
     }
 }
+
+#[test]
+fn an_unseen_eye_is_put_on_the_finger_line_and_grounds_about_as_well() {
+    use migu_grounding::generate::{Person, generate};
+    use migu_grounding::observation::Eye;
+    let (seen, unseen) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    generate(seen.path(), 30, 5, &Person::default()).unwrap();
+    let hidden = Person {
+        eye_seen: false,
+        ..Person::default()
+    };
+    generate(unseen.path(), 30, 5, &hidden).unwrap();
+    for s in 0..30 {
+        let o = Observation::load(&unseen.path().join(format!("{s:04}/observation.json")));
+        assert_eq!(o.unwrap().eye, Eye::Unseen, "scenario {s}");
+    }
+    let migu = |dir: &std::path::Path| {
+        let r = migu_grounding::bench::evaluate(dir, &Default::default()).unwrap();
+        assert!(r.unread.values().sum::<usize>() <= 1);
+        r.variants["migu"].accuracy
+    };
+    let (a, b) = (migu(seen.path()), migu(unseen.path()));
+    // The person puts the fingertip on their line of sight: the eye behind it on the
+    // finger's line is nearly where it is.
+    assert!(b >= a - 0.1 && b > 0.5, "eye seen {a}, unseen {b}");
+}

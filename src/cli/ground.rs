@@ -92,6 +92,10 @@ pub enum GroundCommand {
         /// negative is to the left).
         #[arg(long, default_value_t = Person::default().side_bias_deg, allow_negative_numbers = true)]
         side_bias_deg: f64,
+        /// The camera does not see the person's eye: the observations say `"eye":
+        /// "unseen"`, and the grounding puts an average eye on the finger's line.
+        #[arg(long)]
+        eye_unseen: bool,
     },
     /// Runs MIGU and every ablation variant on a benchmark set and prints the table.
     Bench {
@@ -121,6 +125,7 @@ pub fn run(a: &GroundArgs) -> Result<ExitCode, CliError> {
             seed,
             vertical_bias_deg,
             side_bias_deg,
+            eye_unseen,
         }) => {
             for (flag, v) in [
                 ("--vertical-bias-deg", vertical_bias_deg),
@@ -136,6 +141,7 @@ pub fn run(a: &GroundArgs) -> Result<ExitCode, CliError> {
             let person = Person {
                 vertical_bias_deg: *vertical_bias_deg,
                 side_bias_deg: *side_bias_deg,
+                eye_seen: !eye_unseen,
             };
             migu_grounding::generate::generate(out, *count, *seed, &person)?;
             eprintln!("wrote {count} scenarios to {}", out.display());
