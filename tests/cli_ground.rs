@@ -140,24 +140,21 @@ fn a_bias_learned_on_a_stream_is_saved_and_read_back() {
     assert!(direction(&[]).is_array());
     assert_ne!(direction(&[]), direction(&["--bias", bias_s]));
     // A file that is not a bias is refused with where it goes wrong.
-    std::fs::write(
-        &bias,
-        "{\"mean\": [0.0, 0.0],\n \"covariance\": [[1, 0], [0]]}",
-    )
-    .unwrap();
-    let o = migu(&["ground", obs.to_str().unwrap(), "--bias", bias_s]);
-    let e = String::from_utf8_lossy(&o.stderr);
-    assert_ne!(o.status.code(), Some(0));
+    let read_as_bias = |text: &str| {
+        std::fs::write(&bias, text).unwrap();
+        let o = migu(&["ground", obs.to_str().unwrap(), "--bias", bias_s]);
+        (
+            o.status.code(),
+            String::from_utf8_lossy(&o.stderr).into_owned(),
+        )
+    };
+    let (code, e) = read_as_bias("{\"mean\": [0.0, 0.0],\n \"covariance\": [[1, 0], [0]]}");
+    assert_ne!(code, Some(0));
     assert!(
         e.contains("bias.json") && e.contains("line 2, column"),
         "{e}"
     );
-    std::fs::write(
-        &bias,
-        "{\"mean\": [0.0, 0.0], \"covariance\": [[1, 0], [0, -1]], \"updates\": 0}",
-    )
-    .unwrap();
-    let o = migu(&["ground", obs.to_str().unwrap(), "--bias", bias_s]);
-    let e = String::from_utf8_lossy(&o.stderr);
+    let (_, e) =
+        read_as_bias("{\"mean\": [0.0, 0.0], \"covariance\": [[1, 0], [0, -1]], \"updates\": 0}");
     assert!(e.contains("positive definite"), "{e}");
 }

@@ -239,12 +239,9 @@ fn no_room(
     })
 }
 
-/// How many IK restarts [`ungraspable_from_base`] gives each grasp and way in.
-const GRASP_CHECK_RESTARTS: u64 = 4;
-
 /// The movable objects that no grasp reaches where they stand with the base where the scene
-/// puts it: no approach to any of their grasps (backed off, or lifted from above) has an
-/// arm solution clear of the fixed world. A kinematic check, where [`ArmReach`] is a bound:
+/// puts it: no approach to any of their grasps, by any way in, has an arm solution clear of
+/// the fixed world (with the restarts a call of the IK stream makes). A kinematic check, where [`ArmReach`] is a bound:
 /// an object low beside the robot may lie within the bound and still have no solution.
 pub fn ungraspable_from_base(robot: &Robot, scene: &Scene, spec: DomainSpec) -> Vec<String> {
     let Ok(world) = super::world::World::new(robot, scene, spec) else {
@@ -259,8 +256,8 @@ pub fn ungraspable_from_base(robot: &Robot, scene: &Scene, spec: DomainSpec) -> 
             !object_grasps(o).into_iter().any(|(in_tool, _)| {
                 let grasp = crate::scene::Pose::from_isometry(&in_tool);
                 let tool = pose * in_tool.inverse();
-                [false, true].into_iter().any(|lifted| {
-                    (0..GRASP_CHECK_RESTARTS).any(|seed| {
+                super::grasps::ways_in(&tool).any(|lifted| {
+                    (0..super::streams::IK_RESTARTS).any(|seed| {
                         world
                             .approach(None, &name, &tool, &grasp, seed, lifted)
                             .is_some()

@@ -163,6 +163,17 @@ pub fn lifted_pre_grasp(tool: &Isometry3<f64>) -> Isometry3<f64> {
     Translation3::new(0.0, 0.0, LIFT) * tool
 }
 
+/// The ways in to a grasp tool pose, as [`World::approach`](super::world::World::approach)
+/// takes them (`lifted` or not): backing off along the approach, and lifting straight up
+/// first (an object on a peg or around a neighbour's handle leaves only that). From above,
+/// backing off is already lifting: one way.
+pub(crate) fn ways_in(tool: &Isometry3<f64>) -> impl Iterator<Item = bool> {
+    let from_above = (tool.rotation * Vector3::x()).z < -0.85;
+    [false, true]
+        .into_iter()
+        .filter(move |&lifted| !(lifted && from_above))
+}
+
 /// The pre-grasp tool pose for a grasp tool pose: backed off along the approach, raised.
 pub fn pre_grasp(tool: &Isometry3<f64>) -> Isometry3<f64> {
     let back = tool.rotation * Vector3::new(-APPROACH, 0.0, 0.0) + Vector3::new(0.0, 0.0, RISE);

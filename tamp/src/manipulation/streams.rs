@@ -26,7 +26,7 @@ use std::sync::Arc;
 /// RRT-Connect samples per motion-stream call.
 const MOTION_SAMPLES: usize = 8000;
 /// IK restarts per call of the inverse-kinematics stream.
-const IK_RESTARTS: u64 = 4;
+pub(super) const IK_RESTARTS: u64 = 4;
 
 /// The streams of `spec` for a scene.
 pub fn registry(
@@ -333,13 +333,8 @@ fn inverse_kinematics(
         }
         // IK knows nothing of collisions: a call tries a few restarts until the approach
         // clears the static world, so one unlucky solution does not fail the instance. A
-        // call offers both ways out: backing off along the approach, and lifting straight
-        // up first (an object on a peg or around a neighbour's handle leaves only that).
-        // From above, backing off is already lifting: one way out.
-        let from_above = (tool.rotation * nalgebra::Vector3::x()).z < -0.85;
-        let outputs: Vec<Vec<Value>> = [false, true]
-            .into_iter()
-            .filter(|&lifted| !(lifted && from_above))
+        // call offers every way out.
+        let outputs: Vec<Vec<Value>> = super::grasps::ways_in(&tool)
             .filter_map(|lifted| {
                 (0..IK_RESTARTS).find_map(|r| {
                     let s = seed

@@ -262,11 +262,13 @@ impl<V: Clone + 'static> Session<'_, V> {
     /// that failed for good on values alike ([`Session::generalize`]).
     fn register_alike(&mut self, i: usize, new: &[Vec<Obj>]) {
         let stream = self.instances[i].stream;
-        let inputs = self.instances[i].inputs.clone();
+        let inputs = &self.instances[i].inputs;
+        let lineages: Vec<u64> = (0..self.streams[stream].outputs.len())
+            .map(|slot| self.lineage_of(stream, slot, inputs))
+            .collect();
         let mut made = Vec::new();
         for tuple in new {
-            for (slot, &o) in tuple.iter().enumerate() {
-                let l = self.lineage_of(stream, slot, &inputs);
+            for (&o, &l) in tuple.iter().zip(&lineages) {
                 self.lineage.insert(o, l);
                 self.alike.entry(l).or_default().push(o);
                 made.push((o, l));
