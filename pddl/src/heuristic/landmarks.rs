@@ -101,7 +101,9 @@ impl LandmarkGraph {
             index: FxHashMap::default(),
             work: Vec::new(),
         };
-        for &f in relaxed.goal() {
+        // Landmarks are task facts; the relaxation's complements ("f is false") only make
+        // its reachability, and so the first achievers, exact on negative conditions.
+        for &f in relaxed.goal().iter().filter(|&&f| relaxed.is_task_fact(f)) {
             let i = b.add(vec![f]);
             b.graph.is_goal[i as usize] = true;
         }
@@ -130,7 +132,7 @@ impl LandmarkGraph {
             for pre in &first[1..] {
                 intersect(&mut shared, pre);
             }
-            shared.retain(|f| !facts.contains(f));
+            shared.retain(|&f| !facts.contains(&f) && relaxed.is_task_fact(f));
             for &p in &shared {
                 let pi = b.add(vec![p]);
                 b.order(pi, li);
@@ -138,10 +140,9 @@ impl LandmarkGraph {
             // Disjunctive landmarks: per predicate, one precondition from every first achiever.
             let mut classes: FxHashMap<&str, Vec<u32>> = FxHashMap::default();
             for pre in &first {
-                for &p in pre
-                    .iter()
-                    .filter(|p| !shared.contains(p) && !facts.contains(p))
-                {
+                for &p in pre.iter().filter(|&&p| {
+                    relaxed.is_task_fact(p) && !shared.contains(&p) && !facts.contains(&p)
+                }) {
                     let set = classes
                         .entry(predicate(&task.facts[p as usize]))
                         .or_default();
