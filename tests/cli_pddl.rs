@@ -199,3 +199,21 @@ fn bench_runs_a_folder_and_writes_json() {
     );
     assert!(text(&out.stdout).contains("total: 7 of 8 solved and valid"));
 }
+
+#[test]
+fn anytime_improves_to_the_optimum_and_is_refused_without_lama() {
+    let out = migu(&["pddl", "plan", D, P, "--anytime"]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stdout).ends_with("; cost = 8 (general cost)\n"),
+        "{}",
+        text(&out.stdout)
+    );
+    let out = migu(&["pddl", "plan", D, P, "--search", "astar", "--anytime"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out.stderr).contains("--anytime") && text(&out.stderr).contains("lama"),
+        "{}",
+        text(&out.stderr)
+    );
+}

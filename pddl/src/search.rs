@@ -53,6 +53,11 @@ pub struct SearchConfig {
     pub time_limit: Option<Duration>,
     /// Stop after this many expansions.
     pub max_expansions: Option<u64>,
+    /// LAMA's anytime phase runs until the time limit (as Fast Downward's `lama` does),
+    /// improving plan cost, or length when actions have no costs, instead of within an
+    /// expansion budget of twice the first plan's. The plan then depends on the machine's
+    /// speed; without it the same task always gives the same plan.
+    pub anytime: bool,
 }
 
 /// How a search ended.
@@ -123,7 +128,7 @@ impl Limits {
 pub fn search(task: &GroundTask, cfg: &SearchConfig) -> (SearchOutcome, SearchStatistics) {
     let limits = Limits::new(cfg);
     let (outcome, mut stats) = match cfg.algorithm {
-        Algorithm::Lama => lama(task, &limits),
+        Algorithm::Lama => lama(task, &limits, cfg.anytime),
         Algorithm::LazyFf => lazy::search(task, lazy::LazyConfig::ff(), &limits),
         Algorithm::Astar => astar::search(task, &limits),
     };
@@ -135,20 +140,26 @@ pub fn search(task: &GroundTask, cfg: &SearchConfig) -> (SearchOutcome, SearchSt
 /// weighted A* with w = 5, 3, 2, 1 on cost-aware heuristics, each pruned below the best
 /// plan so far. The improving iterations share an expansion budget equal to the first
 /// search's (so the call costs at most about twice the first plan), not the clock, so
-/// the same task always gives the same plan.
-fn lama(task: &GroundTask, limits: &Limits) -> (SearchOutcome, SearchStatistics) {
+/// the same task always gives the same plan. With `anytime` they run until the time limit,
+/// improve plan length too when actions have no costs, and repeat w = 1 below each new
+/// plan until none is cheaper.
+fn lama(task: &GroundTask, limits: &Limits, anytime: bool) -> (SearchOutcome, SearchStatistics) {
     let (mut best, mut stats) = lazy::search(task, lazy::LazyConfig::lama(), limits);
     let SearchOutcome::Plan { cost, .. } = best else {
         return (best, stats);
     };
-    if !task.uses_costs || cost == 0 {
+    if (!task.uses_costs && !anytime) || cost == 0 {
         return (best, stats);
     }
     let mut bound = cost;
     let first = stats.expansions;
-    for w in [5, 3, 2, 1] {
+    for w in [5, 3, 2].into_iter().chain(std::iter::repeat(1)) {
         let used = stats.expansions;
-        let budget = (2 * first.max(500)).saturating_sub(used);
+        let budget = if anytime {
+            u64::MAX
+        } else {
+            (2 * first.max(500)).saturating_sub(used)
+        };
         if budget == 0 {
             break;
         }
@@ -170,11 +181,20 @@ fn lama(task: &GroundTask, limits: &Limits) -> (SearchOutcome, SearchStatistics)
             SearchOutcome::Plan { cost, .. } => {
                 bound = cost;
                 best = outcome;
+                // Without the clock, one search at w = 1 ends the phase.
+                if w == 1 && !anytime {
+                    break;
+                }
             }
-            // The space below the bound is exhausted: the incumbent is optimal.
-            SearchOutcome::Unsolvable if w == 1 => break,
+            // The search below the bound is complete: the incumbent is optimal.
+            SearchOutcome::Unsolvable => break,
             SearchOutcome::TimeLimit => break,
-            _ => {}
+            // The shared budget is spent (checked above), or the caller's limit.
+            SearchOutcome::ExpansionLimit => {
+                if anytime || w == 1 {
+                    break;
+                }
+            }
         }
     }
     (best, stats)

@@ -166,3 +166,32 @@ fn statistics_describe_the_task() {
     assert!(s.derived_facts >= 5, "wet(n) for five nodes is derived");
     assert!(s.axioms > 0 && s.operators > 0 && s.search.expansions > 0 && s.search.landmarks > 0);
 }
+
+#[test]
+fn the_anytime_phase_ends_at_the_optimum_on_small_tasks() {
+    // With the clock as its only budget, LAMA improves until the search below its best plan
+    // comes back empty, so it ends with A*'s optimal cost, with and without action costs.
+    for (dir, problem, optimum) in [
+        ("courier", "p01", 8),
+        ("stacks", "p01", 6),
+        ("porters", "p01", 9),
+        ("irrigation", "p01", 5),
+    ] {
+        let (d, p) = load(dir, problem);
+        let sol = solve(
+            &d,
+            &p,
+            &SearchConfig {
+                algorithm: Algorithm::Lama,
+                time_limit: Some(std::time::Duration::from_secs(120)),
+                anytime: true,
+                ..SearchConfig::default()
+            },
+        )
+        .unwrap();
+        assert_eq!(sol.cost(), Some(optimum), "{dir}/{problem}");
+        let steps = sol.plan.unwrap();
+        let valid = validate(&d, &p, &steps).unwrap().unwrap();
+        assert_eq!(valid.cost, optimum as f64, "{dir}/{problem}");
+    }
+}

@@ -52,6 +52,10 @@ pub struct PlanArgs {
     /// Expansion limit.
     #[arg(long, value_name = "N")]
     max_expansions: Option<u64>,
+    /// Keep improving the plan's cost (or length) until the time limit, as Fast Downward's
+    /// `lama` does (lama search only). The plan then depends on the machine's speed.
+    #[arg(long)]
+    anytime: bool,
     /// Write the plan (IPC format) here.
     #[arg(long, value_name = "PATH")]
     out: Option<PathBuf>,
@@ -206,6 +210,12 @@ const DEMO_PROBLEM: (&str, &str) = (
 );
 
 fn plan(args: &PlanArgs) -> Result<ExitCode, CliError> {
+    if args.anytime && args.search != Algorithm::Lama {
+        return Err(CliError::Invalid {
+            path: "--anytime".into(),
+            message: "applies to the lama search only (it improves a first plan)".into(),
+        });
+    }
     let parse_start = std::time::Instant::now();
     let (domain, problem) = match (&args.domain, &args.problem) {
         (Some(d), Some(p)) => load_pair(d, p)?,
@@ -224,6 +234,7 @@ fn plan(args: &PlanArgs) -> Result<ExitCode, CliError> {
         algorithm: args.search,
         time_limit: Some(Duration::from_secs_f64(args.time_limit)),
         max_expansions: args.max_expansions,
+        anytime: args.anytime,
     };
     let parse_seconds = parse_start.elapsed().as_secs_f64();
     let solution = solve(&domain, &problem, &cfg)?;

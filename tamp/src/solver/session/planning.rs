@@ -25,6 +25,7 @@ impl<V: Clone + 'static> Session<'_, V> {
             algorithm: Algorithm::Lama,
             time_limit: Some(remaining),
             max_expansions,
+            anytime: false,
         };
         let result = migu_pddl::solve(domain, &problem, &cfg);
         if let Ok(r) = &result {
