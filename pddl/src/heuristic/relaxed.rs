@@ -70,10 +70,7 @@ pub struct RelaxedTask {
 }
 
 /// Pairs `(key, value)` grouped by key in compressed sparse rows: `(starts, values)`.
-pub(crate) fn csr(
-    n: usize,
-    pairs: impl Iterator<Item = (u32, u32)> + Clone,
-) -> (Vec<u32>, Vec<u32>) {
+fn csr(n: usize, pairs: impl Iterator<Item = (u32, u32)> + Clone) -> (Vec<u32>, Vec<u32>) {
     let mut start = vec![0u32; n + 1];
     for (k, _) in pairs.clone() {
         start[k as usize + 1] += 1;
@@ -523,7 +520,7 @@ impl RelaxedTask {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::task::{CondEffect, Literal, Operator};
+    use crate::task::{CondEffect, Operator};
     use proptest::prelude::*;
     use proptest::test_runner::{Config, RngSeed};
 
