@@ -90,7 +90,7 @@ pub struct BenchResult {
     pub scenarios: usize,
     /// Metrics by variant, over every scenario.
     pub variants: BTreeMap<String, Metrics>,
-    /// Scenarios of each kind (`semantic`, `geometric`, `both`; `tabletop`, `room`).
+    /// Scenarios of each kind (`semantic`, `geometric`, `both`, `region`; `tabletop`, `room`).
     pub counts: BTreeMap<String, usize>,
     /// Metrics by kind of scenario, then by variant.
     pub by_kind: BTreeMap<String, BTreeMap<String, Metrics>>,

@@ -6,6 +6,7 @@
 use crate::baselines::{GestureModel, ray_log_score};
 use crate::likelihood::{GestureNoise, Pointing};
 use nalgebra::Point3;
+use rayon::prelude::*;
 
 /// A candidate from the vision-language model, resolved to scene points.
 #[derive(Debug, Clone, PartialEq)]
@@ -72,15 +73,26 @@ pub fn fuse(
     noise: &GestureNoise,
     semantics: Semantics,
 ) -> Belief {
-    // Gesture scores once per point used by any candidate.
-    let mut score = vec![f64::NAN; points.len()];
+    // Gesture scores once per point used by any candidate, in parallel: a frame's masks
+    // hold tens of thousands of pixels, and each score depends on its point alone.
+    let mut used = vec![false; points.len()];
     for c in candidates {
-        for &i in &c.points {
-            if i < points.len() && score[i].is_nan() {
-                score[i] = gesture_log_score(model, pointing, noise, &points[i]);
-            }
+        for &i in c.points.iter().filter(|&&i| i < points.len()) {
+            used[i] = true;
         }
     }
+    let score: Vec<f64> = points
+        .par_iter()
+        .zip(&used)
+        .with_min_len(1024)
+        .map(|(x, &u)| {
+            if u {
+                gesture_log_score(model, pointing, noise, x)
+            } else {
+                f64::NAN
+            }
+        })
+        .collect();
     let log_c = |c: &Candidate| match semantics {
         Semantics::Confidence => c.confidence.max(0.0).ln(),
         Semantics::Uniform => 0.0,
@@ -126,19 +138,28 @@ pub fn fuse(
             };
         }
     }
-    let logs: Vec<(usize, f64)> = acc
+    // Normalised with one exponential per point: weights against the largest, then shares.
+    let top = acc
+        .iter()
+        .filter(|l| !l.is_nan())
+        .fold(f64::NEG_INFINITY, |m, &l| m.max(l));
+    let mut points: Vec<(usize, f64)> = acc
         .iter()
         .enumerate()
         .filter(|(_, l)| !l.is_nan())
-        .map(|(i, l)| (i, *l))
+        .map(|(i, &l)| {
+            (
+                i,
+                if top == f64::NEG_INFINITY {
+                    1.0
+                } else {
+                    (l - top).exp()
+                },
+            )
+        })
         .collect();
-    let zp = log_sum_exp(logs.iter().map(|(_, l)| *l));
-    let points = if zp == f64::NEG_INFINITY {
-        let n = logs.len().max(1) as f64;
-        logs.iter().map(|(i, _)| (*i, 1.0 / n)).collect()
-    } else {
-        logs.iter().map(|(i, l)| (*i, (l - zp).exp())).collect()
-    };
+    let total: f64 = points.iter().map(|(_, w)| w).sum();
+    points.iter_mut().for_each(|(_, w)| *w /= total);
     Belief {
         hypotheses,
         best_point,

@@ -52,25 +52,28 @@ pub fn tangent_basis(mu: &Vector3<f64>) -> Matrix3x2<f64> {
 }
 
 /// The logarithmic map on the sphere, equation (8): the tangent vector at `mu` pointing to
-/// `g` with length the angle between them. Safe as θ → 0 (series) and at θ = π.
+/// `g` with length the angle between them (see [`geodesic`]).
 pub fn log_map(mu: &Vector3<f64>, g: &Vector3<f64>) -> Vector3<f64> {
-    let c = mu.dot(g).clamp(-1.0, 1.0);
-    let theta = c.acos();
-    let s = theta.sin();
-    if s < 1e-9 {
-        if theta < 1.0 {
-            // g = mu: the residual (g - c mu) vanishes; θ / sin θ → 1.
-            return g - mu * c;
-        }
-        // Antipodal: every tangent direction is a geodesic; take the first basis vector.
-        return tangent_basis(mu).column(0) * std::f64::consts::PI;
+    let (direction, angle) = geodesic(mu, g);
+    direction * angle
+}
+
+/// The unit tangent at `mu` toward `g` and the angle between them: the logarithmic map as
+/// direction and length. The angle comes from `atan2` of the sine and cosine parts, exact
+/// near 0 and near π (where `acos` of the cosine loses half the digits). With `g` along
+/// ±`mu` every tangent direction serves, and the first vector of [`tangent_basis`] is taken.
+pub fn geodesic(mu: &Vector3<f64>, g: &Vector3<f64>) -> (Vector3<f64>, f64) {
+    let c = mu.dot(g);
+    let t = g - mu * c;
+    // Once more: near ±mu the difference is all rounding, and what is left along mu would
+    // be scaled up with the rest.
+    let t = t - mu * mu.dot(&t);
+    let s = t.norm();
+    if s < 1e-12 {
+        let angle = if c > 0.0 { 0.0 } else { std::f64::consts::PI };
+        return (tangent_basis(mu).column(0).into_owned(), angle);
     }
-    let scale = if theta < 1e-4 {
-        1.0 + theta * theta / 6.0
-    } else {
-        theta / s
-    };
-    (g - mu * c) * scale
+    (t / s, s.atan2(c))
 }
 
 /// The tangent-plane quantities of one candidate point.
@@ -131,19 +134,34 @@ impl Pointing {
 
     /// log p(g_obs | x), equation (9); `-inf` for a point at the fingertip or a degenerate
     /// covariance.
+    ///
+    /// The same quantities as [`Pointing::tangent`] in scalar form, since fusion evaluates
+    /// this for every masked pixel: the tangent basis taken along the residual (the
+    /// quadratic form and the determinant do not depend on the basis), so the residual is
+    /// `(θ, 0)`, and the 2x2 covariance and its inverse written out.
     pub fn log_likelihood(&self, x: &Point3<f64>, noise: &GestureNoise) -> f64 {
-        let Some(t) = self.tangent(x, noise) else {
+        let y = x - self.fingertip;
+        let r2 = y.norm_squared();
+        if r2 < MIN_RANGE * MIN_RANGE {
             return f64::NEG_INFINITY;
-        };
-        let det = t.total.determinant();
-        let Some(inv) = t
-            .total
-            .try_inverse()
-            .filter(|_| det > 0.0 && det.is_finite())
-        else {
+        }
+        let mu = y / r2.sqrt();
+        let (b1, theta) = geodesic(&mu, &self.direction);
+        let b2 = mu.cross(&b1);
+        let v = x - self.eye;
+        let d = v.norm().max(MIN_RANGE);
+        let (w1, w2) = (b1.dot(&v) / d, b2.dot(&v) / d);
+        let across = d * d * noise.sigma_u * noise.sigma_u;
+        let extra = (noise.alpha_d * d).powi(2) - across;
+        let (sb1, sb2) = (self.fit_covariance * b1, self.fit_covariance * b2);
+        let c11 = (across + w1 * w1 * extra) / r2 + b1.dot(&sb1);
+        let c12 = w1 * w2 * extra / r2 + b1.dot(&sb2);
+        let c22 = (across + w2 * w2 * extra) / r2 + b2.dot(&sb2);
+        let det = c11 * c22 - c12 * c12;
+        if !(det > 0.0 && det.is_finite()) {
             return f64::NEG_INFINITY;
-        };
-        let m = (t.residual.transpose() * inv * t.residual)[0];
+        }
+        let m = theta * theta * c22 / det;
         -0.5 * m - (2.0 * std::f64::consts::PI).ln() - 0.5 * det.ln()
     }
 }

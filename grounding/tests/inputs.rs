@@ -242,7 +242,7 @@ fn generated_benchmark_is_deterministic_and_evaluates() {
             .map(|k| r.counts.get(*k).copied().unwrap_or(0))
             .sum::<usize>()
     };
-    assert_eq!(count(&["semantic", "geometric", "both"]), 6);
+    assert_eq!(count(&["semantic", "geometric", "both", "region"]), 6);
     assert_eq!(count(&["tabletop", "room"]), 6);
     for m in results
         .values()
@@ -528,4 +528,52 @@ fn an_unseen_eye_is_put_on_the_finger_line_and_grounds_about_as_well() {
     // The person puts the fingertip on their line of sight: the eye behind it on the
     // finger's line is nearly where it is.
     assert!(b >= a - 0.1 && b > 0.5, "eye seen {a}, unseen {b}");
+}
+
+#[test]
+fn a_generated_place_request_points_at_a_spot_of_a_table_region() {
+    use migu_grounding::generate::{Person, Truth, generate};
+    use migu_grounding::observation::Kind;
+    let dir = tempfile::tempdir().unwrap();
+    generate(dir.path(), 40, 7, &Person::default()).unwrap();
+    let (mut places, mut right) = (0, 0);
+    for s in 0..40 {
+        let f = dir.path().join(format!("{s:04}"));
+        let truth: Truth =
+            serde_json::from_str(&std::fs::read_to_string(f.join("truth.json")).unwrap()).unwrap();
+        if truth.ambiguity != "region" {
+            continue;
+        }
+        places += 1;
+        let o = Observation::load(&f.join("observation.json")).unwrap();
+        assert_eq!(o.vlm.candidates[truth.target].kind, Kind::Region, "{s}");
+        assert!(o.moved_object.is_some(), "{s}: the held object is named");
+        let g = ground(&o, &Settings::default(), &mut ScriptedAnswers::default()).unwrap();
+        // The held object is named, so the gesture grounds the destination.
+        assert!(g.references[0].named.is_some(), "{s}");
+        let t = g.target();
+        assert!(t.gesture_unread.is_none(), "{s}: {:?}", t.gesture_unread);
+        let b = &t.belief.hypotheses;
+        // Only what can carry the object may be where it goes: regions, and boxes.
+        for (c, p) in o.vlm.candidates.iter().zip(b) {
+            assert!(
+                *p == 0.0 || c.kind == Kind::Region || c.label == "box",
+                "{s}: {}",
+                c.label
+            );
+        }
+        let best = (0..b.len()).max_by(|&x, &y| b[x].total_cmp(&b[y])).unwrap();
+        if best == truth.target {
+            right += 1;
+            // Its grounded point is on the table top, where the true spot is.
+            let p = g.points[t.belief.best_point[best].unwrap()];
+            assert!(
+                (p.z - truth.point[2]).abs() < 0.02,
+                "{s}: {p} against {:?}",
+                truth.point
+            );
+        }
+    }
+    assert_eq!(places, 8, "every fifth scenario puts something down");
+    assert!(right >= 5, "{right} of {places} regions right");
 }

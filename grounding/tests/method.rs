@@ -65,14 +65,17 @@ fn log_map_matches_a_direct_computation() {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
     for k in 0..1000 {
         let mu: Vector3<f64> = Vector3::from_fn(|_, _| StandardNormal.sample(&mut rng)).normalize();
+        let mut tiny = || -> Vector3<f64> {
+            Vector3::from_fn(|_, _| {
+                let s: f64 = StandardNormal.sample(&mut rng);
+                1e-9 * s
+            })
+        };
+        // Nearly along mu, nearly opposite it (where acos of the cosine loses digits), or any.
         let g: Vector3<f64> = if k % 10 == 0 {
-            (mu + Vector3::from_fn(|_, _| {
-                1e-9 * {
-                    let s: f64 = StandardNormal.sample(&mut rng);
-                    s
-                }
-            }))
-            .normalize()
+            (mu + tiny()).normalize()
+        } else if k % 10 == 5 {
+            (-mu + tiny()).normalize()
         } else {
             Vector3::from_fn(|_, _| StandardNormal.sample(&mut rng)).normalize()
         };
@@ -99,6 +102,58 @@ fn log_map_matches_a_direct_computation() {
         (b.transpose() * b - Matrix2::identity()).norm() < 1e-12
             && (b.transpose() * mu).norm() < 1e-12
     );
+}
+
+/// Equation (9) from the tangent-plane quantities with nalgebra's matrices: what the
+/// scalar form of `log_likelihood` must equal.
+fn likelihood_from_tangent(p: &Pointing, x: &Point3<f64>, noise: &GestureNoise) -> f64 {
+    let Some(t) = p.tangent(x, noise) else {
+        return f64::NEG_INFINITY;
+    };
+    let det = t.total.determinant();
+    let inv = t.total.try_inverse().unwrap();
+    let m = (t.residual.transpose() * inv * t.residual)[0];
+    -0.5 * m - (2.0 * std::f64::consts::PI).ln() - 0.5 * det.ln()
+}
+
+#[test]
+fn the_scalar_likelihood_is_equation_9_from_the_tangent_plane() {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+    let mut normal = |s: f64| -> f64 {
+        let v: f64 = StandardNormal.sample(&mut rng);
+        v * s
+    };
+    let noise = GestureNoise::default();
+    for k in 0..2000 {
+        let eye = Point3::new(normal(1.0), normal(1.0), 1.5 + normal(0.2));
+        let fingertip = eye + Vector3::new(normal(0.3), normal(0.3), normal(0.3));
+        let a = Matrix3::from_fn(|_, _| normal(0.03));
+        let p = Pointing {
+            eye,
+            fingertip,
+            direction: Unit::new_normalize(Vector3::new(normal(1.0), normal(1.0), normal(1.0))),
+            // Every other one without fit noise; the rest positive definite.
+            fit_covariance: if k % 2 == 0 {
+                Matrix3::zeros()
+            } else {
+                a * a.transpose()
+            },
+        };
+        // Points anywhere, some along the observed direction and one straight behind it.
+        let x = match k % 4 {
+            0 => fingertip + p.direction.into_inner() * (0.5 + normal(1.0).abs()),
+            1 => fingertip - p.direction.into_inner() * 0.8,
+            _ => fingertip + Vector3::new(normal(2.0), normal(2.0), normal(2.0)),
+        };
+        let (fast, reference) = (
+            p.log_likelihood(&x, &noise),
+            likelihood_from_tangent(&p, &x, &noise),
+        );
+        assert!(
+            (fast - reference).abs() <= 1e-7 * reference.abs().max(1.0),
+            "case {k}: {fast} against {reference}"
+        );
+    }
 }
 
 #[test]
