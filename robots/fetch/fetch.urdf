@@ -4,7 +4,7 @@
      by the project to each link. No meshes. Regenerate: python3 robots/fetch/make_urdf.py -->
 <robot name="fetch">
   <link name="base_link">
-    <collision><origin xyz="-0.03 0 0.20" rpy="0 0 0"/><geometry><cylinder radius="0.29" length="0.34"/></geometry></collision>
+    <collision><origin xyz="0 0 0.1795" rpy="0 0 0"/><geometry><cylinder radius="0.288" length="0.359"/></geometry></collision>
   </link>
   <link name="r_wheel_link">
     <collision><origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/><geometry><cylinder radius="0.0613" length="0.0380"/></geometry></collision>
@@ -17,7 +17,34 @@
     <collision><origin xyz="0.08 0 0.24" rpy="0 0 0"/><geometry><sphere radius="0.05"/></geometry></collision>
   </link>
   <link name="head_pan_link">
-    <collision><origin xyz="0.06 0 0.10" rpy="0 0 0"/><geometry><box size="0.24 0.24 0.22"/></geometry></collision>
+    <collision><origin xyz="0 0 0.055" rpy="0 0 0"/><geometry><cylinder radius="0.143" length="0.116"/></geometry></collision>
+    <collision><origin xyz="0.145 0 0.058" rpy="0 0 0"/><geometry><sphere radius="0.05"/></geometry></collision>
+    <collision><origin xyz="0.145 -0.0425 0.058" rpy="0 0 0"/><geometry><sphere radius="0.05"/></geometry></collision>
+    <collision><origin xyz="0.145 0.0425 0.058" rpy="0 0 0"/><geometry><sphere radius="0.05"/></geometry></collision>
+    <collision><origin xyz="0.145 0.085 0.058" rpy="0 0 0"/><geometry><sphere radius="0.05"/></geometry></collision>
+    <collision><origin xyz="0.145 -0.085 0.058" rpy="0 0 0"/><geometry><sphere radius="0.05"/></geometry></collision>
+    <collision><origin xyz="0.0625 -0.115 0.03" rpy="0 0 0"/><geometry><sphere radius="0.03"/></geometry></collision>
+    <collision><origin xyz="0.088 -0.115 0.03" rpy="0 0 0"/><geometry><sphere radius="0.03"/></geometry></collision>
+    <collision><origin xyz="0.1135 -0.115 0.03" rpy="0 0 0"/><geometry><sphere radius="0.03"/></geometry></collision>
+    <collision><origin xyz="0.139 -0.115 0.03" rpy="0 0 0"/><geometry><sphere radius="0.03"/></geometry></collision>
+    <collision><origin xyz="0.0625 -0.115 0.085" rpy="0 0 0"/><geometry><sphere radius="0.03"/></geometry></collision>
+    <collision><origin xyz="0.088 -0.115 0.085" rpy="0 0 0"/><geometry><sphere radius="0.03"/></geometry></collision>
+    <collision><origin xyz="0.1135 -0.115 0.085" rpy="0 0 0"/><geometry><sphere radius="0.03"/></geometry></collision>
+    <collision><origin xyz="0.139 -0.115 0.085" rpy="0 0 0"/><geometry><sphere radius="0.03"/></geometry></collision>
+    <collision><origin xyz="0.16 -0.115 0.075" rpy="0 0 0"/><geometry><sphere radius="0.03"/></geometry></collision>
+    <collision><origin xyz="0.168 -0.115 0.0575" rpy="0 0 0"/><geometry><sphere radius="0.03"/></geometry></collision>
+    <collision><origin xyz="0.16 -0.115 0.04" rpy="0 0 0"/><geometry><sphere radius="0.03"/></geometry></collision>
+    <collision><origin xyz="0.0625 0.115 0.03" rpy="0 0 0"/><geometry><sphere radius="0.03"/></geometry></collision>
+    <collision><origin xyz="0.088 0.115 0.03" rpy="0 0 0"/><geometry><sphere radius="0.03"/></geometry></collision>
+    <collision><origin xyz="0.1135 0.115 0.03" rpy="0 0 0"/><geometry><sphere radius="0.03"/></geometry></collision>
+    <collision><origin xyz="0.139 0.115 0.03" rpy="0 0 0"/><geometry><sphere radius="0.03"/></geometry></collision>
+    <collision><origin xyz="0.0625 0.115 0.085" rpy="0 0 0"/><geometry><sphere radius="0.03"/></geometry></collision>
+    <collision><origin xyz="0.088 0.115 0.085" rpy="0 0 0"/><geometry><sphere radius="0.03"/></geometry></collision>
+    <collision><origin xyz="0.1135 0.115 0.085" rpy="0 0 0"/><geometry><sphere radius="0.03"/></geometry></collision>
+    <collision><origin xyz="0.139 0.115 0.085" rpy="0 0 0"/><geometry><sphere radius="0.03"/></geometry></collision>
+    <collision><origin xyz="0.16 0.115 0.075" rpy="0 0 0"/><geometry><sphere radius="0.03"/></geometry></collision>
+    <collision><origin xyz="0.168 0.115 0.0575" rpy="0 0 0"/><geometry><sphere radius="0.03"/></geometry></collision>
+    <collision><origin xyz="0.16 0.115 0.04" rpy="0 0 0"/><geometry><sphere radius="0.03"/></geometry></collision>
   </link>
   <link name="head_tilt_link"/>
   <link name="shoulder_pan_link">
@@ -25,16 +52,17 @@
     <collision><origin xyz="0 0 0.06" rpy="0 0 0"/><geometry><sphere radius="0.055"/></geometry></collision>
   </link>
   <link name="shoulder_lift_link">
-    <collision><origin xyz="0.08 0 0" rpy="0 1.5707963267948966 0"/><geometry><capsule radius="0.06" length="0.16"/></geometry></collision>
+    <collision><origin xyz="-0.01 0.00925 0" rpy="0 0 0"/><geometry><box size="0.10 0.1225 0.12"/></geometry></collision>
+    <collision><origin xyz="0.066 0 0" rpy="0 1.5707963267948966 0"/><geometry><capsule radius="0.06" length="0.092"/></geometry></collision>
   </link>
   <link name="upperarm_roll_link">
-    <collision><origin xyz="0.0665 0 0" rpy="0 1.5707963267948966 0"/><geometry><capsule radius="0.055" length="0.133"/></geometry></collision>
+    <collision><origin xyz="0.0665 0 0" rpy="0 1.5707963267948966 0"/><geometry><capsule radius="0.052" length="0.133"/></geometry></collision>
   </link>
   <link name="elbow_flex_link">
-    <collision><origin xyz="0.07 0 0" rpy="0 1.5707963267948966 0"/><geometry><capsule radius="0.055" length="0.14"/></geometry></collision>
+    <collision><origin xyz="0.07 0 0" rpy="0 1.5707963267948966 0"/><geometry><capsule radius="0.052" length="0.14"/></geometry></collision>
   </link>
   <link name="forearm_roll_link">
-    <collision><origin xyz="0.035 0 0" rpy="0 1.5707963267948966 0"/><geometry><capsule radius="0.055" length="0.07"/></geometry></collision>
+    <collision><origin xyz="0.035 0 0" rpy="0 1.5707963267948966 0"/><geometry><capsule radius="0.052" length="0.07"/></geometry></collision>
   </link>
   <link name="wrist_flex_link">
     <collision><origin xyz="0.03 0 0" rpy="0 1.5707963267948966 0"/><geometry><capsule radius="0.055" length="0.06"/></geometry></collision>

@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
 """Writes robots/fetch/fetch.urdf from the tables below: the published Fetch kinematics
-(joint origins, axes, limits) and collision primitives sized by the project to each link
-(capsules along the arm links, boxes for torso, head and gripper, cylinders for base and
-wheels). Deterministic: running it again gives the same file."""
+(joint origins, axes, limits) and collision primitives for each link (capsules along the arm
+links, boxes for torso and gripper, cylinders for the wheels). Where a coarser primitive
+refused poses the robot takes, the primitives follow Fetch's published geometry: the bounds
+of its collision meshes (fetch_description/meshes/*_collision.STL) and its published sphere
+model (fetch_spherized.urdf). Deterministic: running it again gives the same file."""
 from pathlib import Path
 
 H = 1.5707963267948966
@@ -39,19 +41,55 @@ Y = f"{H} 0 0"  # ... onto the link's y axis
 # Arm capsules run from a link's joint towards the next joint and stop short of it, so two
 # links with one link between them cannot touch while aligned (as on the real arm).
 GEOMETRY = {
-    "base_link": [("cylinder", 'radius="0.29" length="0.34"', "-0.03 0 0.20", "0 0 0")],
+    # The base: its collision mesh's bounds, a cylinder of 0.288 m about the base frame's
+    # origin from the floor to 0.359 m (one of 0.29 m about a point 3 cm back reached too far
+    # back and 1 cm too high).
+    "base_link": [("cylinder", 'radius="0.288" length="0.359"', "0 0 0.1795", "0 0 0")],
     "r_wheel_link": [("cylinder", 'radius="0.0613" length="0.0380"', "0 0 0", Y)],
     "l_wheel_link": [("cylinder", 'radius="0.0613" length="0.0380"', "0 0 0", Y)],
     "torso_fixed_link": [("box", 'size="0.22 0.32 0.50"', "-0.10 0 0.21", "0 0 0")],
     "torso_lift_link": [("box", 'size="0.26 0.32 0.58"', "-0.10 0 0.30", "0 0 0"),
                         ("sphere", 'radius="0.05"', "0.08 0 0.24", "0 0 0")],
-    "head_pan_link": [("box", 'size="0.24 0.24 0.22"', "0.06 0 0.10", "0 0 0")],
+    # The head: the pan link's mesh bounds as a cylinder (0.143 m, z -0.003..0.113; the box it
+    # replaces, down to z -0.01 and up to 0.21, met the raised shoulder where the meshes are
+    # 3 cm apart), then the published sphere model's camera row and side plates.
+    "head_pan_link": [("cylinder", 'radius="0.143" length="0.116"', "0 0 0.055", "0 0 0"),
+                      ("sphere", 'radius="0.05"', "0.145 0 0.058", "0 0 0"),
+                      ("sphere", 'radius="0.05"', "0.145 -0.0425 0.058", "0 0 0"),
+                      ("sphere", 'radius="0.05"', "0.145 0.0425 0.058", "0 0 0"),
+                      ("sphere", 'radius="0.05"', "0.145 0.085 0.058", "0 0 0"),
+                      ("sphere", 'radius="0.05"', "0.145 -0.085 0.058", "0 0 0"),
+                      ("sphere", 'radius="0.03"', "0.0625 -0.115 0.03", "0 0 0"),
+                      ("sphere", 'radius="0.03"', "0.088 -0.115 0.03", "0 0 0"),
+                      ("sphere", 'radius="0.03"', "0.1135 -0.115 0.03", "0 0 0"),
+                      ("sphere", 'radius="0.03"', "0.139 -0.115 0.03", "0 0 0"),
+                      ("sphere", 'radius="0.03"', "0.0625 -0.115 0.085", "0 0 0"),
+                      ("sphere", 'radius="0.03"', "0.088 -0.115 0.085", "0 0 0"),
+                      ("sphere", 'radius="0.03"', "0.1135 -0.115 0.085", "0 0 0"),
+                      ("sphere", 'radius="0.03"', "0.139 -0.115 0.085", "0 0 0"),
+                      ("sphere", 'radius="0.03"', "0.16 -0.115 0.075", "0 0 0"),
+                      ("sphere", 'radius="0.03"', "0.168 -0.115 0.0575", "0 0 0"),
+                      ("sphere", 'radius="0.03"', "0.16 -0.115 0.04", "0 0 0"),
+                      ("sphere", 'radius="0.03"', "0.0625 0.115 0.03", "0 0 0"),
+                      ("sphere", 'radius="0.03"', "0.088 0.115 0.03", "0 0 0"),
+                      ("sphere", 'radius="0.03"', "0.1135 0.115 0.03", "0 0 0"),
+                      ("sphere", 'radius="0.03"', "0.139 0.115 0.03", "0 0 0"),
+                      ("sphere", 'radius="0.03"', "0.0625 0.115 0.085", "0 0 0"),
+                      ("sphere", 'radius="0.03"', "0.088 0.115 0.085", "0 0 0"),
+                      ("sphere", 'radius="0.03"', "0.1135 0.115 0.085", "0 0 0"),
+                      ("sphere", 'radius="0.03"', "0.139 0.115 0.085", "0 0 0"),
+                      ("sphere", 'radius="0.03"', "0.16 0.115 0.075", "0 0 0"),
+                      ("sphere", 'radius="0.03"', "0.168 0.115 0.0575", "0 0 0"),
+                      ("sphere", 'radius="0.03"', "0.16 0.115 0.04", "0 0 0")],
     "shoulder_pan_link": [("capsule", 'radius="0.055" length="0.12"', "0.06 0 0", X),
                           ("sphere", 'radius="0.055"', "0 0 0.06", "0 0 0")],
-    "shoulder_lift_link": [("capsule", 'radius="0.06" length="0.16"', "0.08 0 0", X)],
-    "upperarm_roll_link": [("capsule", 'radius="0.055" length="0.133"', "0.0665 0 0", X)],
-    "elbow_flex_link": [("capsule", 'radius="0.055" length="0.14"', "0.07 0 0", X)],
-    "forearm_roll_link": [("capsule", 'radius="0.055" length="0.07"', "0.035 0 0", X)],
+    # The joint's housing (the mesh's bounds up to x 0.04), then the link to x 0.172.
+    "shoulder_lift_link": [("box", 'size="0.10 0.1225 0.12"', "-0.01 0.00925 0", "0 0 0"),
+                           ("capsule", 'radius="0.06" length="0.092"', "0.066 0 0", X)],
+    # The arm's tube is 0.052 m in radius (its meshes' bounds across the link).
+    "upperarm_roll_link": [("capsule", 'radius="0.052" length="0.133"', "0.0665 0 0", X)],
+    "elbow_flex_link": [("capsule", 'radius="0.052" length="0.14"', "0.07 0 0", X)],
+    "forearm_roll_link": [("capsule", 'radius="0.052" length="0.07"', "0.035 0 0", X)],
     "wrist_flex_link": [("capsule", 'radius="0.055" length="0.06"', "0.03 0 0", X)],
     "wrist_roll_link": [("sphere", 'radius="0.055"', "0 0 0", "0 0 0")],
     "gripper_link": [("box", 'size="0.13 0.13 0.10"', "-0.085 0 0", "0 0 0")],

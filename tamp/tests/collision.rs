@@ -239,7 +239,7 @@ fn folded_arm_self_collision_is_found_and_agreed() {
     let mut re = Rechecker::new(&robot, &scene, "arm_with_torso").unwrap();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
     let g = c.group().clone();
-    let (mut found, mut agree) = (0, 0);
+    let (mut found, mut lenient, mut stricter) = (0, 0, 0);
     // Contacts with links the arm group cannot move (checked as world shapes) and with
     // links it moves (checked as pairs).
     let fixed = [
@@ -253,7 +253,11 @@ fn folded_arm_self_collision_is_found_and_agreed() {
         let q: Vec<f64> = g.sample(&mut rng);
         let mine = c.contact(&q);
         let theirs = re.check(&q);
-        agree += usize::from(mine.is_some() == theirs.is_some());
+        match (&mine, &theirs) {
+            (None, Some(_)) => lenient += 1,
+            (Some(_), None) => stricter += 1,
+            _ => {}
+        }
         if let Some(k) = mine {
             assert!(
                 robot.model.link(&k.other).is_ok(),
@@ -275,9 +279,16 @@ fn folded_arm_self_collision_is_found_and_agreed() {
         with_fixed > 20 && with_moving > 20,
         "contacts with fixed links {with_fixed}, with moving ones {with_moving}"
     );
+    // The planner's checker never passes what the independent re-checker refuses; it may
+    // refuse what is apart by less than its clearance (0.1 mm), which a random sample
+    // seldom is.
     assert_eq!(
-        agree, 3000,
-        "the planner's checker and the independent re-checker agree"
+        lenient, 0,
+        "the checker passed configurations the re-checker refuses"
+    );
+    assert!(
+        stricter <= 3,
+        "{stricter} of 3000 refused by the checker alone: more than its clearance explains"
     );
     // The default pose, fingers touching the gripper body (adjacent, allowed), is valid.
     assert!(c.is_valid(&c.start()));
@@ -499,7 +510,11 @@ fn batched_segment_checks_agree_on_the_table_scene_with_a_held_object() {
         Shape::Box {
             half_extents: [0.12, 0.015, 0.015].into(),
         },
-        Pose::default(),
+        // On the floor behind the robot, clear of its base.
+        Pose {
+            xyz: [-1.0, 0.0, 0.015],
+            ..Pose::default()
+        },
     ));
     segments_agree_with_single_checks(&scene, "arm_with_torso", 0.6, 3);
     scene.held = Some(Held {
