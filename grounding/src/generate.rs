@@ -439,7 +439,7 @@ fn candidates(rng: &mut ChaCha8Rng, sc: &Sampled) -> (Vec<serde_json::Value>, us
                 }));
             }
             Seen::Band(k) => {
-                if sc.target == Target::Band(k, sc.target_point) {
+                if matches!(sc.target, Target::Band(j, _) if j == k) {
                     target = ci;
                 }
                 out.push(serde_json::json!({

@@ -42,9 +42,9 @@ fn main() {
                 *reasons.entry(format!("{} x {other}", k.body)).or_insert(0) += 1;
             }
             refused = true;
-            // A problem is refused when its start or any goal is; the first goal with a
-            // contact is enough unless each is listed.
-            if !each && which != "start" {
+            // A problem is refused when its start or any goal is: the first contact is
+            // enough unless each is listed.
+            if !each {
                 break;
             }
         }
