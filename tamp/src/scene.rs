@@ -624,6 +624,46 @@ pub fn bounding_radius(shape: &Shape) -> f64 {
     }
 }
 
+/// Whether turning a shape about its vertical axis leaves it as it was: a solid of
+/// revolution (a cylinder, sphere or capsule, or a mesh whose vertices, turned, stay on its
+/// surface within a millimetre and 2% of their radius, as a faceted disc's do). Its turns
+/// then differ only by a turn of its grasps, so a placement on a point needs one.
+pub fn turns_alike(shape: &Shape) -> bool {
+    match shape {
+        Shape::Box { .. } => false,
+        Shape::Cylinder { .. } | Shape::Sphere { .. } | Shape::Capsule { .. } => true,
+        Shape::Mesh {
+            vertices,
+            triangles,
+            ..
+        } => {
+            use parry3d::query::PointQuery;
+            let faces: Vec<parry3d::shape::Triangle> = triangles
+                .iter()
+                .filter_map(|t| {
+                    let [a, b, c] = t.map(|i| vertices.get(i as usize).map(|v| v.cast::<f32>()));
+                    Some(parry3d::shape::Triangle::new(a?, b?, c?))
+                })
+                .collect();
+            let distance = |p: &nalgebra::Point3<f32>| {
+                faces
+                    .iter()
+                    .map(|f| (f.project_local_point(p, false).point - p).norm())
+                    .fold(f32::INFINITY, f32::min)
+            };
+            // Turns no faceting repeats (a box's quarter turn would).
+            !faces.is_empty()
+                && [0.37_f64, 1.3, 2.9].iter().all(|&angle| {
+                    let turn = UnitQuaternion::from_axis_angle(&nalgebra::Vector3::z_axis(), angle);
+                    vertices.iter().all(|v| {
+                        let tolerance = 1e-3 + 0.02 * v.coords.xy().norm();
+                        f64::from(distance(&(turn * v).cast::<f32>())) <= tolerance
+                    })
+                })
+        }
+    }
+}
+
 /// The highest point of a shape above its origin (the top of a centred primitive).
 pub fn top_of(shape: &Shape) -> f64 {
     match shape {
@@ -649,5 +689,50 @@ pub fn half_height(shape: &Shape) -> f64 {
         Shape::Sphere { radius } => *radius,
         Shape::Capsule { radius, length } => length / 2.0 + radius,
         Shape::Mesh { vertices, .. } => vertices.iter().map(|v| v.z.abs()).fold(0.0, f64::max),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Point3, Vector3};
+
+    /// A prism over a regular `n`-gon of radius `r`, `h` tall, closed at both ends.
+    fn prism(n: usize, r: f64, h: f64) -> Shape {
+        let mut vertices = Vec::new();
+        for k in 0..n {
+            let a = std::f64::consts::TAU * k as f64 / n as f64;
+            vertices.push(Point3::new(r * a.cos(), r * a.sin(), 0.0));
+            vertices.push(Point3::new(r * a.cos(), r * a.sin(), h));
+        }
+        let (bottom, top) = (2 * n as u32, 2 * n as u32 + 1);
+        vertices.push(Point3::new(0.0, 0.0, 0.0));
+        vertices.push(Point3::new(0.0, 0.0, h));
+        let mut triangles = Vec::new();
+        for k in 0..n as u32 {
+            let j = (k + 1) % n as u32;
+            let (a, b, c, d) = (2 * k, 2 * k + 1, 2 * j, 2 * j + 1);
+            triangles.extend([[a, c, d], [a, d, b], [bottom, c, a], [top, b, d]]);
+        }
+        Shape::Mesh {
+            path: String::new(),
+            vertices,
+            triangles,
+        }
+    }
+
+    #[test]
+    fn a_faceted_disc_turns_alike_and_a_box_or_a_square_prism_does_not() {
+        assert!(turns_alike(&prism(24, 0.05, 0.065)), "a 24-gon disc");
+        assert!(turns_alike(&prism(16, 0.03, 0.125)), "a 16-gon handle");
+        assert!(!turns_alike(&prism(4, 0.05, 0.05)), "a square prism");
+        assert!(!turns_alike(&prism(6, 0.05, 0.05)), "a hexagonal prism");
+        assert!(turns_alike(&Shape::Cylinder {
+            radius: 0.04,
+            length: 0.1
+        }));
+        assert!(!turns_alike(&Shape::Box {
+            half_extents: Vector3::new(0.03, 0.03, 0.03)
+        }));
     }
 }

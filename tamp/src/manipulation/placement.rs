@@ -69,6 +69,11 @@ pub struct Placements {
     keep_turn: Option<f64>,
 }
 
+/// The turns of an object on a point region: sixteenths of a turn, as template grasps are
+/// turned about their axis. A held object's turn is its grasp's: the turns of a placement
+/// are the directions the hand may come from.
+pub const POINT_TURNS: usize = 16;
+
 impl Placements {
     /// The placements of `shape` on `surface` (lying on `support`), or `None` when the region
     /// cannot hold the shape at any yaw. The lattice starts at the region's corner nearest
@@ -198,20 +203,25 @@ impl Placements {
         })
     }
 
-    /// The next placement, in the world frame. After the first pass over the lattice, lattice
-    /// spots (in a new order each pass) alternate with uniform samples: a spot taken by a
-    /// neighbour in one plan may be free in the next.
-    pub fn next_pose(&mut self) -> Pose {
+    /// The next placement, in the world frame, or `None` when there is none left: on a point
+    /// region each of its turns once, nearest the kept one first. Elsewhere, after the first
+    /// pass over the lattice, lattice spots (in a new order each pass) alternate with uniform
+    /// samples: a spot taken by a neighbour in one plan may be free in the next.
+    pub fn next_pose(&mut self) -> Option<Pose> {
         let fits = self.lo[0] <= self.hi[0] && self.lo[1] <= self.hi[1];
         let first_pass = self.next < self.cells.len();
         let uniform = self.cells.is_empty() || (!first_pass && fits && self.calls % 2 == 1);
+        let k = self.calls;
         self.calls += 1;
-        let point = self.lo == self.hi;
-        let (x, y, yaw) = if let (true, false, Some(turn)) = (point, first_pass, self.keep_turn) {
-            // 0, +1, -1, +2, ... sixteenths of a turn from the kept one.
-            let k = (self.calls - 1) as f64;
-            let step = ((k + 1.0) / 2.0).floor() * if self.calls % 2 == 0 { 1.0 } else { -1.0 };
-            (self.lo[0], self.lo[1], turn + step * PI / 8.0)
+        let (x, y, yaw) = if self.lo == self.hi {
+            if k >= POINT_TURNS {
+                return None;
+            }
+            let turn = self
+                .keep_turn
+                .or(self.cells.first().map(|c| c.2))
+                .unwrap_or(0.0);
+            (self.lo[0], self.lo[1], turn + nearest_turn(k, POINT_TURNS))
         } else if uniform {
             (
                 self.rng.random_range(self.lo[0]..=self.hi[0]),
@@ -228,8 +238,14 @@ impl Placements {
         };
         let at = self.top * Point3::new(x, y, self.z);
         let yaw = yaw + self.top.rotation.euler_angles().2;
-        yawed(at.coords, yaw)
+        Some(yawed(at.coords, yaw))
     }
+}
+
+/// The `k`-th of `n` turns (rad) nearest none first: 0, +1, -1, +2, ... `n`-ths of a turn.
+pub fn nearest_turn(k: usize, n: usize) -> f64 {
+    let step = k.div_ceil(2) as f64 * if k % 2 == 1 { 1.0 } else { -1.0 };
+    step * 2.0 * PI / n as f64
 }
 
 /// The radius of the shape's footprint about its vertical axis (any yaw fits within it).
@@ -297,7 +313,7 @@ mod tests {
         let (s, ob) = plate(0.135);
         let mut p = Placements::new(&block, &s, &ob, &Point3::origin(), 3).unwrap();
         let spots: Vec<Vector3<f64>> = (0..6)
-            .map(|_| p.next_pose().isometry().translation.vector)
+            .map(|_| p.next_pose().unwrap().isometry().translation.vector)
             .collect();
         for (i, a) in spots.iter().enumerate() {
             assert!(
@@ -327,5 +343,42 @@ mod tests {
         };
         let (s, ob) = plate(0.02);
         assert!(Placements::new(&block, &s, &ob, &Point3::origin(), 0).is_none());
+    }
+
+    #[test]
+    fn a_point_region_offers_each_sixteenth_of_a_turn_once_nearest_the_kept_one_first() {
+        let block = Shape::Box {
+            half_extents: Vector3::new(0.02, 0.02, 0.02),
+        };
+        let (mut s, ob) = plate(0.1);
+        (s.min, s.max, s.holds) = ([0.05, -0.02], [0.05, -0.02], Holds::Origin);
+        let mut p = Placements::new(&block, &s, &ob, &Point3::origin(), 7)
+            .unwrap()
+            .turned(0.3);
+        let poses: Vec<Pose> = std::iter::from_fn(|| p.next_pose()).collect();
+        assert_eq!(poses.len(), POINT_TURNS, "then none: the stream is done");
+        let yaws: Vec<f64> = poses
+            .iter()
+            .map(|q| {
+                let iso = q.isometry();
+                let at = iso.translation.vector;
+                assert!(
+                    (at.x - 0.75).abs() < 1e-9 && (at.y - 0.18).abs() < 1e-9,
+                    "{at:?}"
+                );
+                iso.rotation.euler_angles().2
+            })
+            .collect();
+        assert!((yaws[0] - 0.3).abs() < 1e-9);
+        let sixteenth = 2.0 * PI / POINT_TURNS as f64;
+        assert!((yaws[1] - (0.3 + sixteenth)).abs() < 1e-9);
+        assert!((yaws[2] - (0.3 - sixteenth)).abs() < 1e-9);
+        // Every turn once: no two alike modulo a full turn.
+        for (i, a) in yaws.iter().enumerate() {
+            for b in &yaws[i + 1..] {
+                let d = (a - b).rem_euclid(2.0 * PI);
+                assert!(d > 1e-6 && d < 2.0 * PI - 1e-6, "{a} {b}");
+            }
+        }
     }
 }

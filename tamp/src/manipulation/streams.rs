@@ -204,7 +204,9 @@ fn sample_place(w: &World, c: &Call<'_, Value>) -> Instantiated<Value> {
     Ok(Box::new(FnGenerator(move || match &mut placements {
         Some(p) => {
             for _ in 0..PLACEMENT_TRIES {
-                let pose = p.next_pose();
+                let Some(pose) = p.next_pose() else {
+                    return Batch::done(); // a point region's turns, each given once
+                };
                 if free(&pose) {
                     return Batch::one(vec![Value::Pose { pose }]);
                 }
@@ -234,13 +236,29 @@ fn sample_stack(w: &World, c: &Call<'_, Value>) -> Instantiated<Value> {
         })?;
     let p = i.pose(2)?;
     let at = below.stack_point(&p).coords + Vector3::new(0.0, 0.0, base_of(shape) + CLEARANCE);
-    let yaw0 = p.rotation.euler_angles().2;
+    // Turned as the one below, or as it stands itself when its grasps are templates (fixed
+    // in its frame); quarter turns from there, or sixteenths for a solid of revolution,
+    // which stands at any.
+    let name = i.symbol(0)?;
+    let yaw0 = match w
+        .scene
+        .objects
+        .iter()
+        .find(|m| m.name.eq_ignore_ascii_case(&name) && !m.grasps.is_empty())
+    {
+        Some(m) => m.pose.isometry().rotation.euler_angles().2,
+        None => p.rotation.euler_angles().2,
+    };
+    let turns = if w.alike.contains(&name) {
+        super::placement::POINT_TURNS
+    } else {
+        4
+    };
     Ok(listed(
-        (0..4)
+        (0..turns)
             .map(|k| {
-                let yaw = yaw0 + k as f64 * std::f64::consts::FRAC_PI_2;
                 vec![Value::Pose {
-                    pose: yawed(at, yaw),
+                    pose: yawed(at, yaw0 + super::placement::nearest_turn(k, turns)),
                 }]
             })
             .collect(),
@@ -326,6 +344,7 @@ fn inverse_kinematics(
     let seed = c.seed;
     let tool = p * g.isometry().inverse();
     let beyond = reach.is_some_and(|(r, base)| r.excess(&base, &tool) > 0.0);
+    let alike = w.alike.contains(&o);
     Ok(Box::new(FnGenerator(move || {
         calls += 1;
         if calls > 4 || beyond {
@@ -334,14 +353,29 @@ fn inverse_kinematics(
         // IK knows nothing of collisions: a call tries a few restarts until the approach
         // clears the static world, so one unlucky solution does not fail the instance. A
         // call offers every way out.
+        let find = |lifted: bool| {
+            (0..IK_RESTARTS).find_map(|r| {
+                let s = seed
+                    .wrapping_add(calls.wrapping_mul(0x9e37_79b9))
+                    .wrapping_add(r.wrapping_mul(0x85eb_ca6b));
+                w.approach(None, &o, &tool, &g, s, lifted)
+            })
+        };
         let outputs: Vec<Vec<Value>> = super::grasps::ways_in(&tool)
             .filter_map(|lifted| {
-                (0..IK_RESTARTS).find_map(|r| {
-                    let s = seed
-                        .wrapping_add(calls.wrapping_mul(0x9e37_79b9))
-                        .wrapping_add(r.wrapping_mul(0x85eb_ca6b));
-                    w.approach(None, &o, &tool, &g, s, lifted)
-                })
+                if !alike {
+                    return find(lifted);
+                }
+                let key = super::world::approach_key(&o, &tool, lifted, calls);
+                if let Some(found) = w.approaches.lock().expect("approach cache").get(&key) {
+                    return found.clone();
+                }
+                let found = find(lifted);
+                w.approaches
+                    .lock()
+                    .expect("approach cache")
+                    .insert(key, found.clone());
+                found
             })
             .map(|path| {
                 vec![

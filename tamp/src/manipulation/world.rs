@@ -51,9 +51,43 @@ pub(crate) struct World {
     /// The robot's start base pose `[x, y, yaw]`.
     pub start_base: [f64; 3],
     pub shapes: BTreeMap<String, Shape>,
+    /// The objects that are solids of revolution ([`crate::scene::turns_alike`]).
+    pub alike: std::collections::BTreeSet<String>,
     /// The robot among static obstacles only (movables are tested separately): the arm
     /// group at the scene's base (tabletop), or the whole body (mobile).
     pub bare: Mutex<Checker>,
+    /// Approaches already found for a solid of revolution, by object, tool pose, way in and
+    /// call: its placements and grasps at turns that add up to the same hand pose are the
+    /// same approach, made once.
+    pub approaches: Mutex<BTreeMap<ApproachKey, Option<Vec<Vec<f64>>>>>,
+}
+
+/// An approach of [`World::approaches`]: the object, the tool pose (0.1 mm and 1e-5 of
+/// its quaternion), whether lifted, and the call.
+pub(crate) type ApproachKey = (String, [i64; 7], bool, u64);
+
+/// The key of an approach to `tool` for `o`.
+pub(crate) fn approach_key(o: &str, tool: &Isometry3<f64>, lifted: bool, call: u64) -> ApproachKey {
+    let t = tool.translation.vector;
+    let mut q = *tool.rotation.quaternion();
+    if q.w < 0.0 {
+        q = -q;
+    }
+    let r = |x: f64, unit: f64| (x / unit).round() as i64;
+    (
+        o.to_string(),
+        [
+            r(t.x, 1e-4),
+            r(t.y, 1e-4),
+            r(t.z, 1e-4),
+            r(q.i, 1e-5),
+            r(q.j, 1e-5),
+            r(q.k, 1e-5),
+            r(q.w, 1e-5),
+        ],
+        lifted,
+        call,
+    )
 }
 
 /// `[x, y, yaw]` of a pose.
@@ -119,8 +153,15 @@ impl World {
                 .iter()
                 .map(|o| (o.name.to_lowercase(), o.shape.clone()))
                 .collect(),
+            alike: scene
+                .objects
+                .iter()
+                .filter(|o| crate::scene::turns_alike(&o.shape))
+                .map(|o| o.name.to_lowercase())
+                .collect(),
             scene: scene.clone(),
             bare: Mutex::new(bare),
+            approaches: Mutex::new(BTreeMap::new()),
             robot,
             spec,
         })
