@@ -54,6 +54,9 @@ pub struct Batch<V> {
     pub outputs: Vec<Vec<V>>,
     /// True when the instance will never produce anything more.
     pub exhausted: bool,
+    /// With `exhausted`: the instance stopped at a budget (calls, candidates), not because
+    /// nothing more exists, so a plan that needed more from it is not ruled out.
+    pub spent: bool,
 }
 
 impl<V> Batch<V> {
@@ -62,6 +65,7 @@ impl<V> Batch<V> {
         Batch {
             outputs: vec![values],
             exhausted: false,
+            spent: false,
         }
     }
 
@@ -70,6 +74,7 @@ impl<V> Batch<V> {
         Batch {
             outputs: vec![values],
             exhausted: true,
+            spent: false,
         }
     }
 
@@ -78,6 +83,7 @@ impl<V> Batch<V> {
         Batch {
             outputs: Vec::new(),
             exhausted: false,
+            spent: false,
         }
     }
 
@@ -86,6 +92,17 @@ impl<V> Batch<V> {
         Batch {
             outputs: Vec::new(),
             exhausted: true,
+            spent: false,
+        }
+    }
+
+    /// Nothing more: the instance has used its budget (calls, candidates). Unlike
+    /// [`done`](Self::done), not a proof that nothing more exists.
+    pub fn spent() -> Self {
+        Batch {
+            outputs: Vec::new(),
+            exhausted: true,
+            spent: true,
         }
     }
 }

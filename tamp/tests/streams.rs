@@ -45,3 +45,51 @@ fn missing_and_mismatched_implementations_are_reported_with_their_line() {
     );
     assert!(errors[1].message.contains("has no implementation"));
 }
+
+/// A task whose goal needs one value of `make`, with `make` implemented by `next`.
+fn verdict_of(next: fn() -> Batch<f64>) -> String {
+    use migu_tamp::solver::{Solved, SolverConfig, TampProblem, solve};
+    let domain = migu_pddl::parse_domain(
+        "d.pddl",
+        "(define (domain d) (:requirements :strips)
+           (:predicates (Thing ?o) (Val ?o ?x) (Done))
+           (:action finish :parameters (?o ?x) :precondition (Val ?o ?x) :effect (Done)))",
+    )
+    .unwrap();
+    let problem = migu_pddl::parse_problem(
+        "p.pddl",
+        "(define (problem p) (:domain d) (:objects a) (:init (Thing a)) (:goal (Done)))",
+    )
+    .unwrap();
+    let streams = migu_pddl::parse_stream_file(
+        "s.pddl",
+        "(define (stream s)
+           (:stream make :inputs (?o) :domain (Thing ?o) :outputs (?x) :certified (Val ?o ?x)))",
+    )
+    .unwrap();
+    let task = TampProblem {
+        domain,
+        streams,
+        problem,
+        values: Default::default(),
+    };
+    let mut r: Registry<f64> = Registry::new();
+    r.stream("make", 1, 1, move |_| Ok(Box::new(FnGenerator(next))));
+    let config = SolverConfig {
+        time_limit: std::time::Duration::from_secs(20),
+        ..Default::default()
+    };
+    match solve(&task, &r, &config).unwrap() {
+        Solved::NoPlan(f) => f.reason,
+        Solved::Plan(p) => panic!("no value is ever made, yet a plan: {:?}", p.steps),
+    }
+}
+
+#[test]
+fn a_stream_out_of_budget_is_not_a_proof_that_no_plan_exists_and_one_that_is_done_is() {
+    let done = verdict_of(Batch::done);
+    assert!(done.contains("no symbolic plan exists"), "{done}");
+    let spent = verdict_of(Batch::spent);
+    assert!(spent.contains("not a proof that none exists"), "{spent}");
+    assert!(!spent.contains("no symbolic plan exists"), "{spent}");
+}

@@ -347,8 +347,11 @@ fn inverse_kinematics(
     let alike = w.alike.contains(&o);
     Ok(Box::new(FnGenerator(move || {
         calls += 1;
-        if calls > 4 || beyond {
+        if beyond {
             return Batch::done();
+        }
+        if calls > 4 {
+            return Batch::spent();
         }
         // IK knows nothing of collisions: a call tries a few restarts until the approach
         // clears the static world, so one unlucky solution does not fail the instance. A
@@ -398,6 +401,7 @@ fn inverse_kinematics(
         Batch {
             outputs,
             exhausted: false,
+            spent: false,
         }
     })))
 }
@@ -425,7 +429,7 @@ fn base_pose_for_grasp(
             ranked.into_iter()
         });
         let Some(cand) = list.next() else {
-            return Batch::done();
+            return Batch::done(); // every ranked candidate tried: none at the map's resolution
         };
         // The path serves both ways: the empty hand goes past the object where it stands,
         // the hand holding it comes back. Planned among either and checked among the other:
@@ -517,7 +521,7 @@ fn motion(
     Ok(Box::new(FnGenerator(move || -> Batch<Value> {
         calls += 1;
         if calls > 2 {
-            return Batch::done();
+            return Batch::spent();
         }
         let group = if of_base {
             BASE_GROUP

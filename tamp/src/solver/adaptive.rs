@@ -129,6 +129,14 @@ pub fn run<V: Clone + 'static>(s: &mut Session<'_, V>) -> Result<TampSolution<V>
                              (max_optimistic reached; not a proof that none exists)",
                         ));
                     }
+                    let spent = s.instances.iter().filter(|i| i.spent).count();
+                    if spent > 0 {
+                        return Err(s.failure(&format!(
+                            "no symbolic plan with the values the streams gave before {spent} \
+                             stream instances used their budgets (IK calls, motion attempts): \
+                             not a proof that none exists"
+                        )));
+                    }
                     return Err(s.failure(
                         "no symbolic plan exists, even with optimistic values for every stream",
                     ));

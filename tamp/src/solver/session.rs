@@ -55,6 +55,8 @@ pub struct Instance<V> {
     pub fluents: Vec<Fact>,
     generator: Option<Box<dyn Generator<V>>>,
     pub exhausted: bool,
+    /// Exhausted at a budget, not by a proof ([`crate::stream::Batch::spent`]).
+    pub spent: bool,
     /// Disabled for optimistic use until the next reset.
     pub disabled: bool,
     pub failures: u32,

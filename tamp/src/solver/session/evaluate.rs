@@ -104,6 +104,7 @@ impl<V: Clone + 'static> Session<'_, V> {
             fluents: key.2.clone(),
             generator: None,
             exhausted: false,
+            spent: false,
             disabled: false,
             failures: 0,
             calls: 0,
@@ -234,6 +235,7 @@ impl<V: Clone + 'static> Session<'_, V> {
         }
         let inst = &mut self.instances[i];
         inst.exhausted = batch.exhausted;
+        inst.spent = batch.exhausted && batch.spent;
         if new.is_empty() && outputs_len > 0 || (outputs_len == 0 && new.is_empty()) {
             inst.failures += 1;
         }
