@@ -626,8 +626,9 @@ pub fn bounding_radius(shape: &Shape) -> f64 {
 
 /// Whether turning a shape about its vertical axis leaves it as it was: a solid of
 /// revolution (a cylinder, sphere or capsule, or a mesh whose vertices, turned, stay on its
-/// surface within a millimetre and 2% of their radius, as a faceted disc's do). Its turns
-/// then differ only by a turn of its grasps, so a placement on a point needs one.
+/// surface within a millimetre and 2% of their radius, as a faceted disc's do). It stands
+/// stacked at any turn, and its turns and grasps that add up to one hand pose are one
+/// approach.
 pub fn turns_alike(shape: &Shape) -> bool {
     match shape {
         Shape::Box { .. } => false,
