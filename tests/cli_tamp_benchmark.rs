@@ -236,3 +236,59 @@ fn two_objects_put_in_one_place_are_separated_with_a_warning() {
     );
     assert_eq!(out.status.code(), Some(0), "{stderr}");
 }
+
+#[test]
+fn a_benchmark_problem_is_found_from_a_relative_path_in_its_own_folder_or_its_xmls() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("domains/tmp_benchmark/stack");
+    for (dir, xml) in [
+        (root.clone(), "stack_xml/stack2.xml"),
+        (root.join("stack_xml"), "stack2.xml"),
+    ] {
+        let out = Command::new(env!("CARGO_BIN_EXE_migu"))
+            .args(["plan", xml, "--json", "--time-limit", "120"])
+            .current_dir(&dir)
+            .stdin(std::process::Stdio::null())
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "from {}: {stderr}",
+            dir.display()
+        );
+        let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(v["benchmark"]["valid"], true, "{v}");
+    }
+}
+
+#[test]
+fn the_base_can_be_placed_for_fetch_and_a_bad_pose_is_refused() {
+    let out = migu(&[
+        "plan",
+        STACK,
+        "--json",
+        "--base",
+        "-0.05,0.02,10",
+        "--time-limit",
+        "120",
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let placement = v["benchmark"]["placement"].as_str().unwrap();
+    assert!(
+        placement.contains("x -0.050, y 0.020, heading 10.0° (as given)"),
+        "{placement}"
+    );
+    assert_eq!(v["benchmark"]["valid"], true, "{v}");
+    for bad in ["1,2", "1,2,x", "1,2,inf"] {
+        let out = migu(&["plan", STACK, "--base", bad]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{bad}: {stderr}");
+        assert!(stderr.contains("expected X,Y,HEADING"), "{stderr}");
+    }
+    let out = migu(&["plan", "--base", "1,2,3"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--base"));
+}

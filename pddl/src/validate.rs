@@ -43,7 +43,8 @@ pub struct Valid {
     pub cost: f64,
 }
 
-type Fact = (String, Vec<String>);
+/// A ground fact: its predicate and arguments.
+pub type Fact = (String, Vec<String>);
 
 /// A state's facts, with the facts of each predicate listed for the joins of quantifiers and
 /// derived rules (a scan of the whole state per binding is quadratic on large tasks).
@@ -98,6 +99,32 @@ pub fn validate(
     problem: &Problem,
     plan: &[PlanStep],
 ) -> Result<std::result::Result<Valid, Invalid>> {
+    simulate(domain, problem, plan, |_| {})
+}
+
+/// The states a valid plan passes through: the initial state, then the state after each
+/// step (base facts, sorted; derived facts left out). `Ok(Err)` when the plan is invalid.
+pub fn states(
+    domain: &Domain,
+    problem: &Problem,
+    plan: &[PlanStep],
+) -> Result<std::result::Result<Vec<Vec<Fact>>, Invalid>> {
+    let mut out = Vec::new();
+    let valid = simulate(domain, problem, plan, |state| {
+        let mut facts: Vec<Fact> = state.facts.iter().cloned().collect();
+        facts.sort();
+        out.push(facts);
+    })?;
+    Ok(valid.map(|_| out))
+}
+
+/// Runs a plan from the problem's start, showing `visit` every state it passes through.
+fn simulate(
+    domain: &Domain,
+    problem: &Problem,
+    plan: &[PlanStep],
+    mut visit: impl FnMut(&State),
+) -> Result<std::result::Result<Valid, Invalid>> {
     check_domain(domain)?;
     check_problem(domain, problem)?;
     let model = Model::new(domain, problem);
@@ -108,6 +135,7 @@ pub fn validate(
         }
     }
     let mut total_cost = 0.0;
+    visit(&state);
     for (i, step) in plan.iter().enumerate() {
         let fail = |reason: String| {
             Ok(Err(Invalid {
@@ -158,6 +186,7 @@ pub fn validate(
         for a in adds {
             state.insert(a);
         }
+        visit(&state);
     }
     let full = model.with_derived(&state);
     if let Some(why) = model.explain(&problem.goal, &FxHashMap::default(), &full) {

@@ -51,6 +51,10 @@ pub struct BenchmarkArgs {
     /// Also write the scene the benchmark problem becomes (JSON), to inspect or edit.
     #[arg(long, value_name = "PATH")]
     write_scene: Option<PathBuf>,
+    /// Fetch's base instead of the benchmark's base pose (the PR2's): x and y in metres,
+    /// heading in degrees (`--base 1.3,0,180` faces the Hanoi table from its far side).
+    #[arg(long, value_name = "X,Y,HEADING", value_parser = base_pose, allow_hyphen_values = true)]
+    base: Option<[f64; 3]>,
 }
 
 impl BenchmarkArgs {
@@ -61,6 +65,7 @@ impl BenchmarkArgs {
             ("--problem", self.problem.is_some()),
             ("--name", !self.names.is_empty()),
             ("--write-scene", self.write_scene.is_some()),
+            ("--base", self.base.is_some()),
         ];
         match given.iter().find(|(_, set)| *set) {
             Some((flag, _)) => Err(CliError::invalid(
@@ -69,6 +74,20 @@ impl BenchmarkArgs {
             )),
             None => Ok(()),
         }
+    }
+}
+
+fn base_pose(s: &str) -> Result<[f64; 3], String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    let numbers: Option<Vec<f64>> = parts
+        .iter()
+        .map(|p| p.parse::<f64>().ok().filter(|v| v.is_finite()))
+        .collect();
+    match numbers.as_deref() {
+        Some(&[x, y, heading]) => Ok([x, y, heading.to_radians()]),
+        _ => Err(format!(
+            "expected X,Y,HEADING (metres, metres, degrees; finite), such as 1.3,0,180, found `{s}`"
+        )),
     }
 }
 
@@ -95,8 +114,11 @@ pub fn load_benchmark(
 ) -> Result<BenchmarkProblem, CliError> {
     let files = BenchmarkFiles::discover(path, args.domain.as_deref(), args.problem.as_deref())
         .map_err(migu_tamp::TampError::from)?;
-    let names = args.names.iter().cloned().collect();
-    let b = migu_tamp::benchmark::load(&files, &names).map_err(migu_tamp::TampError::from)?;
+    let options = migu_tamp::benchmark::LoadOptions {
+        names: args.names.iter().cloned().collect(),
+        base: args.base,
+    };
+    let b = migu_tamp::benchmark::load(&files, &options).map_err(migu_tamp::TampError::from)?;
     if let Some(out) = &args.write_scene {
         let text = serde_json::to_string_pretty(&b.scene)?;
         super::output::write_atomic(out, text.as_bytes())?;

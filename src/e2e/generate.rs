@@ -310,6 +310,7 @@ pub fn tabletop_task(
         points: Default::default(),
         cameras: Default::default(),
         goal: Vec::new(),
+        stages: Vec::new(),
         feasible: true,
     };
     // The true goal must be reachable by some placement: room for the moved object on a

@@ -17,9 +17,11 @@
 //!   preconditions on the two (Hanoi's `smaller`) true in the problem's `:init`, and `y`
 //!   takes objects (a surface, or an object with a stacking point);
 //! - the robot is Fetch, its base on the floor (the lowest point of the fixed geometry)
-//!   under the benchmark's base pose, with the base pose's heading; the mobile domain when
-//!   the base may move, something the plan must reach lies beyond the arm's reach, or the
-//!   arm has no solution for any grasp of an object where it stands.
+//!   under the benchmark's base pose (or [`LoadOptions::base`]), with its heading; the
+//!   mobile domain when the base may move, something the plan must reach lies beyond the
+//!   arm's reach, or the arm has no solution for any grasp of an object where it stands;
+//! - the hand-empty states of a classical plan of the benchmark's PDDL from the geometric
+//!   start are the scene's stages, planned one after the other.
 
 mod build;
 mod meshes;
@@ -163,8 +165,23 @@ impl BenchmarkFiles {
                 message: "no such file".into(),
             });
         }
-        let here = xml.parent().unwrap_or(Path::new(".")).to_path_buf();
-        let up = here.parent().map(Path::to_path_buf);
+        // A relative path's parent can be empty: that folder is the current one.
+        let folder = |p: Option<&Path>| {
+            p.map(|p| {
+                if p.as_os_str().is_empty() {
+                    Path::new(".")
+                } else {
+                    p
+                }
+            })
+            .map(Path::to_path_buf)
+        };
+        let here = folder(xml.parent()).unwrap_or_else(|| PathBuf::from("."));
+        let up = if here == Path::new(".") {
+            Some(PathBuf::from(".."))
+        } else {
+            folder(here.parent())
+        };
         let dirs: Vec<PathBuf> = std::iter::once(here.clone()).chain(up.clone()).collect();
         let files: Vec<(PathBuf, bool)> = dirs.iter().flat_map(|d| pddl_files(d)).collect();
         let tag = instance_tag(&xml.file_stem().unwrap_or_default().to_string_lossy());
@@ -251,11 +268,22 @@ fn read(path: &Path) -> Result<String, BenchmarkError> {
     })
 }
 
+/// How a benchmark problem is read beyond its files.
+#[derive(Debug, Clone, Default)]
+pub struct LoadOptions {
+    /// PDDL objects' scene objects where the names do not match by themselves.
+    pub names: BTreeMap<String, String>,
+    /// Fetch's base `[x, y, heading (rad)]` instead of the benchmark's base pose: the
+    /// published poses are the PR2's, whose two arms reach farther to the side than Fetch's
+    /// one.
+    pub base: Option<[f64; 3]>,
+}
+
 /// Reads a benchmark problem; `names` gives PDDL-to-XML object names the matching of
 /// [`names`] would not find.
 pub fn load(
     files: &BenchmarkFiles,
-    names: &BTreeMap<String, String>,
+    options: &LoadOptions,
 ) -> Result<BenchmarkProblem, BenchmarkError> {
     let xml_file = files.xml.display().to_string();
     let xml = xml::parse(&xml_file, &read(&files.xml)?)?;
@@ -268,5 +296,5 @@ pub fn load(
     warnings.extend(migu_pddl::check::repair_problem(&domain, &mut problem));
     migu_pddl::check::check_domain(&domain)?;
     migu_pddl::check::check_problem(&domain, &problem)?;
-    build::build(files, xml, domain, problem, names, warnings)
+    build::build(files, xml, domain, problem, options, warnings)
 }

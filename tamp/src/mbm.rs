@@ -186,6 +186,7 @@ pub fn parse(file_name: &str, text: &str) -> Result<MbmFile> {
                 points: Default::default(),
                 cameras: Default::default(),
                 goal: Vec::new(),
+                stages: Vec::new(),
                 feasible: true,
             };
             scene

@@ -14,6 +14,7 @@ mod incremental;
 mod logic;
 mod optimistic;
 mod session;
+mod staged;
 
 pub use facts::{Obj, Objects, Origin};
 pub use logic::PredKind;
@@ -96,6 +97,9 @@ pub struct TampProblem<V> {
     pub problem: Problem,
     /// Continuous values of problem objects, by object name (lower case).
     pub values: BTreeMap<String, V>,
+    /// Subgoals to pass through in order before the problem's goal (solved one after the
+    /// other by the adaptive algorithm; empty: the goal directly).
+    pub stages: Vec<migu_pddl::ast::Condition>,
 }
 
 /// Counters of one solve.
@@ -209,7 +213,18 @@ pub fn solve<V: Clone + 'static>(
     registry: &Registry<V>,
     config: &SolverConfig,
 ) -> Result<Solved<V>, SolverError> {
-    let mut session = session::Session::new(task, registry, config)?;
+    let started = std::time::Instant::now();
+    let mut direct = *config;
+    if config.algorithm == SolverAlgorithm::Adaptive && !task.stages.is_empty() {
+        match staged::run(task, registry, config)? {
+            Ok(plan) => return Ok(Solved::Plan(plan)),
+            Err(failure) => {
+                trace(|| format!("{}; solving the task directly", failure.reason));
+                direct.time_limit = config.time_limit.saturating_sub(started.elapsed());
+            }
+        }
+    }
+    let mut session = session::Session::new(task, registry, &direct)?;
     let outcome = match config.algorithm {
         SolverAlgorithm::Adaptive => adaptive::run(&mut session),
         SolverAlgorithm::Incremental => incremental::run(&mut session),

@@ -221,6 +221,7 @@ impl World2d {
             streams,
             problem,
             values,
+            stages: Vec::new(),
         })
     }
 

@@ -26,6 +26,7 @@ fn empty_scene() -> Scene {
         points: Default::default(),
         cameras: Default::default(),
         goal: vec![],
+        stages: Vec::new(),
         feasible: true,
     }
 }

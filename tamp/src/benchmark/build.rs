@@ -191,9 +191,10 @@ pub(super) fn build(
     xml: XmlProblem,
     domain: Domain,
     problem: Problem,
-    given: &BTreeMap<String, String>,
+    options: &super::LoadOptions,
     mut warnings: Vec<String>,
 ) -> Result<BenchmarkProblem, BenchmarkError> {
+    let given = &options.names;
     let pddl_names: Vec<String> = domain
         .constants
         .iter()
@@ -318,6 +319,7 @@ pub(super) fn build(
         points: BTreeMap::new(),
         cameras: BTreeMap::new(),
         goal: Vec::new(),
+        stages: Vec::new(),
         feasible: true,
     };
     for o in &xml.objects {
@@ -429,6 +431,7 @@ pub(super) fn build(
     let placement = place_robot(
         &mut scene,
         &xml,
+        options.base,
         &files.xml.display().to_string(),
         &mut warnings,
     )?;
@@ -472,6 +475,9 @@ pub(super) fn build(
             show(f)
         ));
     }
+    // A long task is solved through the states of a classical plan of it.
+    let statics = symbolic::static_facts(&domain, &problem);
+    scene.stages = symbolic::plan_stages(&domain, &problem, &statics, &init, &vocabulary);
     Ok(BenchmarkProblem {
         name: files
             .xml
@@ -551,8 +557,8 @@ fn separate(scene: &mut Scene, file: &str, warnings: &mut Vec<String>) {
     }
 }
 
-/// Puts Fetch where the benchmark puts its robot: the base pose's x, y and heading, on the
-/// floor (the lowest point of the fixed geometry: the published base heights disagree with
+/// Puts Fetch where the benchmark puts its robot (the base pose's x, y and heading) or where
+/// `chosen` says, on the floor (the lowest point of the fixed geometry: the published base heights disagree with
 /// the tables' feet in several files); the mobile domain when the base may move, a
 /// support or object lies beyond the arm's reach from there, or no grasp of an object
 /// where it stands has an arm solution clear of the fixed world. Returns the sentence
@@ -560,6 +566,7 @@ fn separate(scene: &mut Scene, file: &str, warnings: &mut Vec<String>) {
 fn place_robot(
     scene: &mut Scene,
     xml: &XmlProblem,
+    chosen: Option<[f64; 3]>,
     file: &str,
     warnings: &mut Vec<String>,
 ) -> Result<String, BenchmarkError> {
@@ -578,8 +585,17 @@ fn place_robot(
     } else {
         basepose.translation.z
     };
-    let yaw = basepose.rotation.euler_angles().2;
-    let (x, y) = (basepose.translation.x, basepose.translation.y);
+    let ([x, y, yaw], whose) = match chosen {
+        Some(b) => (b, "as given"),
+        None => (
+            [
+                basepose.translation.x,
+                basepose.translation.y,
+                basepose.rotation.euler_angles().2,
+            ],
+            "the benchmark's base pose",
+        ),
+    };
     scene.robot.base = Pose::from_isometry(&Isometry3::from_parts(
         Translation3::new(x, y, floor),
         nalgebra::UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw),
@@ -631,7 +647,7 @@ fn place_robot(
             .map(|o| format!("no grasp of `{o}` where it stands has an arm solution"))
     });
     let sentence_base = format!(
-        "Fetch's base at x {x:.3}, y {y:.3}, heading {:.1}° (the benchmark's base pose) on the floor at z {floor:.3} (the lowest point of the fixed geometry; the file gives {:.3})",
+        "Fetch's base at x {x:.3}, y {y:.3}, heading {:.1}° ({whose}) on the floor at z {floor:.3} (the lowest point of the fixed geometry; the file gives {:.3})",
         yaw.to_degrees(),
         basepose.translation.z
     );

@@ -437,3 +437,49 @@ pub(super) fn bridge(
     };
     migu_pddl::solve(domain, &p, &config).ok()?.plan
 }
+
+/// The stages of a classical plan of the benchmark's task from the geometric start `init`:
+/// the resting facts of each state it passes through with the hand empty, as the domain's
+/// `(on x y)`, up to the last (the goal stands for it). Empty when the planner finds no plan
+/// within its limit.
+pub(super) fn plan_stages(
+    domain: &Domain,
+    problem: &Problem,
+    statics: &BTreeSet<Fact>,
+    init: &BTreeSet<Fact>,
+    vocabulary: &RestingVocabulary,
+) -> Vec<Vec<String>> {
+    let p = problem_from(problem, statics, init, None);
+    let config = migu_pddl::SearchConfig {
+        time_limit: Some(std::time::Duration::from_secs(10)),
+        ..Default::default()
+    };
+    let Some(plan) = migu_pddl::solve(domain, &p, &config)
+        .ok()
+        .and_then(|r| r.plan)
+    else {
+        return Vec::new();
+    };
+    let Ok(Ok(states)) = migu_pddl::validate::states(domain, &p, &plan) else {
+        return Vec::new();
+    };
+    let mut out: Vec<Vec<String>> = Vec::new();
+    for state in states.iter().skip(1) {
+        if state
+            .iter()
+            .any(|f| vocabulary.holding.as_ref() == Some(&f.0))
+        {
+            continue;
+        }
+        let resting: Vec<String> = state
+            .iter()
+            .filter(|f| vocabulary.resting.contains(&f.0) && f.1.len() == 2)
+            .map(|f| format!("(on {} {})", f.1[0], f.1[1]))
+            .collect();
+        if out.last() != Some(&resting) {
+            out.push(resting);
+        }
+    }
+    out.pop();
+    out
+}

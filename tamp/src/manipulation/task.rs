@@ -187,10 +187,28 @@ pub fn task(scene: &Scene, spec: DomainSpec, start: &[f64]) -> Result<TampProble
             spec.name
         ))
     })?;
+    let stages = scene
+        .stages
+        .iter()
+        .enumerate()
+        .map(|(k, literals)| {
+            let text = format!("{head}{}\n)))\n", literals.join(" "));
+            let stage = migu_pddl::parse_problem("stage", &text)
+                .and_then(|p| migu_pddl::check::check_problem(&domain, &p).map(|()| p.goal))
+                .map_err(|e| {
+                    TampError::Query(format!(
+                        "stages[{k}]: not a goal of the {} domain: {e}",
+                        spec.name
+                    ))
+                })?;
+            Ok(stage)
+        })
+        .collect::<Result<Vec<_>>>()?;
     Ok(TampProblem {
         domain,
         streams,
         problem,
         values,
+        stages,
     })
 }

@@ -239,6 +239,7 @@ pub fn shelf_pick(seed: u64, index: usize, options: &ShelfPickOptions) -> crate:
         points: Default::default(),
         cameras: Default::default(),
         goal: vec!["(holding target)".into()],
+        stages: Vec::new(),
         feasible: true,
     };
     // Floor clutter and the robot's start where they are free of everything placed.

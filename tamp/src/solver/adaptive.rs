@@ -421,7 +421,7 @@ fn attempt<V: Clone + 'static>(s: &mut Session<'_, V>, sk: &mut Skeleton) -> Att
                 real_fluents.sort();
                 let i = s.instance(*stream, real_inputs, real_fluents);
                 s.instances[i].disabled = true;
-                let fresh = s.call(i).into_iter().next();
+                let fresh = s.next_fresh(i);
                 let inst = &s.instances[i];
                 let tuple = fresh.or_else(|| {
                     (inst.exhausted && !inst.produced.is_empty()).then(|| {

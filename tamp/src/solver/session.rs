@@ -63,6 +63,9 @@ pub struct Instance<V> {
     /// Calls made so far: each makes the outputs of the next one more complex.
     pub calls: u32,
     pub produced: Vec<Vec<Obj>>,
+    /// Tuples of a call that returned several, not yet handed to a skeleton's binding: the
+    /// next re-ask takes one of these before it calls again (a second way in of one IK call).
+    pub unbound: std::collections::VecDeque<Vec<Obj>>,
 }
 
 /// A plan over object ids: (action index, arguments).
@@ -94,6 +97,8 @@ pub struct Session<'a, V> {
     /// Tests that failed on a skeleton's values for good, tried on every value alike.
     generalized: Vec<Fact>,
     pub init_state: FactBase,
+    /// The goal planned for: the problem's, or a stage's on the way to it.
+    pub goal: Condition,
     pub streams: Vec<StreamInfo>,
     oracles: FxHashMap<u32, Oracle>,
     pub instances: Vec<Instance<V>>,
@@ -332,6 +337,7 @@ impl<'a, V: Clone + 'static> Session<'a, V> {
             alike: FxHashMap::default(),
             generalized: Vec::new(),
             init_state: FactBase::default(),
+            goal: problem.goal.clone(),
             streams,
             oracles,
             instances: Vec::new(),
@@ -381,6 +387,17 @@ impl<'a, V: Clone + 'static> Session<'a, V> {
             }
         }
         Ok(session)
+    }
+
+    /// Names the values it makes after the first `n` (`p#n+1`, ...): a later stage's values
+    /// do not take the names of an earlier stage's.
+    pub fn continue_names_after(&mut self, n: usize) {
+        self.counter = self.counter.max(n);
+    }
+
+    /// How many value names it has used.
+    pub fn names_made(&self) -> usize {
+        self.counter
     }
 
     pub fn out_of_time(&self) -> bool {

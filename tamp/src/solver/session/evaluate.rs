@@ -109,6 +109,7 @@ impl<V: Clone + 'static> Session<'_, V> {
             failures: 0,
             calls: 0,
             produced: Vec::new(),
+            unbound: Default::default(),
         });
         self.by_key.insert(key, i);
         i
@@ -126,6 +127,18 @@ impl<V: Clone + 'static> Session<'_, V> {
             .real(o)
             .cloned()
             .unwrap_or_else(|| Object::Symbol(self.objects.name(o).to_string()))
+    }
+
+    /// A fresh output of instance `i` for a skeleton's binding: one a call returned and no
+    /// binding took yet, else the first of a new call's.
+    pub fn next_fresh(&mut self, i: usize) -> Option<Vec<Obj>> {
+        if let Some(t) = self.instances[i].unbound.pop_front() {
+            return Some(t);
+        }
+        let mut new = self.call(i).into_iter();
+        let first = new.next();
+        self.instances[i].unbound.extend(new);
+        first
     }
 
     /// Calls an instance once; returns the new output tuples (already real, facts added).

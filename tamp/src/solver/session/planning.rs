@@ -167,7 +167,7 @@ impl<V: Clone + 'static> Session<'_, V> {
         for (pr, a) in failed {
             push(&failed_name(self.preds.name(*pr)), a);
         }
-        let mut goal = rewrite_condition(&p.goal, &self.oracle_names());
+        let mut goal = rewrite_condition(&self.goal, &self.oracle_names());
         if halves {
             let idle = Atom {
                 predicate: Name::new(halves::IDLE),
@@ -235,18 +235,62 @@ impl<V: Clone + 'static> Session<'_, V> {
             state = next;
         }
         logic.new_state();
-        let needs = logic.prove(
-            &self.task.problem.goal,
-            true,
-            &FxHashMap::default(),
-            &state,
-            optimistic,
-        )?;
+        let needs = logic.prove(&self.goal, true, &FxHashMap::default(), &state, optimistic)?;
         out.extend(needs.into_iter().map(|need| PlacedNeed {
             need,
             state: state.clone(),
         }));
         Some(out)
+    }
+
+    /// A solution's steps over object ids; `None` when a step names an unknown action or
+    /// object.
+    pub fn id_plan(&self, steps: &[super::super::TampStep]) -> Option<IdPlan> {
+        let actions = &self.task.domain.actions;
+        steps
+            .iter()
+            .map(|st| {
+                let a = actions
+                    .iter()
+                    .position(|x| x.name.text.eq_ignore_ascii_case(&st.action))?;
+                let args: Option<Vec<Obj>> = st.args.iter().map(|n| self.objects.id(n)).collect();
+                Some((a, args?))
+            })
+            .collect()
+    }
+
+    /// Makes the state after `plan` (from the current start) the start: the next stage of a
+    /// staged solve plans from there.
+    pub fn advance(&mut self, plan: &IdPlan) {
+        let logic = self.logic(None);
+        let mut state = self.init_state.clone();
+        for (a, args) in plan {
+            let action = &self.task.domain.actions[*a];
+            let env = logic.bind(action, args);
+            logic.new_state();
+            state = logic.apply(action, &env, &state, false).0;
+        }
+        drop(logic);
+        self.init_state = state;
+    }
+
+    /// The problem of going on from the current start (moved on by [`advance`](Self::advance)):
+    /// the problem's objects and the values the start holds, with the facts about them
+    /// (certified by streams, or tests that passed), and every such value by name. A fresh
+    /// session of it plans the next stage of a staged solve.
+    pub fn state_problem(&self) -> (Problem, std::collections::BTreeMap<String, V>) {
+        let problem = self.real_problem(&Vec::new());
+        let mut values = self.task.values.clone();
+        for t in &problem.objects {
+            if let Some(o) = self.objects.id(&t.name.text)
+                && let Some(crate::stream::Object::Value(v)) = self.objects.real(o)
+            {
+                values
+                    .entry(t.name.text.to_lowercase())
+                    .or_insert_with(|| v.clone());
+            }
+        }
+        (problem, values)
     }
 
     /// Checks a plan over real objects on real facts, then with the PDDL validator on the
@@ -298,9 +342,10 @@ impl<V: Clone + 'static> Session<'_, V> {
     /// The problem over real facts and evaluated tests, with function values for the plan.
     pub(super) fn real_problem(&self, plan: &IdPlan) -> Problem {
         let mut problem = self.planning_problem(None, false);
-        problem.goal = self.task.problem.goal.clone();
+        problem.goal = self.goal.clone();
         problem.metric = self.task.problem.metric.clone();
-        // Only the problem's objects and the plan's arguments matter to the plan's checks;
+        // Only the problem's objects, the values the start holds (a stage's start: where the
+        // stages before left things) and the plan's arguments matter to the plan's checks;
         // the other values would only slow the validator's quantifiers down.
         let mut keep: FxHashSet<String> = self
             .task
@@ -311,6 +356,9 @@ impl<V: Clone + 'static> Session<'_, V> {
             .map(|o| o.name.text.clone())
             .collect();
         for (_, args) in plan {
+            keep.extend(args.iter().map(|&o| self.objects.name(o).to_string()));
+        }
+        for (_, args) in self.init_state.iter_sorted() {
             keep.extend(args.iter().map(|&o| self.objects.name(o).to_string()));
         }
         problem.objects.retain(|o| keep.contains(&o.name.text));
