@@ -215,12 +215,14 @@ pub fn solve<V: Clone + 'static>(
 ) -> Result<Solved<V>, SolverError> {
     let started = std::time::Instant::now();
     let mut direct = *config;
+    let mut stage_failure = None;
     if config.algorithm == SolverAlgorithm::Adaptive && !task.stages.is_empty() {
         match staged::run(task, registry, config)? {
             Ok(plan) => return Ok(Solved::Plan(plan)),
             Err(failure) => {
                 trace(|| format!("{}; solving the task directly", failure.reason));
                 direct.time_limit = config.time_limit.saturating_sub(started.elapsed());
+                stage_failure = Some(failure.reason);
             }
         }
     }
@@ -233,7 +235,12 @@ pub fn solve<V: Clone + 'static>(
         Some(e) => Err(SolverError::Stream(e)),
         None => Ok(match outcome {
             Ok(p) => Solved::Plan(p),
-            Err(f) => Solved::NoPlan(f),
+            Err(mut f) => {
+                if let Some(stage) = stage_failure {
+                    f.reason = format!("{stage}; then, planned directly: {}", f.reason);
+                }
+                Solved::NoPlan(f)
+            }
         }),
     }
 }
