@@ -532,26 +532,15 @@ fn motion(
             return Batch::done();
         };
         let opts = motion_options(seed.wrapping_add(calls));
-        let Ok(m) = plan_with(
-            &mut checker,
-            &w.robot,
-            &scene,
-            &q1,
-            std::slice::from_ref(&q2),
-            &opts,
-        ) else {
-            return Batch::empty();
-        };
         let (path, timed) = if of_base {
-            let path = base::turn_drive_turn(&m.path);
-            let drivable = path
-                .windows(2)
-                .all(|s| checker.segment_valid(&s[0], &s[1], RESOLUTION));
+            let Some(path) = drivable_base_path(&mut checker, &w.robot, &scene, &q1, &q2, &opts)
+            else {
+                return Batch::empty();
+            };
             // Driven turn, drive, turn: timed optimally, stopping at each corner, and
             // re-checked as the replay will read it.
             let timed = Rechecker::new(&w.robot, &scene, checker.group().name.as_str())
                 .ok()
-                .filter(|_| drivable)
                 .and_then(|mut re| {
                     if re.check_path(&path, opts.recheck_resolution).is_some() {
                         return None;
@@ -571,6 +560,16 @@ fn motion(
             };
             (path, timed)
         } else {
+            let Ok(m) = plan_with(
+                &mut checker,
+                &w.robot,
+                &scene,
+                &q1,
+                std::slice::from_ref(&q2),
+                &opts,
+            ) else {
+                return Batch::empty();
+            };
             (m.path, m.trajectory)
         };
         Batch::one(vec![Value::Traj {
@@ -585,6 +584,54 @@ fn motion(
             among: poses.clone(),
         }])
     })))
+}
+
+/// How far the base backs straight out of a start, and stops short of a goal to drive
+/// straight in, when turning there would sweep the arm or torso into furniture (m).
+const STRAIGHT_OFFSETS: [f64; 3] = [0.0, 0.25, 0.5];
+
+/// A base path from `q1` to `q2` a differential drive can follow (turns in place and
+/// straight drives, each segment valid): planned in the plane, then rewritten as turn,
+/// drive, turn. When that fails, it is planned again between poses backed out of `q1` and
+/// short of `q2` along their headings, reached by straight drives: a base parked against a
+/// table cannot turn where it stands.
+fn drivable_base_path(
+    checker: &mut Checker,
+    robot: &Robot,
+    scene: &Scene,
+    q1: &[f64],
+    q2: &[f64],
+    opts: &RrtOptions,
+) -> Option<Vec<Vec<f64>>> {
+    let back = |q: &[f64], d: f64| vec![q[0] - d * q[2].cos(), q[1] - d * q[2].sin(), q[2]];
+    for d in STRAIGHT_OFFSETS {
+        let (a, b) = (back(q1, d), back(q2, d));
+        if d > 0.0
+            && !(checker.segment_valid(q1, &a, RESOLUTION)
+                && checker.segment_valid(&b, q2, RESOLUTION))
+        {
+            continue;
+        }
+        let Ok(m) = plan_with(checker, robot, scene, &a, std::slice::from_ref(&b), opts) else {
+            continue;
+        };
+        let mut waypoints = Vec::with_capacity(m.path.len() + 2);
+        if d > 0.0 {
+            waypoints.push(q1.to_vec());
+        }
+        waypoints.extend(m.path);
+        if d > 0.0 {
+            waypoints.push(q2.to_vec());
+        }
+        let path = base::turn_drive_turn(&waypoints);
+        if path
+            .windows(2)
+            .all(|s| checker.segment_valid(&s[0], &s[1], RESOLUTION))
+        {
+            return Some(path);
+        }
+    }
+    None
 }
 
 fn cfree_pose_pose(w: &World, i: &Inputs<'_>) -> Result<bool, crate::stream::StreamError> {
@@ -665,4 +712,59 @@ fn fluent_poses(fluents: &[FluentFact<Value>]) -> BTreeMap<String, Pose> {
 pub fn shapes_clear(a: &WorldShape, b: &WorldShape) -> bool {
     crate::recheck::depth(&a.shape_pose, &*a.shape, &b.shape_pose, &*b.shape)
         < super::TOUCH_TOLERANCE
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Fetch parked with its tucked arm beside a table top: turning where it stands sweeps
+    /// the arm into the table (the TAMP benchmark's blocksworld start).
+    const PARKED: &str = r#"{
+      "domain": "mobile",
+      "robot": {"name": "fetch", "base": {"xyz": [0.1, 0.0, 0.0]},
+        "configuration": {"elbow_flex_joint": 1.72, "forearm_roll_joint": 0.0,
+          "shoulder_lift_joint": 1.4, "shoulder_pan_joint": 1.32, "torso_lift_joint": 0.2,
+          "upperarm_roll_joint": -0.2, "wrist_flex_joint": 1.66, "wrist_roll_joint": 0.0}},
+      "obstacles": [{"name": "table_top", "shape": {"type": "box", "half_extents": [0.34, 0.42, 0.015]},
+        "pose": {"xyz": [0.6, 0.0, 0.72]}}],
+      "floor": {"min": [-2.0, -2.0], "max": [2.0, 2.0]},
+      "goal": []
+    }"#;
+
+    #[test]
+    fn a_base_that_cannot_turn_where_it_stands_backs_out_straight_first() {
+        let scene = Scene::from_json("parked.json", PARKED).unwrap();
+        let robot = super::super::world::bounded(&Robot::named("fetch").unwrap(), &scene);
+        let mut checker = Checker::new(&robot, &scene, BASE_GROUP).unwrap();
+        let (start, goal) = (vec![0.1, 0.0, 0.0], vec![-0.6, 0.8, 0.0]);
+        let turned = [0.1, 0.0, 30f64.to_radians()];
+        assert!(checker.is_valid(&start) && checker.is_valid(&goal));
+        assert!(
+            !checker.is_valid(&turned),
+            "the scene must block a turn at the start"
+        );
+        let path = drivable_base_path(
+            &mut checker,
+            &robot,
+            &scene,
+            &start,
+            &goal,
+            &motion_options(7),
+        )
+        .expect("backing out, the base can drive there");
+        assert_eq!(path[0], start);
+        assert!(base::same_base(path.last().unwrap(), &goal), "{path:?}");
+        // The first move drives straight back along the start's heading.
+        assert!(path[1][0] < start[0] && path[1][1].abs() < 1e-9 && path[1][2] == start[2]);
+        for s in path.windows(2) {
+            assert!(checker.segment_valid(&s[0], &s[1], RESOLUTION), "{s:?}");
+            // A differential drive's moves: a turn in place or a drive along its heading.
+            let (dx, dy) = (s[1][0] - s[0][0], s[1][1] - s[0][1]);
+            let turn_only = dx.hypot(dy) < 1e-9;
+            let along = (s[1][2] - s[0][2]).abs() < 1e-9
+                && (dx * s[0][2].sin() - dy * s[0][2].cos()).abs() < 1e-6;
+            assert!(turn_only || along, "{s:?}");
+        }
+    }
 }
