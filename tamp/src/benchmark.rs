@@ -165,22 +165,16 @@ impl BenchmarkFiles {
                 message: "no such file".into(),
             });
         }
-        // A relative path's parent can be empty: that folder is the current one.
-        let folder = |p: Option<&Path>| {
-            p.map(|p| {
-                if p.as_os_str().is_empty() {
-                    Path::new(".")
-                } else {
-                    p
-                }
-            })
-            .map(Path::to_path_buf)
+        // A bare file name's parent is empty: the current folder, whose parent is `..`.
+        let folder = |p: &Path| match p.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+            _ => PathBuf::from("."),
         };
-        let here = folder(xml.parent()).unwrap_or_else(|| PathBuf::from("."));
+        let here = folder(xml);
         let up = if here == Path::new(".") {
             Some(PathBuf::from(".."))
         } else {
-            folder(here.parent())
+            here.parent().map(|_| folder(&here))
         };
         let dirs: Vec<PathBuf> = std::iter::once(here.clone()).chain(up.clone()).collect();
         let files: Vec<(PathBuf, bool)> = dirs.iter().flat_map(|d| pddl_files(d)).collect();

@@ -368,9 +368,9 @@ pub struct Scene {
     #[serde(default)]
     pub goal: Vec<String>,
     /// Subgoals to pass through on the way to `goal`, in order, each a list of literals as
-    /// `goal` is: the planner solves from one to the next, keeping what it sampled, and plans
-    /// for `goal` directly when a stage fails. A TAMP-benchmark problem gets them from a
-    /// classical plan of its own PDDL.
+    /// `goal` is: the planner solves from one to the next, each from where the last left
+    /// things, and plans for `goal` directly when a stage fails. A TAMP-benchmark problem
+    /// gets them from a classical plan of its own PDDL.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub stages: Vec<Vec<String>>,
     /// Whether a plan is expected to exist (for planner suites).

@@ -558,10 +558,10 @@ fn separate(scene: &mut Scene, file: &str, warnings: &mut Vec<String>) {
 }
 
 /// Puts Fetch where the benchmark puts its robot (the base pose's x, y and heading) or where
-/// `chosen` says, on the floor (the lowest point of the fixed geometry: the published base heights disagree with
-/// the tables' feet in several files); the mobile domain when the base may move, a
-/// support or object lies beyond the arm's reach from there, or no grasp of an object
-/// where it stands has an arm solution clear of the fixed world. Returns the sentence
+/// `chosen` says, on the floor (the lowest point of the fixed geometry: the published base
+/// heights disagree with the tables' feet in several files); the mobile domain when the base
+/// may move, a support or object lies beyond the arm's reach from there, or no grasp of an
+/// object where it stands has an arm solution clear of the fixed world. Returns the sentence
 /// saying so.
 fn place_robot(
     scene: &mut Scene,

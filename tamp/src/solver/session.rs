@@ -97,8 +97,6 @@ pub struct Session<'a, V> {
     /// Tests that failed on a skeleton's values for good, tried on every value alike.
     generalized: Vec<Fact>,
     pub init_state: FactBase,
-    /// The goal planned for: the problem's, or a stage's on the way to it.
-    pub goal: Condition,
     pub streams: Vec<StreamInfo>,
     oracles: FxHashMap<u32, Oracle>,
     pub instances: Vec<Instance<V>>,
@@ -337,7 +335,6 @@ impl<'a, V: Clone + 'static> Session<'a, V> {
             alike: FxHashMap::default(),
             generalized: Vec::new(),
             init_state: FactBase::default(),
-            goal: problem.goal.clone(),
             streams,
             oracles,
             instances: Vec::new(),

@@ -167,7 +167,7 @@ impl<V: Clone + 'static> Session<'_, V> {
         for (pr, a) in failed {
             push(&failed_name(self.preds.name(*pr)), a);
         }
-        let mut goal = rewrite_condition(&self.goal, &self.oracle_names());
+        let mut goal = rewrite_condition(&p.goal, &self.oracle_names());
         if halves {
             let idle = Atom {
                 predicate: Name::new(halves::IDLE),
@@ -235,7 +235,13 @@ impl<V: Clone + 'static> Session<'_, V> {
             state = next;
         }
         logic.new_state();
-        let needs = logic.prove(&self.goal, true, &FxHashMap::default(), &state, optimistic)?;
+        let needs = logic.prove(
+            &self.task.problem.goal,
+            true,
+            &FxHashMap::default(),
+            &state,
+            optimistic,
+        )?;
         out.extend(needs.into_iter().map(|need| PlacedNeed {
             need,
             state: state.clone(),
@@ -342,7 +348,7 @@ impl<V: Clone + 'static> Session<'_, V> {
     /// The problem over real facts and evaluated tests, with function values for the plan.
     pub(super) fn real_problem(&self, plan: &IdPlan) -> Problem {
         let mut problem = self.planning_problem(None, false);
-        problem.goal = self.goal.clone();
+        problem.goal = self.task.problem.goal.clone();
         problem.metric = self.task.problem.metric.clone();
         // Only the problem's objects, the values the start holds (a stage's start: where the
         // stages before left things) and the plan's arguments matter to the plan's checks;
