@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-"""Writes the tabletop scenes 10-34: tables turned, beside and low or high, shelves built of
-boxes, flat objects, mixed shapes, several goals at once, unstacking and rebuilding, the edge
+"""Writes the tabletop scenes 10-36: tables turned, beside and low or high, shelves built of
+boxes, a low hood, flat objects, mixed shapes, several goals at once, unstacking and rebuilding, the edge
 of reach, and infeasible scenes of six kinds (each must end "no plan" with its reason).
 
     python3 domains/tabletop/make_scenes.py [OUT_DIR]
@@ -166,6 +166,10 @@ scene("35_spot_between_cans", [FRONT],
       [obj("can_2", CAN, 0.645, 0.215, 0.74), obj("can_0", CAN, 0.658, 0.327, 0.74),
        obj("can_1", CAN, 0.672, -0.243, 0.74)],
       ["(near can_1 spot)"], points={"spot": {"xyz": [0.573, 0.256, 0.74], "radius": 0.098}})
+# A block under a low hood: a board 43 cm over its top leaves the hand too little room to come
+# down from the usual 11 cm above it; a short way in (4 cm) fits.
+scene("36_block_under_a_low_hood", [FRONT, board("hood", 0.78, -0.25, 0.80 + 0.43, 0.2, 0.14)], [LEFT, RIGHT],
+      [obj("block", box(0.03, 0.03, 0.03), 0.65, -0.25, 0.74)], ["(on block left)"])
 # Infeasible, each of another kind.
 scene("26_infeasible_out_of_reach", [table("dining", 1.9, 0.0, 0.74, 0.4, 0.6)],
       [surface("dining_near", "dining", [-0.38, -0.3], [-0.2, 0.3])],
@@ -185,4 +189,4 @@ scene("30_infeasible_not_stackable", [FRONT], [LEFT, RIGHT],
 scene("31_infeasible_two_in_one_hand", [FRONT], [LEFT, RIGHT],
       [obj("cup", MUG, 0.65, -0.25, 0.74), obj("can", CAN, 0.65, 0.25, 0.74)],
       ["(holding cup)", "(holding can)"], feasible=False)
-print(f"wrote 25 scenes to {OUT}")
+print(f"wrote 26 scenes to {OUT}")

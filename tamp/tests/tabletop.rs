@@ -181,6 +181,14 @@ fn flat_objects_side_and_low_tables_and_shelves_are_planned() {
 }
 
 #[test]
+fn a_block_under_a_low_hood_is_picked_by_the_short_way_in() {
+    // The hood leaves no room for the usual pre-grasp 11 cm over the block, nor for any other
+    // grasp of a 6 cm cube; only the short way in reaches it.
+    let p = solved("36_block_under_a_low_hood", 0);
+    assert_eq!(picked(&p), ["block"]);
+}
+
+#[test]
 fn a_start_in_collision_is_refused_naming_the_pair_and_the_depth() {
     let mut s = scene("01_pick_place");
     for (joint, v) in [

@@ -8,7 +8,8 @@ use super::xml::{Region, XmlObject, XmlProblem};
 use super::{BenchmarkError, BenchmarkFiles, BenchmarkProblem};
 use crate::manipulation::placement::CLEARANCE;
 use crate::scene::{
-    DomainName, GraspTemplate, Holds, Movable, Obstacle, Pose, RobotSpec, Scene, Shape, Surface,
+    DomainName, Floor, GraspTemplate, Holds, Movable, Obstacle, Pose, RobotSpec, Scene, Shape,
+    Surface,
 };
 use migu_pddl::ast::{Condition, Domain, Problem};
 use nalgebra::{Isometry3, Point3, Translation3, Vector3};
@@ -651,6 +652,9 @@ fn place_robot(
         yaw.to_degrees(),
         basepose.translation.z
     );
+    if movebase || beyond.is_some() {
+        scene.floor = Some(open_floor(scene, reach.as_ref()));
+    }
     let placement = match (&beyond, movebase) {
         (_, true) => {
             scene.domain = DomainName::Mobile;
@@ -668,6 +672,35 @@ fn place_robot(
         ),
     };
     Ok(placement)
+}
+
+/// The floor a benchmark's base may drive on. The files have no floor or walls, so the base
+/// may stand anywhere around the furniture: the box around the fixed geometry and the start,
+/// grown by how far the base may stand from what its hand holds (the shoulder's offset plus
+/// the arm's length, 1 m without a model), so every pose the reach sampler proposes, and a
+/// base backing away from a table to turn, lies inside.
+fn open_floor(scene: &Scene, reach: Option<&crate::manipulation::ArmReach>) -> Floor {
+    let margin = reach.map_or(1.0, |r| {
+        let [low, high] = r.shoulder;
+        low.coords.xy().norm().max(high.coords.xy().norm()) + r.length
+    });
+    let b = scene.robot.base.xyz;
+    let (mut lo, mut hi) = ([b[0], b[1]], [b[0], b[1]]);
+    for o in &scene.obstacles {
+        let w = crate::geometry::WorldShape::new(&o.name, &o.shape, &o.pose.isometry());
+        lo = [
+            lo[0].min(w.aabb.mins.x.into()),
+            lo[1].min(w.aabb.mins.y.into()),
+        ];
+        hi = [
+            hi[0].max(w.aabb.maxs.x.into()),
+            hi[1].max(w.aabb.maxs.y.into()),
+        ];
+    }
+    Floor {
+        min: [lo[0] - margin, lo[1] - margin],
+        max: [hi[0] + margin, hi[1] + margin],
+    }
 }
 
 impl BenchmarkProblem {

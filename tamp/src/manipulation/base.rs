@@ -17,6 +17,7 @@
 //! differential drive such as Fetch's executes exactly. The rewritten path is checked again;
 //! the holonomic path never leaves the stream.
 
+use super::grasps::WayIn;
 use super::world::World;
 use migu_robots::Robot;
 use migu_robots::irm::InverseReachability;
@@ -151,17 +152,20 @@ fn rank_base_poses_in(
             }
         }
         stats.base_free += 1;
-        // Two IK solves (pre-grasp, then grasp near it) when the first succeeds.
+        // Two IK solves (pre-grasp, then grasp near it) when the first succeeds; the short
+        // way in when the default one has none (a ceiling close over the object).
         let s = seed.wrapping_add((k as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15));
-        stats.ik_calls += 1;
-        let pre_tool = super::pre_grasp(tool);
-        let Some(q_pre) = world.ik(Some(base), &pre_tool, s, None, 6) else {
-            continue;
-        };
-        stats.ik_calls += 1;
-        stats.reached += 1;
-        let Some(approach) = world.approach_from(Some(base), o, (&pre_tool, q_pre), tool, grasp, s)
-        else {
+        let mut reached = false;
+        let found = [WayIn::Back, WayIn::Short].into_iter().find_map(|way| {
+            stats.ik_calls += 1;
+            let pre_tool = way.pre_grasp(tool);
+            let q_pre = world.ik(Some(base), &pre_tool, s, None, 6)?;
+            stats.ik_calls += 1;
+            reached = true;
+            world.approach_from(Some(base), o, (&pre_tool, q_pre), tool, grasp, s)
+        });
+        stats.reached += usize::from(reached);
+        let Some(approach) = found else {
             continue;
         };
         stats.usable += 1;

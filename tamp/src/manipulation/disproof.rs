@@ -256,10 +256,10 @@ pub fn ungraspable_from_base(robot: &Robot, scene: &Scene, spec: DomainSpec) -> 
             !object_grasps(o).into_iter().any(|(in_tool, _)| {
                 let grasp = crate::scene::Pose::from_isometry(&in_tool);
                 let tool = pose * in_tool.inverse();
-                super::grasps::ways_in(&tool).any(|lifted| {
+                super::grasps::WayIn::all(&tool).any(|way| {
                     (0..super::streams::IK_RESTARTS).any(|seed| {
                         world
-                            .approach(None, &name, &tool, &grasp, seed, lifted)
+                            .approach(None, &name, &tool, &grasp, seed, way)
                             .is_some()
                     })
                 })

@@ -153,29 +153,56 @@ fn side_height(half: f64) -> Option<f64> {
     (z <= half - 0.01).then_some(z)
 }
 
-/// How far the second pre-grasp is straight above the grasp (m): enough to lift an object
+/// How far the lifted pre-grasp is straight above the grasp (m): enough to lift an object
 /// off a peg in its hole or a neighbour's handle (6 cm in the TAMP benchmark's Hanoi).
 const LIFT: f64 = 0.09;
 
-/// The pre-grasp straight above a grasp tool pose, the tool turned the same way: the way out
-/// when backing off along the approach is blocked.
-pub fn lifted_pre_grasp(tool: &Isometry3<f64>) -> Isometry3<f64> {
-    Translation3::new(0.0, 0.0, LIFT) * tool
+/// How far the short pre-grasp backs off along the approach (m): the fingers' reach past the
+/// tool point and a centimetre, so the open fingers start clear of the object's top.
+const SHORT: f64 = FINGER_REACH + 0.01;
+
+/// How the hand comes to a grasp, and leaves it: a straight line from a pre-grasp.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum WayIn {
+    /// Backed off along the approach and raised: the default.
+    Back,
+    /// Straight up from the grasp, the tool turned the same way: off a peg, or out from
+    /// around a neighbour's handle, where backing off is blocked.
+    Lift,
+    /// A short back-off along the approach: where the others meet something close over or
+    /// behind the object (a ceiling, the board above on a shelf). Tried only when they fail.
+    Short,
 }
 
-/// The ways in to a grasp tool pose, as [`World::approach`](super::world::World::approach)
-/// takes them (`lifted` or not): backing off along the approach, and lifting straight up
-/// first (an object on a peg or around a neighbour's handle leaves only that). From above,
-/// backing off is already lifting: one way.
-pub(crate) fn ways_in(tool: &Isometry3<f64>) -> impl Iterator<Item = bool> {
-    let from_above = (tool.rotation * Vector3::x()).z < -0.85;
-    [false, true]
-        .into_iter()
-        .filter(move |&lifted| !(lifted && from_above))
+impl WayIn {
+    /// The pre-grasp tool pose for a grasp tool pose.
+    pub fn pre_grasp(self, tool: &Isometry3<f64>) -> Isometry3<f64> {
+        let shift = match self {
+            WayIn::Back => tool.rotation * Vector3::new(-APPROACH, 0.0, 0.0) + Vector3::z() * RISE,
+            WayIn::Lift => Vector3::z() * LIFT,
+            WayIn::Short => tool.rotation * Vector3::new(-SHORT, 0.0, 0.0),
+        };
+        Translation3::from(shift) * tool
+    }
+
+    /// The ways in to a grasp tool pose tried first: backing off, and lifting straight up
+    /// (from above, backing off is already lifting: one way). [`WayIn::Short`] is the
+    /// fallback when none of them has a solution.
+    pub fn first(tool: &Isometry3<f64>) -> impl Iterator<Item = WayIn> + use<> {
+        let from_above = (tool.rotation * Vector3::x()).z < -0.85;
+        [WayIn::Back, WayIn::Lift]
+            .into_iter()
+            .filter(move |&w| !(w == WayIn::Lift && from_above))
+    }
+
+    /// Every way in to a grasp tool pose, the fallback last.
+    pub fn all(tool: &Isometry3<f64>) -> impl Iterator<Item = WayIn> + use<> {
+        Self::first(tool).chain([WayIn::Short])
+    }
 }
 
-/// The pre-grasp tool pose for a grasp tool pose: backed off along the approach, raised.
+/// The pre-grasp tool pose for a grasp tool pose: backed off along the approach, raised
+/// ([`WayIn::Back`]).
 pub fn pre_grasp(tool: &Isometry3<f64>) -> Isometry3<f64> {
-    let back = tool.rotation * Vector3::new(-APPROACH, 0.0, 0.0) + Vector3::new(0.0, 0.0, RISE);
-    Translation3::from(back) * tool
+    WayIn::Back.pre_grasp(tool)
 }

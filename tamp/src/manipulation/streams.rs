@@ -5,6 +5,7 @@
 //! tests. A domain registers the ones its stream file declares.
 
 use super::base::{self, BaseSampler};
+use super::grasps::WayIn;
 use super::placement::{CLEARANCE, FixedAround, Placements, footprint, yawed};
 use super::value::{Inputs, Value};
 use super::world::{BASE_GROUP, RESOLUTION, World};
@@ -356,30 +357,35 @@ fn inverse_kinematics(
         // IK knows nothing of collisions: a call tries a few restarts until the approach
         // clears the static world, so one unlucky solution does not fail the instance. A
         // call offers every way out.
-        let find = |lifted: bool| {
+        let find = |way: WayIn| {
             (0..IK_RESTARTS).find_map(|r| {
                 let s = seed
                     .wrapping_add(calls.wrapping_mul(0x9e37_79b9))
                     .wrapping_add(r.wrapping_mul(0x85eb_ca6b));
-                w.approach(None, &o, &tool, &g, s, lifted)
+                w.approach(None, &o, &tool, &g, s, way)
             })
         };
-        let outputs: Vec<Vec<Value>> = super::grasps::ways_in(&tool)
-            .filter_map(|lifted| {
-                if !alike {
-                    return find(lifted);
-                }
-                let key = super::world::approach_key(&o, &tool, lifted, calls);
-                if let Some(found) = w.approaches.lock().expect("approach cache").get(&key) {
-                    return found.clone();
-                }
-                let found = find(lifted);
-                w.approaches
-                    .lock()
-                    .expect("approach cache")
-                    .insert(key, found.clone());
-                found
-            })
+        let solve = |way: WayIn| {
+            if !alike {
+                return find(way);
+            }
+            let key = super::world::approach_key(&o, &tool, way, calls);
+            if let Some(found) = w.approaches.lock().expect("approach cache").get(&key) {
+                return found.clone();
+            }
+            let found = find(way);
+            w.approaches
+                .lock()
+                .expect("approach cache")
+                .insert(key, found.clone());
+            found
+        };
+        let mut paths: Vec<_> = WayIn::first(&tool).filter_map(solve).collect();
+        if paths.is_empty() {
+            paths.extend(solve(WayIn::Short));
+        }
+        let outputs: Vec<Vec<Value>> = paths
+            .into_iter()
             .map(|path| {
                 vec![
                     Value::Conf { q: path[0].clone() },

@@ -3,7 +3,7 @@
 //! approach to a grasp, and checkers of the robot among the static obstacles.
 
 use super::DomainSpec;
-use super::grasps::{lifted_pre_grasp, pre_grasp};
+use super::grasps::WayIn;
 use crate::collision::{Checker, planar};
 use crate::scene::{Held, Movable, Pose, Scene};
 use migu_robots::model::Shape;
@@ -63,11 +63,11 @@ pub(crate) struct World {
 }
 
 /// An approach of [`World::approaches`]: the object, the tool pose (0.1 mm and 1e-5 of
-/// its quaternion), whether lifted, and the call.
-pub(crate) type ApproachKey = (String, [i64; 7], bool, u64);
+/// its quaternion), the way in, and the call.
+pub(crate) type ApproachKey = (String, [i64; 7], WayIn, u64);
 
 /// The key of an approach to `tool` for `o`.
-pub(crate) fn approach_key(o: &str, tool: &Isometry3<f64>, lifted: bool, call: u64) -> ApproachKey {
+pub(crate) fn approach_key(o: &str, tool: &Isometry3<f64>, way: WayIn, call: u64) -> ApproachKey {
     let t = tool.translation.vector;
     let mut q = *tool.rotation.quaternion();
     if q.w < 0.0 {
@@ -85,7 +85,7 @@ pub(crate) fn approach_key(o: &str, tool: &Isometry3<f64>, lifted: bool, call: u
             r(q.k, 1e-5),
             r(q.w, 1e-5),
         ],
-        lifted,
+        way,
         call,
     )
 }
@@ -213,8 +213,7 @@ impl World {
     /// A straight approach to `tool`: the pre-grasp configuration, then the configurations
     /// along the tool's straight line to the grasp ([`straight`](Self::straight)), clear of
     /// the static world, the object `o` carried along it too (up to just short of contact,
-    /// as the replay checks it): backed off along the approach, or straight above the grasp
-    /// when `lifted`.
+    /// as the replay checks it), from the pre-grasp of `way`.
     pub fn approach(
         &self,
         base: Option<[f64; 3]>,
@@ -222,13 +221,9 @@ impl World {
         tool: &Isometry3<f64>,
         grasp: &Pose,
         seed: u64,
-        lifted: bool,
+        way: WayIn,
     ) -> Option<Vec<Vec<f64>>> {
-        let pre = if lifted {
-            lifted_pre_grasp(tool)
-        } else {
-            pre_grasp(tool)
-        };
+        let pre = way.pre_grasp(tool);
         let q_pre = self.ik(base, &pre, seed, None, APPROACH_IK_ATTEMPTS)?;
         self.approach_from(base, o, (&pre, q_pre), tool, grasp, seed)
     }
