@@ -21,11 +21,14 @@
 //!   mobile domain when the base may move, something the plan must reach lies beyond the
 //!   arm's reach, or the arm has no solution for any grasp of an object where it stands;
 //! - the hand-empty states of a classical plan of the benchmark's PDDL from the geometric
-//!   start are the scene's stages, planned one after the other.
+//!   start are the scene's stages, planned one after the other; with the base fixed, the
+//!   plan keeps each stack as low as the arm can finish on its surface
+//!   ([`stack_capacities`](crate::manipulation::stack_capacities)).
 
 mod build;
 mod meshes;
 mod names;
+mod stages;
 mod symbolic;
 mod xml;
 

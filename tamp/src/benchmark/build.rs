@@ -3,6 +3,7 @@
 //! supports, the goal in the domain's words, and Fetch where the benchmark puts its robot.
 
 use super::meshes::{self, Mesh};
+use super::stages;
 use super::symbolic::{self, Fact, RestingVocabulary, Types};
 use super::xml::{Region, XmlObject, XmlProblem};
 use super::{BenchmarkError, BenchmarkFiles, BenchmarkProblem};
@@ -478,7 +479,21 @@ pub(super) fn build(
     }
     // A long task is solved through the states of a classical plan of it.
     let statics = symbolic::static_facts(&domain, &problem);
-    scene.stages = symbolic::plan_stages(&domain, &problem, &statics, &init, &vocabulary);
+    // With the base fixed, within the stack heights the arm can finish.
+    let capacities = match (scene.domain, migu_robots::Robot::named("fetch")) {
+        (DomainName::Tabletop, Ok(robot)) => {
+            crate::manipulation::stack_capacities(&robot, &scene, crate::tabletop::DOMAIN)
+        }
+        _ => BTreeMap::new(),
+    };
+    for (surface, k) in &capacities {
+        warnings.push(format!(
+            "{}: from the fixed base the arm can finish a stack on `{surface}` at most {k} high; the staging plan keeps within it",
+            files.xml.display()
+        ));
+    }
+    scene.stages =
+        stages::plan_stages(&domain, &problem, &statics, &init, &vocabulary, &capacities);
     Ok(BenchmarkProblem {
         name: files
             .xml

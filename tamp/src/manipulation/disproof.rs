@@ -239,6 +239,28 @@ fn no_room(
     })
 }
 
+/// Whether some grasp of `o` (named `name` in `world`) at `pose` has an approach by some way
+/// in clear of the fixed world, with `restarts` IK restarts each.
+pub(super) fn graspable_at(
+    world: &super::world::World,
+    name: &str,
+    o: &Movable,
+    pose: &Isometry3<f64>,
+    restarts: u64,
+) -> bool {
+    object_grasps(o).into_iter().any(|(in_tool, _)| {
+        let grasp = crate::scene::Pose::from_isometry(&in_tool);
+        let tool = pose * in_tool.inverse();
+        super::grasps::WayIn::all(&tool).any(|way| {
+            (0..restarts).any(|seed| {
+                world
+                    .approach(None, name, &tool, &grasp, seed, way)
+                    .is_some()
+            })
+        })
+    })
+}
+
 /// The movable objects that no grasp reaches where they stand with the base where the scene
 /// puts it: no approach to any of their grasps, by any way in, has an arm solution clear of
 /// the fixed world (with the restarts a call of the IK stream makes). A kinematic check, where [`ArmReach`] is a bound:
@@ -251,19 +273,14 @@ pub fn ungraspable_from_base(robot: &Robot, scene: &Scene, spec: DomainSpec) -> 
         .objects
         .iter()
         .filter(|o| {
-            let pose = o.pose.isometry();
             let name = o.name.to_lowercase();
-            !object_grasps(o).into_iter().any(|(in_tool, _)| {
-                let grasp = crate::scene::Pose::from_isometry(&in_tool);
-                let tool = pose * in_tool.inverse();
-                super::grasps::WayIn::all(&tool).any(|way| {
-                    (0..super::streams::IK_RESTARTS).any(|seed| {
-                        world
-                            .approach(None, &name, &tool, &grasp, seed, way)
-                            .is_some()
-                    })
-                })
-            })
+            !graspable_at(
+                &world,
+                &name,
+                o,
+                &o.pose.isometry(),
+                super::streams::IK_RESTARTS,
+            )
         })
         .map(|o| o.name.clone())
         .collect()

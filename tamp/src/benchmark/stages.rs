@@ -1,0 +1,239 @@
+//! The stages of a long benchmark task: the hand-empty states of a classical plan of the
+//! benchmark's own PDDL, made within the stack heights the arm can finish
+//! ([`stack_capacities`](crate::manipulation::stack_capacities)).
+
+use super::symbolic::{Fact, RestingVocabulary, problem_from};
+use migu_pddl::ast::{
+    Atom, Condition, Derived, Domain, Effect, InitItem, Name, Problem, Signature, Term, Typed,
+};
+use std::collections::{BTreeMap, BTreeSet};
+
+/// The stages of a classical plan of the benchmark's task from the geometric start `init`:
+/// the resting facts of each state it passes through with the hand empty, as the domain's
+/// `(on x y)`, up to the last (the goal stands for it). The plan keeps every stack within
+/// `capacities` (surface: most objects), or, when no such plan is found, is made without
+/// them. Empty when the planner finds no plan within its limit.
+pub(super) fn plan_stages(
+    domain: &Domain,
+    problem: &Problem,
+    statics: &BTreeSet<Fact>,
+    init: &BTreeSet<Fact>,
+    vocabulary: &RestingVocabulary,
+    capacities: &BTreeMap<String, usize>,
+) -> Vec<Vec<String>> {
+    let p = problem_from(problem, statics, init, None);
+    let config = migu_pddl::SearchConfig {
+        time_limit: Some(std::time::Duration::from_secs(5)),
+        ..Default::default()
+    };
+    let solve = |d: &Domain, p: &Problem| migu_pddl::solve(d, p, &config).ok().and_then(|r| r.plan);
+    let bounded = (!capacities.is_empty())
+        .then(|| within(domain, &p, vocabulary, capacities))
+        .and_then(|(d, p)| solve(&d, &p));
+    let Some(plan) = bounded.or_else(|| solve(domain, &p)) else {
+        return Vec::new();
+    };
+    let Ok(Ok(states)) = migu_pddl::validate::states(domain, &p, &plan) else {
+        return Vec::new();
+    };
+    let mut out: Vec<Vec<String>> = Vec::new();
+    for state in states.iter().skip(1) {
+        if state
+            .iter()
+            .any(|f| vocabulary.holding.as_ref() == Some(&f.0))
+        {
+            continue;
+        }
+        let resting: Vec<String> = state
+            .iter()
+            .filter(|f| vocabulary.resting.contains(&f.0) && f.1.len() == 2)
+            .map(|f| format!("(on {} {})", f.1[0], f.1[1]))
+            .collect();
+        if out.last() != Some(&resting) {
+            out.push(resting);
+        }
+    }
+    out.pop();
+    out
+}
+
+/// The domain and problem with every action that makes something rest on `y` also needing
+/// that `y` is not the top of a full stack, `(migu-full y)`: derived from `y` standing `k`
+/// levels above a surface `s` (`s` itself at level 0) that holds at most `k`, the static
+/// fact `(migu-holds-at-most-k s)`. Levels are derived one from the next, so the grounding
+/// stays one existential deep.
+fn within(
+    domain: &Domain,
+    problem: &Problem,
+    vocabulary: &RestingVocabulary,
+    capacities: &BTreeMap<String, usize>,
+) -> (Domain, Problem) {
+    let (mut d, mut p) = (domain.clone(), problem.clone());
+    let bound = |k: usize| format!("migu-holds-at-most-{k}");
+    let level = |k: usize| format!("migu-level-{k}");
+    let var = |n: &str| Term::Var(Name::new(n));
+    let typed = |n: &str| Typed {
+        name: Name::new(n),
+        types: vec![Name::new("object")],
+    };
+    let atom = |predicate: &str, args: Vec<Term>| {
+        Condition::Atom(Atom {
+            predicate: Name::new(predicate),
+            args,
+            span: Default::default(),
+        })
+    };
+    let signature = |name: &str, params: &[&str]| Signature {
+        name: Name::new(name),
+        params: params.iter().map(|n| typed(n)).collect(),
+    };
+    let rests = |x: Term, on: Term| {
+        Condition::Or(
+            vocabulary
+                .resting
+                .iter()
+                .map(|r| atom(r, vec![x.clone(), on.clone()]))
+                .collect(),
+        )
+    };
+    let bounds: BTreeSet<usize> = capacities.values().copied().collect();
+    let deepest = bounds.iter().copied().max().unwrap_or(0);
+    for k in 1..=deepest {
+        d.predicates.push(signature(&level(k), &["?y", "?s"]));
+        let body = if k == 1 {
+            rests(var("?y"), var("?s"))
+        } else {
+            Condition::Exists(
+                vec![typed("?z")],
+                Box::new(Condition::And(vec![
+                    rests(var("?y"), var("?z")),
+                    atom(&level(k - 1), vec![var("?z"), var("?s")]),
+                ])),
+            )
+        };
+        d.derived.push(Derived {
+            head: signature(&level(k), &["?y", "?s"]),
+            body,
+        });
+    }
+    for &k in &bounds {
+        d.predicates.push(signature(&bound(k), &["?s"]));
+    }
+    d.predicates.push(signature("migu-full", &["?y"]));
+    let full = bounds
+        .iter()
+        .map(|&k| {
+            let at = if k == 0 {
+                Condition::Equals(var("?y"), var("?s"), Default::default())
+            } else {
+                atom(&level(k), vec![var("?y"), var("?s")])
+            };
+            Condition::And(vec![atom(&bound(k), vec![var("?s")]), at])
+        })
+        .collect();
+    d.derived.push(Derived {
+        head: signature("migu-full", &["?y"]),
+        body: Condition::Exists(vec![typed("?s")], Box::new(Condition::Or(full))),
+    });
+    for (s, &k) in capacities {
+        p.init.push(InitItem::Fact(Atom {
+            predicate: Name::new(bound(k)),
+            args: vec![Term::Const(Name::new(s))],
+            span: Default::default(),
+        }));
+    }
+    for action in &mut d.actions {
+        let mut supports = Vec::new();
+        added_supports(&action.effect, vocabulary, &mut supports);
+        if supports.is_empty() {
+            continue;
+        }
+        let mut guards = vec![action.precondition.clone()];
+        guards.extend(
+            supports
+                .into_iter()
+                .map(|y| Condition::Not(Box::new(atom("migu-full", vec![y])))),
+        );
+        action.precondition = Condition::And(guards);
+    }
+    (d, p)
+}
+
+/// The supports `y` of the resting atoms `(r x y)` an effect adds.
+fn added_supports(effect: &Effect, vocabulary: &RestingVocabulary, out: &mut Vec<Term>) {
+    match effect {
+        Effect::And(es) => es.iter().for_each(|e| added_supports(e, vocabulary, out)),
+        Effect::Forall(_, e) | Effect::When(_, e) => added_supports(e, vocabulary, out),
+        Effect::Add(a) if a.args.len() == 2 && vocabulary.resting.contains(&a.predicate.text) => {
+            out.push(a.args[1].clone());
+        }
+        _ => {}
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const DOMAIN: &str = "(define (domain blocks) (:requirements :strips :typing)
+      (:types block surface)
+      (:predicates (on ?x - block ?y - block) (on-surface ?x - block ?s - surface)
+                   (clear ?x - block) (holding ?x - block) (arm-empty))
+      (:action pickup :parameters (?x - block ?s - surface)
+        :precondition (and (on-surface ?x ?s) (clear ?x) (arm-empty))
+        :effect (and (holding ?x) (not (on-surface ?x ?s)) (not (clear ?x)) (not (arm-empty))))
+      (:action putdown :parameters (?x - block ?s - surface)
+        :precondition (holding ?x)
+        :effect (and (on-surface ?x ?s) (clear ?x) (arm-empty) (not (holding ?x))))
+      (:action stack :parameters (?x - block ?y - block)
+        :precondition (and (holding ?x) (clear ?y))
+        :effect (and (on ?x ?y) (clear ?x) (arm-empty) (not (holding ?x)) (not (clear ?y))))
+      (:action unstack :parameters (?x - block ?y - block)
+        :precondition (and (on ?x ?y) (clear ?x) (arm-empty))
+        :effect (and (holding ?x) (clear ?y) (not (on ?x ?y)) (not (clear ?x)) (not (arm-empty)))))";
+    const PROBLEM: &str = "(define (problem p) (:domain blocks)
+      (:objects a b - block low high - surface)
+      (:init (on-surface a low) (on-surface b high) (clear a) (clear b) (arm-empty))
+      (:goal (on b a)))";
+
+    #[test]
+    fn a_stack_is_built_where_the_arm_can_finish_it() {
+        let domain = migu_pddl::parse_domain("d.pddl", DOMAIN).unwrap();
+        let problem = migu_pddl::parse_problem("p.pddl", PROBLEM).unwrap();
+        let vocabulary = RestingVocabulary::of(&domain);
+        let fact =
+            |p: &str, args: &[&str]| (p.to_string(), args.iter().map(|a| a.to_string()).collect());
+        let start: BTreeSet<Fact> = [
+            fact("on-surface", &["a", "low"]),
+            fact("on-surface", &["b", "high"]),
+            fact("clear", &["a"]),
+            fact("clear", &["b"]),
+            fact("arm-empty", &[]),
+        ]
+        .into();
+        let stages = |capacities: &[(&str, usize)]| {
+            let capacities = capacities
+                .iter()
+                .map(|(s, k)| (s.to_string(), *k))
+                .collect();
+            plan_stages(
+                &domain,
+                &problem,
+                &BTreeSet::new(),
+                &start,
+                &vocabulary,
+                &capacities,
+            )
+        };
+        // Unbounded, b goes straight onto a where it stands: no stage before the goal.
+        assert!(stages(&[]).is_empty());
+        // Under a low ceiling one block is all `low` holds: a goes to `high` first.
+        let bounded = stages(&[("low", 1)]);
+        assert!(
+            bounded
+                .first()
+                .is_some_and(|s| s.contains(&"(on a high)".to_string())),
+            "{bounded:?}"
+        );
+    }
+}
