@@ -238,6 +238,33 @@ fn two_objects_put_in_one_place_are_separated_with_a_warning() {
 }
 
 #[test]
+fn a_published_tower_standing_a_little_high_at_every_level_is_settled_level_by_level() {
+    // block_a 7 mm over the table, block_b 17 mm over where the file puts a's top: within
+    // the 20 mm snap distance of the file's own pose for a, 23 mm over a once a is settled.
+    let (_d, p) = broken(|x| {
+        x.replacen(
+            "1.000 -0.000 0.000 0.650 0.000 1.000 0.000 0.250 0.000 0.000 1.000 0.726",
+            "1.000 -0.000 0.000 0.650 0.000 1.000 0.000 -0.150 0.000 0.000 1.000 0.794",
+            1,
+        )
+        .replacen(
+            "1.000 -0.000 0.000 0.650 0.000 1.000 0.000 -0.150 0.000 0.000 1.000 0.722",
+            "1.000 -0.000 0.000 0.650 0.000 1.000 0.000 -0.150 0.000 0.000 1.000 0.727",
+            1,
+        )
+    });
+    let out = migu(&["plan", p.to_str().unwrap(), "--json"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("rests on nothing"), "{stderr}");
+    assert!(
+        stderr.contains("`block_b` put on its support `block_a`, moved 22.0 mm"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("the geometry gives (on b a)"), "{stderr}");
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+}
+
+#[test]
 fn a_benchmark_problem_is_found_from_a_relative_path_in_its_own_folder_or_its_xmls() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("domains/tmp_benchmark/stack");
     for (dir, xml) in [

@@ -59,12 +59,16 @@ fn settle(
             let Some(sp) = settled.get(&s.name) else {
                 continue;
             };
-            let at = sp * Point3::new(region.min[0], region.min[1], region.min[2]);
-            let dxy = (origin - at).xy().norm();
+            let point = Point3::new(region.min[0], region.min[1], region.min[2]);
+            // The gap is the file's own, against where it puts the support: a published
+            // tower whose every level stands a few millimetres high is settled level by
+            // level without the gaps adding up.
+            let published = s.pose * point;
+            let dxy = (origin - published).xy().norm();
             if !listed && dxy > SNAP_DISTANCE {
                 continue;
             }
-            ((origin.z - at.z).abs(), Support::Stack(at))
+            ((origin.z - published.z).abs(), Support::Stack(sp * point))
         } else {
             let local = s.pose.inverse() * origin;
             let inside = (0..2).all(|k| {
@@ -280,7 +284,7 @@ pub(super) fn build(
                 let moved = (p.translation.vector - o.pose.translation.vector).norm();
                 if moved > REPORTED_SNAP {
                     warnings.push(format!(
-                        "{}:{}: `{}` stands {:.1} mm from its support `{on}`; put on it",
+                        "{}:{}: `{}` put on its support `{on}`, moved {:.1} mm (the file's pose does not touch it)",
                         files.xml.display(),
                         o.line,
                         o.name,

@@ -8,6 +8,9 @@ use migu_pddl::ast::{
 };
 use std::collections::{BTreeMap, BTreeSet};
 
+/// How many times the first search's expansions the search for a shorter plan may use.
+const IMPROVE: u64 = 10;
+
 /// The stages of a classical plan of the benchmark's task from the geometric start `init`:
 /// the resting facts of each state it passes through with the hand empty, as the domain's
 /// `(on x y)`, up to the last (the goal stands for it). The plan keeps every stack within
@@ -26,7 +29,21 @@ pub(super) fn plan_stages(
         time_limit: Some(std::time::Duration::from_secs(5)),
         ..Default::default()
     };
-    let solve = |d: &Domain, p: &Problem| migu_pddl::solve(d, p, &config).ok().and_then(|r| r.plan);
+    // The first plan, then a shorter one within a multiple of the first search's
+    // expansions (not the clock, so the same task gives the same stages): every move of the
+    // plan is a stage's pick and place to plan geometrically.
+    let solve = |d: &Domain, p: &Problem| {
+        let first = migu_pddl::solve(d, p, &config).ok()?;
+        let plan = first.plan?;
+        let budget = IMPROVE * first.statistics.search.expansions.max(10_000);
+        let shorter = migu_pddl::SearchConfig {
+            anytime: true,
+            max_expansions: Some(budget),
+            ..config
+        };
+        let improved = migu_pddl::solve(d, p, &shorter).ok().and_then(|r| r.plan);
+        Some(improved.filter(|i| i.len() < plan.len()).unwrap_or(plan))
+    };
     let bounded = (!capacities.is_empty())
         .then(|| within(domain, &p, vocabulary, capacities))
         .and_then(|(d, p)| solve(&d, &p));
