@@ -119,23 +119,35 @@ fn a_suite_takes_benchmark_scenes_and_counts_their_actions() {
 
 /// Copies the stacking problem into a folder, with `edit` applied to its XML.
 fn broken(edit: impl Fn(&str) -> String) -> (tempfile::TempDir, std::path::PathBuf) {
+    copied("stack", "stack2.xml", edit)
+}
+
+/// Copies one of the project's benchmark problems (`domains/tmp_benchmark/<problem>`) into a
+/// folder, with `edit` applied to its XML `xml`.
+fn copied(
+    problem: &str,
+    xml: &str,
+    edit: impl Fn(&str) -> String,
+) -> (tempfile::TempDir, std::path::PathBuf) {
+    fn copy_tree(from: &Path, to: &Path) {
+        std::fs::create_dir_all(to).unwrap();
+        for e in std::fs::read_dir(from).unwrap() {
+            let e = e.unwrap();
+            if e.file_type().unwrap().is_dir() {
+                copy_tree(&e.path(), &to.join(e.file_name()));
+            } else {
+                std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
+            }
+        }
+    }
     let dir = tempfile::tempdir().unwrap();
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("domains/tmp_benchmark/stack");
-    for f in ["stack.pddl", "stack_pb_2.pddl"] {
-        std::fs::copy(root.join(f), dir.path().join(f)).unwrap();
-    }
-    std::fs::create_dir(dir.path().join("stack_meshes")).unwrap();
-    for f in ["table.obj", "tray.obj", "cube.obj"] {
-        std::fs::copy(
-            root.join("stack_meshes").join(f),
-            dir.path().join("stack_meshes").join(f),
-        )
-        .unwrap();
-    }
-    std::fs::create_dir(dir.path().join("stack_xml")).unwrap();
-    let xml = std::fs::read_to_string(root.join("stack_xml/stack2.xml")).unwrap();
-    let path = dir.path().join("stack_xml/stack2.xml");
-    std::fs::write(&path, edit(&xml)).unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("domains/tmp_benchmark")
+        .join(problem);
+    copy_tree(&root, dir.path());
+    let path = dir.path().join(format!("{problem}_xml")).join(xml);
+    let text = std::fs::read_to_string(&path).unwrap();
+    std::fs::write(&path, edit(&text)).unwrap();
     (dir, path)
 }
 
@@ -318,4 +330,44 @@ fn the_base_can_be_placed_for_fetch_and_a_bad_pose_is_refused() {
     let out = migu(&["plan", "--base", "1,2,3"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--base"));
+}
+
+#[test]
+fn a_published_base_from_which_fetch_misses_a_place_is_moved_to_one_that_reaches_them_all() {
+    // The published robot faces away from the pegs: within the arm's length of them, but
+    // Fetch's shoulder turns a quarter turn either way, so no grasp is reached.
+    let (_d, p) = copied("rings", "rings2.xml", |x| {
+        x.replace(
+            "<basepose>1.000 -0.000 0.000 0.000 0.000 1.000 0.000",
+            "<basepose>-1.000 0.000 0.000 0.000 0.000 -1.000 0.000",
+        )
+    });
+    let v = planned(p.to_str().unwrap(), "0");
+    assert_eq!(
+        v["domain"], "tabletop",
+        "the base stays fixed where it was put"
+    );
+    let b = &v["benchmark"];
+    assert_eq!(b["valid"], true, "{b}");
+    assert_eq!(strings(&b["plan"]).len(), 3, "{b}");
+    let placement = b["placement"].as_str().unwrap();
+    assert!(
+        placement.contains("chosen: from the benchmark's base pose")
+            && placement.contains("heading -180.0°")
+            && placement.contains("Fetch's arm misses"),
+        "{placement}"
+    );
+    // Where it stands faces the pegs (at x 0.62): a heading within a quarter turn of +x.
+    let heading: f64 = placement
+        .strip_prefix("Fetch's base at x ")
+        .and_then(|r| r.split("heading ").nth(1))
+        .and_then(|r| r.split('°').next())
+        .and_then(|h| h.parse().ok())
+        .unwrap_or_else(|| panic!("{placement}"));
+    assert!(heading.abs() < 90.0, "{placement}");
+    let warnings = b["warnings"].to_string();
+    assert!(
+        warnings.contains("the base stands at x") && warnings.contains("`--base` to choose"),
+        "{warnings}"
+    );
 }

@@ -51,8 +51,9 @@ pub struct BenchmarkArgs {
     /// Also write the scene the benchmark problem becomes (JSON), to inspect or edit.
     #[arg(long, value_name = "PATH")]
     write_scene: Option<PathBuf>,
-    /// Fetch's base instead of the benchmark's base pose (the PR2's): x and y in metres,
-    /// heading in degrees (`--base 1.3,0,180` faces the Hanoi table from its far side).
+    /// Fetch's base instead of the benchmark's base pose (the PR2's) or the pose chosen when
+    /// Fetch's arm misses a place from it: x and y in metres, heading in degrees
+    /// (`--base 1.3,0,180` faces the Hanoi table from its far side).
     #[arg(long, value_name = "X,Y,HEADING", value_parser = base_pose, allow_hyphen_values = true)]
     base: Option<[f64; 3]>,
 }

@@ -12,6 +12,7 @@ pub(crate) mod placement;
 mod plan;
 mod replay;
 mod retime;
+mod stance;
 mod streams;
 mod task;
 mod timeline;
@@ -26,6 +27,7 @@ pub use grasps::{TEMPLATE_TURNS, grasps, object_grasps, pre_grasp};
 pub use placement::footprint;
 pub use plan::{PlanStepOut, PlanningOptions, SceneOutcome, ScenePlan, plan_scene};
 pub use replay::{FinalState, REPLAY_RESOLUTION, replay};
+pub use stance::{Stance, choose_stance};
 pub use streams::registry;
 pub use task::task;
 pub use timeline::{

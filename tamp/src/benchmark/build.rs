@@ -605,7 +605,7 @@ fn place_robot(
     } else {
         basepose.translation.z
     };
-    let ([x, y, yaw], whose) = match chosen {
+    let (given, whose) = match chosen {
         Some(b) => (b, "as given"),
         None => (
             [
@@ -616,43 +616,52 @@ fn place_robot(
             "the benchmark's base pose",
         ),
     };
-    scene.robot.base = Pose::from_isometry(&Isometry3::from_parts(
-        Translation3::new(x, y, floor),
-        nalgebra::UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw),
-    ));
     let robot = migu_robots::Robot::named("fetch")
         .map_err(|e| BenchmarkError::Unsupported(e.to_string()))?;
     let reach = robot
         .group(crate::tabletop::DOMAIN.arm_group)
         .ok()
         .and_then(|g| crate::manipulation::arm_reach(&robot, g));
-    let base = scene.robot.base.isometry();
-    let mut far: Option<(String, f64)> = None;
-    if let Some(r) = &reach {
-        let mut consider = |what: &str, p: Point3<f64>| {
-            let d = r.beyond(&base, &p);
-            if d > REACH_MARGIN && far.as_ref().is_none_or(|(_, e)| d > *e) {
-                far = Some((what.to_string(), d));
-            }
-        };
-        for o in &scene.objects {
-            consider(&o.name, Point3::from(o.pose.xyz));
-        }
-        for s in &scene.surfaces {
-            if let Some((surf, ob)) = scene.surface(&s.name) {
-                // The region's point nearest the base.
-                let top = ob.pose.isometry();
-                let local = top.inverse() * Point3::from(base.translation.vector);
-                let near = Point3::new(
-                    local.x.clamp(surf.min[0], surf.max[0]),
-                    local.y.clamp(surf.min[1], surf.max[1]),
-                    surf.plane(ob),
+    stand(scene, given, floor);
+    let movebase = robot_xml.is_some_and(|r| r.movebase);
+    let mut far = farthest(scene, reach.as_ref());
+    let mut whose = whose.to_string();
+    // The benchmark's base is the PR2's: where Fetch's arm misses a place from it, the
+    // nearest base that reaches them all.
+    if chosen.is_none() && !movebase && far.is_none() {
+        match crate::manipulation::choose_stance(&robot, scene) {
+            crate::manipulation::Stance::Given => {}
+            crate::manipulation::Stance::Chosen {
+                base,
+                missed,
+                tried,
+            } => {
+                stand(scene, base, floor);
+                far = farthest(scene, reach.as_ref());
+                whose = format!(
+                    "chosen: from the benchmark's base pose (x {:.3}, y {:.3}, heading {:.1}°) Fetch's arm misses {missed}; this is the pose nearest it, of {tried} tried around the places, from which some grasp has an approach at every object's start and on every surface it may go",
+                    given[0],
+                    given[1],
+                    given[2].to_degrees()
                 );
-                consider(&s.name, top * near);
+                warnings.push(format!(
+                    "{file}: from the benchmark's base pose Fetch's arm misses {missed}: the base stands at x {:.3}, y {:.3}, heading {:.1}° instead (`--base` to choose)",
+                    base[0],
+                    base[1],
+                    base[2].to_degrees()
+                ));
             }
+            crate::manipulation::Stance::Unreached { missed, tried } => warnings.push(format!(
+                "{file}: from the benchmark's base pose Fetch's arm misses {missed}, and so does each of the {tried} poses around the places nearest it: the benchmark's base is kept"
+            )),
         }
     }
-    let movebase = robot_xml.is_some_and(|r| r.movebase);
+    let placed = scene.robot.base.isometry();
+    let (x, y, yaw) = (
+        placed.translation.x,
+        placed.translation.y,
+        placed.rotation.euler_angles().2,
+    );
     // Why the fixed base will not do: beyond the bound, or, within it, an object the arm
     // finds no solution for (one low beside the base).
     let beyond = far.map(|(what, d)| format!("`{what}` lies {d:.2} m beyond the arm's reach"));
@@ -691,6 +700,45 @@ fn place_robot(
         ),
     };
     Ok(placement)
+}
+
+/// Stands the robot at `[x, y, yaw]` on the floor at `floor`.
+fn stand(scene: &mut Scene, [x, y, yaw]: [f64; 3], floor: f64) {
+    scene.robot.base = Pose::from_isometry(&Isometry3::from_parts(
+        Translation3::new(x, y, floor),
+        nalgebra::UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw),
+    ));
+}
+
+/// The object or surface farthest beyond the arm's reach from the scene's base, and by how
+/// much (m), if any lies beyond it by more than [`REACH_MARGIN`].
+fn farthest(scene: &Scene, reach: Option<&crate::manipulation::ArmReach>) -> Option<(String, f64)> {
+    let r = reach?;
+    let base = scene.robot.base.isometry();
+    let mut far: Option<(String, f64)> = None;
+    let mut consider = |what: &str, p: Point3<f64>| {
+        let d = r.beyond(&base, &p);
+        if d > REACH_MARGIN && far.as_ref().is_none_or(|(_, e)| d > *e) {
+            far = Some((what.to_string(), d));
+        }
+    };
+    for o in &scene.objects {
+        consider(&o.name, Point3::from(o.pose.xyz));
+    }
+    for s in &scene.surfaces {
+        if let Some((surf, ob)) = scene.surface(&s.name) {
+            // The region's point nearest the base.
+            let top = ob.pose.isometry();
+            let local = top.inverse() * Point3::from(base.translation.vector);
+            let near = Point3::new(
+                local.x.clamp(surf.min[0], surf.max[0]),
+                local.y.clamp(surf.min[1], surf.max[1]),
+                surf.plane(ob),
+            );
+            consider(&s.name, top * near);
+        }
+    }
+    far
 }
 
 /// The floor a benchmark's base may drive on. The files have no floor or walls, so the base

@@ -64,7 +64,7 @@ pub fn stack_capacities(robot: &Robot, scene: &Scene, spec: DomainSpec) -> BTree
                     Translation3::new(at.x, at.y, at.z - bottom + level as f64 * h),
                     o.pose.isometry().rotation,
                 );
-                graspable_at(&world, &name, o, &pose, RESTARTS)
+                graspable_at(&world, &name, o, &pose, RESTARTS, None)
             })
         };
         if let Some(level) = (0..scene.objects.len()).find(|&l| !reached(l)) {

@@ -108,7 +108,7 @@ pub fn arm_reach(robot: &Robot, group: &Group) -> Option<ArmReach> {
 
 /// How far beyond reach the nearest grasp of `shape` at `pose` is (m; ≤ 0: some grasp may
 /// be reached), and `None` for a shape without grasps.
-fn grasp_excess(
+pub(super) fn grasp_excess(
     reach: &ArmReach,
     base: &Isometry3<f64>,
     object: &Movable,
@@ -247,6 +247,7 @@ pub(super) fn graspable_at(
     o: &Movable,
     pose: &Isometry3<f64>,
     restarts: u64,
+    base: Option<[f64; 3]>,
 ) -> bool {
     object_grasps(o).into_iter().any(|(in_tool, _)| {
         let grasp = crate::scene::Pose::from_isometry(&in_tool);
@@ -254,7 +255,7 @@ pub(super) fn graspable_at(
         super::grasps::WayIn::all(&tool).any(|way| {
             (0..restarts).any(|seed| {
                 world
-                    .approach(None, name, &tool, &grasp, seed, way)
+                    .approach(base, name, &tool, &grasp, seed, way)
                     .is_some()
             })
         })
@@ -280,6 +281,7 @@ pub fn ungraspable_from_base(robot: &Robot, scene: &Scene, spec: DomainSpec) -> 
                 o,
                 &o.pose.isometry(),
                 super::streams::IK_RESTARTS,
+                None,
             )
         })
         .map(|o| o.name.clone())
