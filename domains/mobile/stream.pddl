@@ -22,10 +22,12 @@
     :outputs (?p)
     :certified (and (Pose ?o ?p) (NearPose ?o ?p ?r)))
   ; Base poses from the inverse-reachability map, solved and ranked; the arm trajectory
-  ; from the carry configuration to the grasp at the chosen base.
+  ; from the carry configuration to the grasp at the chosen base, among the objects where
+  ; they stand.
   (:stream base-pose-for-grasp
     :inputs (?o ?p ?g)
     :domain (and (Pose ?o ?p) (Grasp ?o ?g))
+    :fluents (AtPose)
     :outputs (?q ?t)
     :certified (and (BConf ?q) (Traj ?t) (Kin ?o ?p ?g ?q ?t)))
   (:stream plan-base-motion

@@ -5,6 +5,7 @@
 //! domain ([`crate::mobile`], the base a planning variable) are two [`DomainSpec`]s over it.
 
 mod base;
+mod blockers;
 mod capacity;
 mod disproof;
 mod grasps;
@@ -21,6 +22,7 @@ mod world;
 mod written;
 
 pub use base::{BasePoseCandidate, BasePoses, BaseSampler, RankingStats};
+pub use blockers::{blockers, stages_clear_of_blockers};
 pub use capacity::stack_capacities;
 pub use disproof::{ArmReach, arm_reach, disproof, ungraspable_from_base};
 pub use grasps::{TEMPLATE_TURNS, grasps, object_grasps, pre_grasp};

@@ -57,6 +57,8 @@ pub struct Batch<V> {
     /// With `exhausted`: the instance stopped at a budget (calls, candidates), not because
     /// nothing more exists, so a plan that needed more from it is not ruled out.
     pub spent: bool,
+    /// With `exhausted`: exhausted whatever the fluents ([`done_in_any_state`](Self::done_in_any_state)).
+    pub in_any_state: bool,
 }
 
 impl<V> Batch<V> {
@@ -66,6 +68,7 @@ impl<V> Batch<V> {
             outputs: vec![values],
             exhausted: false,
             spent: false,
+            in_any_state: false,
         }
     }
 
@@ -75,6 +78,7 @@ impl<V> Batch<V> {
             outputs: vec![values],
             exhausted: true,
             spent: false,
+            in_any_state: false,
         }
     }
 
@@ -84,6 +88,7 @@ impl<V> Batch<V> {
             outputs: Vec::new(),
             exhausted: false,
             spent: false,
+            in_any_state: false,
         }
     }
 
@@ -93,6 +98,19 @@ impl<V> Batch<V> {
             outputs: Vec::new(),
             exhausted: true,
             spent: false,
+            in_any_state: false,
+        }
+    }
+
+    /// Nothing now or ever, whatever the fluents it was given: a fluent stream whose
+    /// answer did not depend on them (a base pose for a grasp with none clear of the fixed
+    /// world), so every instance over the same inputs is done too.
+    pub fn done_in_any_state() -> Self {
+        Batch {
+            outputs: Vec::new(),
+            exhausted: true,
+            spent: false,
+            in_any_state: true,
         }
     }
 
@@ -103,6 +121,7 @@ impl<V> Batch<V> {
             outputs: Vec::new(),
             exhausted: true,
             spent: true,
+            in_any_state: false,
         }
     }
 }

@@ -498,6 +498,14 @@ pub(super) fn build(
     }
     scene.stages =
         stages::plan_stages(&domain, &problem, &statics, &init, &vocabulary, &capacities);
+    // Objects in the way of a move are parked first.
+    if let Ok(robot) = migu_robots::Robot::named("fetch") {
+        let (stages, detours) = crate::manipulation::stages_clear_of_blockers(&robot, &scene, 0);
+        scene.stages = stages;
+        for d in detours {
+            warnings.push(format!("{}: the staging plan: {d}", files.xml.display()));
+        }
+    }
     Ok(BenchmarkProblem {
         name: files
             .xml
@@ -682,6 +690,12 @@ fn place_robot(
     );
     if movebase || beyond.is_some() {
         scene.floor = Some(open_floor(scene, reach.as_ref()));
+        // The base drives with the arm in the carry configuration, inside the footprint:
+        // tucked beside the torso, the hand sweeps over a table's edge as the base turns.
+        scene.robot.configuration = crate::mobile::CARRY
+            .iter()
+            .map(|(n, v)| (n.to_string(), *v))
+            .collect();
     }
     let placement = match (&beyond, movebase) {
         (_, true) => {

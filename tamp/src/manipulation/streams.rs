@@ -408,6 +408,7 @@ fn inverse_kinematics(
             outputs,
             exhausted: false,
             spent: false,
+            in_any_state: false,
         }
     })))
 }
@@ -424,9 +425,14 @@ fn base_pose_for_grasp(
     let i = inputs(c);
     let (o, _) = shape_of(w, &i, 0)?;
     let (p, g) = (i.pose(1)?, i.grasp(2)?);
+    // The other objects where the fluents put them: the arm's way to the grasp is planned
+    // among them, and its approach checked among them.
+    let mut others = fluent_poses(c.fluents);
+    others.remove(&o);
     let w = w.clone();
     let seed = c.seed;
     let mut ranked: Option<std::vec::IntoIter<base::BasePoseCandidate>> = None;
+    let mut first = true;
     Ok(Box::new(FnGenerator(move || {
         let list = ranked.get_or_insert_with(|| {
             let (ranked, stats) =
@@ -435,13 +441,31 @@ fn base_pose_for_grasp(
             ranked.into_iter()
         });
         let Some(cand) = list.next() else {
+            // None clear of the fixed world: so in any state.
+            if first {
+                return Batch::done_in_any_state();
+            }
             return Batch::done(); // every ranked candidate tried: none at the map's resolution
         };
+        first = false;
         // The path serves both ways: the empty hand goes past the object where it stands,
         // the hand holding it comes back. Planned among either and checked among the other:
         // the arm may sweep through the object's place while it holds it, never before.
-        let carried = w.scene_at(Some(cand.base), &BTreeMap::new(), Some((&o, &g)));
-        let mut at = BTreeMap::new();
+        if !others.is_empty() {
+            let among = w.scene_at(Some(cand.base), &others, None);
+            let among_held = w.scene_at(Some(cand.base), &others, Some((&o, &g)));
+            let clear = |scene: &crate::scene::Scene, path: &[Vec<f64>]| {
+                Rechecker::new(&w.robot, scene, w.spec.arm_group)
+                    .is_ok_and(|mut re| re.check_path(path, RESOLUTION).is_none())
+            };
+            if !clear(&among, &cand.approach)
+                || !clear(&among_held, &super::short_of_contact(&cand.approach))
+            {
+                return Batch::empty();
+            }
+        }
+        let carried = w.scene_at(Some(cand.base), &others, Some((&o, &g)));
+        let mut at = others.clone();
         at.insert(o.clone(), Pose::from_isometry(&p));
         let past = w.scene_at(Some(cand.base), &at, None);
         let opts = motion_options(seed ^ cand.drawn as u64);
@@ -476,7 +500,7 @@ fn base_pose_for_grasp(
                 attached: Some((o.clone(), g.clone())),
                 target: Some(o.clone()),
                 timed: Some(m.trajectory),
-                among: BTreeMap::new(),
+                among: others.clone(),
             },
         ])
     })))

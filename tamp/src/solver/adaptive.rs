@@ -439,12 +439,19 @@ fn attempt<V: Clone + 'static>(s: &mut Session<'_, V>, sk: &mut Skeleton) -> Att
                         }
                         Vec::new()
                     }
-                    None if inst.exhausted && fixed(inputs) && fluents.is_empty() => {
+                    None if inst.exhausted
+                        && fixed(inputs)
+                        && (fluents.is_empty()
+                            || s.dead_in_any_state
+                                .contains(&(inst.stream, inst.inputs.clone()))) =>
+                    {
                         super::trace(|| format!("   item {k} failed for good"));
                         return Attempt::Failed { dead: true };
                     }
                     None if inst.exhausted
-                        && fluents.is_empty()
+                        && (fluents.is_empty()
+                            || s.dead_in_any_state
+                                .contains(&(inst.stream, inst.inputs.clone())))
                         && exhausted_for_every_input(s, sk, *stream, inputs) =>
                     {
                         super::trace(|| format!("   item {k} failed for every input it can get"));
@@ -697,7 +704,8 @@ fn exhausted_for_every_input<V: Clone + 'static>(
         let real: Vec<Obj> = pick.iter().zip(&choices).map(|(&k, c)| c[k]).collect();
         let dead = s
             .existing(stream, &real)
-            .is_some_and(|i| s.instances[i].exhausted && s.instances[i].produced.is_empty());
+            .is_some_and(|i| s.instances[i].exhausted && s.instances[i].produced.is_empty())
+            || s.dead_in_any_state.contains(&(stream, real.clone()));
         if !dead {
             return false;
         }

@@ -104,6 +104,9 @@ impl<V: Clone + 'static> Session<'_, V> {
                     {
                         continue;
                     }
+                    if all_real && self.dead_in_any_state.contains(&(s, inputs.clone())) {
+                        continue;
+                    }
                     let key = (self.streams[s].recursive && !all_real).then(|| {
                         let pattern = inputs
                             .iter()

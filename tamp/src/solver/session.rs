@@ -101,6 +101,9 @@ pub struct Session<'a, V> {
     oracles: FxHashMap<u32, Oracle>,
     pub instances: Vec<Instance<V>>,
     by_key: FxHashMap<(usize, Vec<Obj>, Vec<Fact>), usize>,
+    /// Stream and inputs exhausted with nothing produced whatever the fluents
+    /// ([`crate::stream::Batch::done_in_any_state`]).
+    pub dead_in_any_state: rustc_hash::FxHashSet<(usize, Vec<Obj>)>,
     planning_domain: Domain,
     /// The planning domain with its motions in halves, for optimistic searches.
     split: Option<halves::SplitDomain>,
@@ -339,6 +342,7 @@ impl<'a, V: Clone + 'static> Session<'a, V> {
             oracles,
             instances: Vec::new(),
             by_key: FxHashMap::default(),
+            dead_in_any_state: Default::default(),
             declared,
             stats: SolverStatistics::default(),
             counter: 0,

@@ -249,6 +249,10 @@ impl<V: Clone + 'static> Session<'_, V> {
         let inst = &mut self.instances[i];
         inst.exhausted = batch.exhausted;
         inst.spent = batch.exhausted && batch.spent;
+        if batch.exhausted && batch.in_any_state && inst.produced.is_empty() && new.is_empty() {
+            let key = (inst.stream, inst.inputs.clone());
+            self.dead_in_any_state.insert(key);
+        }
         if new.is_empty() && outputs_len > 0 || (outputs_len == 0 && new.is_empty()) {
             inst.failures += 1;
         }
