@@ -439,9 +439,10 @@ fn attempt<V: Clone + 'static>(s: &mut Session<'_, V>, sk: &mut Skeleton) -> Att
                         }
                         Vec::new()
                     }
+                    // Exhausted over inputs and fluents the skeleton fixes: it never yields.
                     None if inst.exhausted
                         && fixed(inputs)
-                        && (fluents.is_empty()
+                        && (fluents.iter().all(|(_, a)| fixed(a))
                             || s.dead_in_any_state
                                 .contains(&(inst.stream, inst.inputs.clone()))) =>
                     {

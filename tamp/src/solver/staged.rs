@@ -6,6 +6,10 @@
 //! horizon, and one stage's failed tests and detours do not weigh on the next (a session
 //! carried over proposes its old values again, and each failure sends it on a longer detour).
 //!
+//! A stage that fails sends the solve back: the stage before is solved again with another
+//! seed (failing again, the two before, and so on, three times in all), since what one stage
+//! leaves, an object parked where no grasp reaches it again, may be what stops the next.
+//!
 //! Each stage's steps are validated from that stage's start by its session; the joined plan
 //! is replayed against the scene by the caller, as any plan is.
 
@@ -16,10 +20,13 @@ use super::{
 };
 use crate::stream::Registry;
 use migu_pddl::ast::Condition;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
-/// Solves the stages and then the goal, each from where the last ended, each with an equal
-/// share of the time left (one share kept for solving the task directly when a stage fails).
+/// Stages solved again, in all, when the one after them fails.
+const MAX_BACKTRACKS: u64 = 3;
+
+/// Solves the stages and then the goal, each from where the last ended, each within half of
+/// the time left (the other half kept for solving the task directly when a stage fails).
 /// `Ok(Err)` says which stage failed and why.
 pub fn run<V: Clone + 'static>(
     task: &TampProblem<V>,
@@ -41,14 +48,35 @@ pub fn run<V: Clone + 'static>(
         statistics: SolverStatistics::default(),
     };
     let mut counter = 0;
-    for (k, goal) in goals.iter().enumerate() {
+    // Where each stage started (its problem, values, names made, steps joined before it), to
+    // go back to: a stage may leave things where the next cannot go on from (an object
+    // parked where no grasp reaches it again), and solved again with another seed it
+    // leaves them elsewhere.
+    let mut starts: Vec<(migu_pddl::ast::Problem, _, usize, usize, f64)> = Vec::new();
+    let mut backtracks = 0;
+    let mut fails_at: std::collections::BTreeMap<usize, usize> = Default::default();
+    let mut k = 0;
+    while k < goals.len() {
+        let goal = goals[k];
+        if starts.len() == k {
+            starts.push((
+                problem.clone(),
+                values.clone(),
+                counter,
+                joined.steps.len(),
+                joined.cost,
+            ));
+        }
         let left = config.time_limit.saturating_sub(started.elapsed());
-        let shares = (goals.len() - k + 1) as f64;
+        // Half the time left, not an equal share of it: most stages take a fraction of their
+        // share and a hard one may need many (the direct solve after a failed stage, which
+        // keeps the other half, seldom finds a long plan the stages did not).
         let stage_config = SolverConfig {
-            time_limit: Duration::from_secs_f64(left.as_secs_f64() / shares),
+            time_limit: left / 2,
+            seed: config.seed.wrapping_add(backtracks),
             ..*config
         };
-        problem.goal = (*goal).clone();
+        problem.goal = goal.clone();
         let stage = TampProblem {
             domain: task.domain.clone(),
             streams: task.streams.clone(),
@@ -66,6 +94,23 @@ pub fn run<V: Clone + 'static>(
             Ok(solution) => solution,
             Err(mut failure) => {
                 trace(|| format!("stage {} of {}: failed", k + 1, goals.len()));
+                if k > 0 && backtracks < MAX_BACKTRACKS {
+                    // Solve the stage before again, with another seed, from where it began;
+                    // failing again, the two before, and so on (what is in the way may have
+                    // been put there earlier).
+                    backtracks += 1;
+                    let failed = fails_at.entry(k).or_insert(0);
+                    *failed += 1;
+                    let back = (*failed).min(k);
+                    starts.truncate(k + 1 - back);
+                    k -= back;
+                    let (p, v, c, steps, cost) = starts[k].clone();
+                    (problem, values, counter) = (p, v, c);
+                    joined.steps.truncate(steps);
+                    joined.cost = cost;
+                    trace(|| format!("stage {}: solved again (seed + {backtracks})", k + 1));
+                    continue;
+                }
                 failure.reason = format!(
                     "stage {} of {} failed: {}",
                     k + 1,
@@ -96,6 +141,7 @@ pub fn run<V: Clone + 'static>(
         joined.steps.extend(solution.steps);
         joined.values.extend(solution.values);
         joined.cost += solution.cost;
+        k += 1;
     }
     Ok(Ok(joined))
 }
