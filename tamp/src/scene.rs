@@ -265,6 +265,14 @@ pub struct Movable {
 }
 
 impl Movable {
+    /// How far its origin stands above its lowest point as it stands (m; its pose's turn
+    /// included).
+    pub fn origin_height(&self) -> f64 {
+        let iso = self.pose.isometry();
+        let w = crate::geometry::WorldShape::new(&self.name, &self.shape, &iso);
+        iso.translation.z - f64::from(w.aabb.mins.z)
+    }
+
     /// An object with no grasp templates, stacking point or placement rule of its own.
     pub fn new(name: impl Into<String>, shape: Shape, pose: Pose) -> Movable {
         Movable {

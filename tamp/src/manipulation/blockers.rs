@@ -293,11 +293,7 @@ fn point_pose(scene: &Scene, x: &str, y: &str) -> Option<Isometry3<f64>> {
     let p = obstacle.pose.isometry()
         * Point3::new(surface.min[0], surface.min[1], surface.plane(obstacle));
     let iso = o.pose.isometry();
-    let lowest = crate::geometry::WorldShape::new(&o.name, &o.shape, &iso)
-        .aabb
-        .mins
-        .z;
-    let up = iso.translation.z - f64::from(lowest);
+    let up = o.origin_height();
     Some(Isometry3::from_parts(
         Translation3::new(p.x, p.y, p.z + up),
         iso.rotation,

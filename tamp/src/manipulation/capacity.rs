@@ -37,7 +37,7 @@ pub fn stack_capacities(robot: &Robot, scene: &Scene, spec: DomainSpec) -> BTree
     };
     let base = scene.robot.base.isometry();
     let name = o.name.to_lowercase();
-    let bottom = lowest(o);
+    let bottom = -o.origin_height();
     for s in &scene.surfaces {
         let Some((surface, obstacle)) = scene.surface(&s.name) else {
             continue;
@@ -78,11 +78,4 @@ pub fn stack_capacities(robot: &Robot, scene: &Scene, spec: DomainSpec) -> BTree
 fn height(o: &Movable) -> f64 {
     let w = crate::geometry::WorldShape::new(&o.name, &o.shape, &o.pose.isometry());
     f64::from(w.aabb.maxs.z - w.aabb.mins.z)
-}
-
-/// How far the object's lowest point lies below its origin's height (m, negative when below).
-fn lowest(o: &Movable) -> f64 {
-    let iso = o.pose.isometry();
-    let w = crate::geometry::WorldShape::new(&o.name, &o.shape, &iso);
-    f64::from(w.aabb.mins.z) - iso.translation.z
 }

@@ -270,7 +270,7 @@ fn places(scene: &Scene) -> (Vec<Place>, Vec<Vec<Obstacle>>) {
     let on = |j: usize, p: &Point3<f64>| {
         let o = &scene.objects[j];
         Isometry3::from_parts(
-            Translation3::new(p.x, p.y, p.z + below_origin(o)),
+            Translation3::new(p.x, p.y, p.z + o.origin_height()),
             o.pose.isometry().rotation,
         )
     };
@@ -306,7 +306,7 @@ fn places(scene: &Scene) -> (Vec<Place>, Vec<Vec<Obstacle>>) {
                         top: top * Translation3::new(0.0, 0.0, surface.plane(obstacle)),
                         min: surface.min,
                         max: surface.max,
-                        z: below_origin(o),
+                        z: o.origin_height(),
                         rotation: o.pose.isometry().rotation,
                     },
                     world: 0,
@@ -428,10 +428,4 @@ fn contains_xy(b: &parry3d::bounding_volume::Aabb, p: &Point3<f64>) -> bool {
 
 fn overlap_xy(a: &parry3d::bounding_volume::Aabb, b: &parry3d::bounding_volume::Aabb) -> bool {
     a.mins.x < b.maxs.x && b.mins.x < a.maxs.x && a.mins.y < b.maxs.y && b.mins.y < a.maxs.y
-}
-
-/// How far the object's lowest point lies below its origin (m).
-fn below_origin(o: &Movable) -> f64 {
-    let iso = o.pose.isometry();
-    iso.translation.z - f64::from(bounds(o, &iso).mins.z)
 }
