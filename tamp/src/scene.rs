@@ -587,6 +587,21 @@ impl Scene {
         Some((s, self.obstacles.iter().find(|o| o.name == s.on)?))
     }
 
+    /// Where a point surface (a peg, a target: a region of one point) holds an object, in
+    /// the world; `None` for a region or an unknown name.
+    pub fn point_of(&self, name: &str) -> Option<nalgebra::Point3<f64>> {
+        let s = self
+            .surfaces
+            .iter()
+            .find(|s| s.name.eq_ignore_ascii_case(name))?;
+        let (surface, obstacle) = self.surface(&s.name)?;
+        let point = (0..2).all(|k| (surface.max[k] - surface.min[k]).abs() < 1e-9);
+        point.then(|| {
+            obstacle.pose.isometry()
+                * nalgebra::Point3::new(surface.min[0], surface.min[1], surface.plane(obstacle))
+        })
+    }
+
     /// Whether `object` may be placed on `support` (a surface or another object).
     pub fn may_rest_on(&self, object: &Movable, support: &str) -> bool {
         match &object.rests_on {

@@ -11,11 +11,10 @@
 //! in its way are those it touches where they stand. The fewest over the approaches tried are
 //! the blockers (none when one approach is clear of all).
 
+use super::DomainSpec;
 use super::base::base_poses_for_grasp;
 use super::grasps::{WayIn, object_grasps};
 use super::world::World;
-use super::{DomainSpec, short_of_contact};
-use crate::recheck::Rechecker;
 use crate::scene::{Pose, Scene};
 use migu_robots::Robot;
 use nalgebra::{Isometry3, Point3, Translation3};
@@ -85,7 +84,7 @@ pub fn blockers(
             let hit: BTreeSet<String> = poses
                 .iter()
                 .filter(|(other, _)| !other.eq_ignore_ascii_case(&name))
-                .filter(|(other, at)| !clear_of(&world, base, &path, &name, &grasp, other, at))
+                .filter(|(other, at)| !clear_of(&world, base, &path, (&name, &grasp), other, at))
                 .map(|(other, _)| other.clone())
                 .collect();
             if hit.is_empty() {
@@ -99,27 +98,19 @@ pub fn blockers(
     best
 }
 
-/// Whether the approach `path` (the hand empty all the way in, then holding `o` out again
-/// until just short of where it was) clears `other` at `at`.
+/// Whether the approach `path` clears `other` at `at` (the hand empty all the way in, then
+/// holding `o` out again until just short of where it was).
 fn clear_of(
     world: &World,
     base: Option<[f64; 3]>,
     path: &[Vec<f64>],
-    o: &str,
-    grasp: &Pose,
+    (o, grasp): (&str, &Pose),
     other: &str,
     at: &Isometry3<f64>,
 ) -> bool {
     let mut poses = BTreeMap::new();
     poses.insert(other.to_string(), Pose::from_isometry(at));
-    let group = world.spec.arm_group;
-    let check = |held: Option<(&str, &Pose)>, path: &[Vec<f64>]| {
-        let mut scene = world.scene_at(base, &poses, held);
-        scene.obstacles.clear();
-        Rechecker::new(&world.robot, &scene, group)
-            .is_ok_and(|re| re.world_only().check_path(path, RESOLUTION).is_none())
-    };
-    check(None, path) && check(Some((o, grasp)), &short_of_contact(path))
+    world.approach_clear_among(base, &poses, (o, grasp), path, RESOLUTION)
 }
 
 /// An `(on x y)` atom's two names.
@@ -278,25 +269,14 @@ fn set_atom(stage: &mut Vec<String>, x: &str, y: &str) {
 
 /// Where `x` stands on `y` when `y` is a point surface (a peg, a target).
 fn point_pose(scene: &Scene, x: &str, y: &str) -> Option<Isometry3<f64>> {
-    let s = scene
-        .surfaces
-        .iter()
-        .find(|s| s.name.eq_ignore_ascii_case(y))?;
-    let (surface, obstacle) = scene.surface(&s.name)?;
-    if (0..2).any(|k| (surface.max[k] - surface.min[k]).abs() > 1e-9) {
-        return None;
-    }
+    let p = scene.point_of(y)?;
     let o = scene
         .objects
         .iter()
         .find(|o| o.name.eq_ignore_ascii_case(x))?;
-    let p = obstacle.pose.isometry()
-        * Point3::new(surface.min[0], surface.min[1], surface.plane(obstacle));
-    let iso = o.pose.isometry();
-    let up = o.origin_height();
     Some(Isometry3::from_parts(
-        Translation3::new(p.x, p.y, p.z + up),
-        iso.rotation,
+        Translation3::new(p.x, p.y, p.z + o.origin_height()),
+        o.pose.isometry().rotation,
     ))
 }
 

@@ -257,14 +257,7 @@ fn places(scene: &Scene) -> (Vec<Place>, Vec<Vec<Obstacle>>) {
     let points: Vec<(String, Point3<f64>)> = scene
         .surfaces
         .iter()
-        .filter_map(|s| {
-            let (surface, obstacle) = scene.surface(&s.name)?;
-            let point = (0..2).all(|k| (surface.max[k] - surface.min[k]).abs() < 1e-9);
-            point.then(|| {
-                let p = Point3::new(surface.min[0], surface.min[1], surface.plane(obstacle));
-                (s.name.clone(), obstacle.pose.isometry() * p)
-            })
-        })
+        .filter_map(|s| Some((s.name.clone(), scene.point_of(&s.name)?)))
         .collect();
     let on_a_point = |j: usize| points.iter().any(|(_, p)| contains_xy(&boxes[j], p));
     let on = |j: usize, p: &Point3<f64>| {

@@ -451,18 +451,16 @@ fn base_pose_for_grasp(
         // The path serves both ways: the empty hand goes past the object where it stands,
         // the hand holding it comes back. Planned among either and checked among the other:
         // the arm may sweep through the object's place while it holds it, never before.
-        if !others.is_empty() {
-            let among = w.scene_at(Some(cand.base), &others, None);
-            let among_held = w.scene_at(Some(cand.base), &others, Some((&o, &g)));
-            let clear = |scene: &crate::scene::Scene, path: &[Vec<f64>]| {
-                Rechecker::new(&w.robot, scene, w.spec.arm_group)
-                    .is_ok_and(|mut re| re.check_path(path, RESOLUTION).is_none())
-            };
-            if !clear(&among, &cand.approach)
-                || !clear(&among_held, &super::short_of_contact(&cand.approach))
-            {
-                return Batch::empty();
-            }
+        if !others.is_empty()
+            && !w.approach_clear_among(
+                Some(cand.base),
+                &others,
+                (&o, &g),
+                &cand.approach,
+                RESOLUTION,
+            )
+        {
+            return Batch::empty();
         }
         let carried = w.scene_at(Some(cand.base), &others, Some((&o, &g)));
         let mut at = others.clone();
@@ -705,11 +703,7 @@ fn cfree_traj_pose(w: &World, i: &Inputs<'_>) -> Result<bool, crate::stream::Str
     let mut poses = BTreeMap::new();
     poses.insert(o2, p2);
     let check = |held: Option<(&str, &Pose)>, path: &[Vec<f64>]| {
-        let mut scene = w.scene_at(*base, &poses, held);
-        scene.obstacles.clear();
-        // Self collisions were re-checked when the path was made.
-        Rechecker::new(&w.robot, &scene, group)
-            .is_ok_and(|re| re.world_only().check_path(path, 0.02).is_none())
+        w.path_clear_among(*base, group, &poses, held, path, 0.02)
     };
     let held = attached.as_ref().map(|(o, g)| (o.as_str(), g));
     let split = approach

@@ -309,6 +309,47 @@ impl World {
         Some(path)
     }
 
+    /// Whether `path` of `group`, the base at `base`, clears the movables at `poses` (and
+    /// `held` in the hand), checked every `resolution` rad: the static world and self
+    /// collisions are not checked again (the path was made clear of them).
+    pub fn path_clear_among(
+        &self,
+        base: Option<[f64; 3]>,
+        group: &str,
+        poses: &BTreeMap<String, Pose>,
+        held: Option<(&str, &Pose)>,
+        path: &[Vec<f64>],
+        resolution: f64,
+    ) -> bool {
+        let mut scene = self.scene_at(base, poses, held);
+        scene.obstacles.clear();
+        crate::recheck::Rechecker::new(&self.robot, &scene, group)
+            .is_ok_and(|re| re.world_only().check_path(path, resolution).is_none())
+    }
+
+    /// Whether an approach clears the movables at `poses`: the hand empty all the way in,
+    /// then holding its object (`o` at grasp `g`) out again until just short of contact, as
+    /// the replay checks it.
+    pub fn approach_clear_among(
+        &self,
+        base: Option<[f64; 3]>,
+        poses: &BTreeMap<String, Pose>,
+        (o, g): (&str, &Pose),
+        approach: &[Vec<f64>],
+        resolution: f64,
+    ) -> bool {
+        let group = self.spec.arm_group;
+        self.path_clear_among(base, group, poses, None, approach, resolution)
+            && self.path_clear_among(
+                base,
+                group,
+                poses,
+                Some((o, g)),
+                &super::short_of_contact(approach),
+                resolution,
+            )
+    }
+
     /// The scene with movables at the given poses and, optionally, an object held.
     pub fn scene_with(&self, poses: &BTreeMap<String, Pose>, held: Option<(&str, &Pose)>) -> Scene {
         let mut scene = self.scene.clone();
