@@ -371,3 +371,30 @@ fn a_published_base_from_which_fetch_misses_a_place_is_moved_to_one_that_reaches
         "{warnings}"
     );
 }
+
+#[test]
+fn pegs_too_close_for_two_discs_side_by_side_are_proved_to_have_no_plan() {
+    // The outer pegs moved in to 7 cm from the middle one: the two discs (radii 4 and 5
+    // cm) overlap on neighbouring pegs, and every two-disc Hanoi plan stands them so.
+    let (_d, p) = copied("rings", "rings2.xml", |x| {
+        x.replace("0.000 1.000 0.000 0.200", "0.000 1.000 0.000 0.070")
+            .replace("0.000 1.000 0.000 -0.200", "0.000 1.000 0.000 -0.070")
+    });
+    let out = migu(&["plan", p.to_str().unwrap(), "--seed", "0", "--json"]);
+    assert_eq!(out.status.code(), Some(1), "{out:?}");
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["status"], "no_plan", "{v}");
+    let reason = v["reason"].as_str().unwrap();
+    assert!(
+        reason.starts_with("no plan exists")
+            && reason.contains("`d2` on `peg1` and `d1` on `peg2` overlap by at least"),
+        "{reason}"
+    );
+    // Neighbouring pegs only: the outer two stand 14 cm apart, room for both.
+    assert!(!reason.contains("on `peg3` and `d1` on `peg1`"), "{reason}");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("the staging plan never has both there"),
+        "{stderr}"
+    );
+}

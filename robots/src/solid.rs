@@ -125,6 +125,49 @@ pub fn inside_either(
     contains(pa, a, &(pb * reference_point(b))) || contains(pb, b, &(pa * reference_point(a)))
 }
 
+/// How deep a point of either shape's surface lies inside the other (m; 0 when none does),
+/// where one is a triangle mesh: its vertices and the centres of its triangles (a convex
+/// polyhedron's vertices). Two crossing surfaces have a shallow contact wherever they cross
+/// (two triangles part with a small shift), however deep the solids overlap; a surface point
+/// inside the other solid is at least as deep as its distance to that solid's surface.
+/// Centres count because two objects of one height have their vertices on each other's top
+/// and bottom planes, at no depth.
+pub fn surface_depth(
+    pa: &Isometry<Real>,
+    a: &dyn Shape,
+    pb: &Isometry<Real>,
+    b: &dyn Shape,
+) -> f64 {
+    if a.as_trimesh().is_none() && b.as_trimesh().is_none() {
+        return 0.0;
+    }
+    let into = |pv: &Isometry<Real>, v: &dyn Shape, ps: &Isometry<Real>, s: &dyn Shape| {
+        let points: Vec<Point3<Real>> = match (v.as_trimesh(), v.as_convex_polyhedron()) {
+            (Some(m), _) => {
+                let vs = m.vertices();
+                let centres = m.indices().iter().map(|t| {
+                    let [a, b, c] = t.map(|i| vs[i as usize].coords);
+                    Point3::from((a + b + c) / 3.0)
+                });
+                vs.iter().copied().chain(centres).collect()
+            }
+            (None, Some(c)) => c.points().to_vec(),
+            _ => return 0.0,
+        };
+        let bounds = s.compute_aabb(ps);
+        points
+            .iter()
+            .map(|p| pv * p)
+            .filter(|p| bounds.contains_local_point(p) && contains(ps, s, p))
+            .map(|p| {
+                let local = ps.inverse_transform_point(&p);
+                f64::from((s.project_local_point(&local, false).point - local).norm())
+            })
+            .fold(0.0, f64::max)
+    };
+    into(pa, a, pb, b).max(into(pb, b, pa, a))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -181,6 +224,22 @@ mod tests {
                 parry3d::query::intersection_test(&id, &*s, &id, &*s).unwrap()
             }
         );
+    }
+
+    #[test]
+    fn two_rings_of_one_height_overlapping_through_their_walls_are_deep_in_each_other() {
+        // The walls overlap 5 cm along x; the rings' tops and bottoms lie in one plane, so
+        // no vertex is deeper than it is on the other's surface. The wall triangles' centres
+        // stand a third of the 10 cm height from the top or bottom: a lower bound, never
+        // deeper than the overlap.
+        let (v, t) = ring();
+        let s = mesh_shape(&v, &t).unwrap();
+        let id = Isometry::identity();
+        let beside = Isometry::translation(0.35, 0.0, 0.0);
+        let depth = surface_depth(&id, &*s, &beside, &*s);
+        assert!((0.03..=0.05).contains(&depth), "{depth}");
+        let apart = Isometry::translation(0.45, 0.0, 0.0);
+        assert_eq!(surface_depth(&id, &*s, &apart, &*s), 0.0);
     }
 
     #[test]

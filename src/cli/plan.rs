@@ -245,8 +245,12 @@ pub fn plan(a: &PlanArgs) -> Result<ExitCode, CliError> {
     };
     let t = Instant::now();
     let solver = a.planner.solver();
-    let mut outcome =
-        plan_scene(&scene, &solver, &a.planner.planning()).map_err(|e| refused(&name, e))?;
+    let planning = a.planner.planning();
+    let mut outcome = match &benchmark {
+        Some(b) => b.plan(&solver, &planning),
+        None => plan_scene(&scene, &solver, &planning),
+    }
+    .map_err(|e| refused(&name, e))?;
     // A benchmark plan is also re-checked against the benchmark's own PDDL model.
     let check = match (&benchmark, &outcome) {
         (Some(b), SceneOutcome::Plan(p)) => Some(b.check_plan(p)),

@@ -238,7 +238,11 @@ impl Suite {
             base_sampler: a.base_sampler,
             stop_at_waypoints: a.stop_at_waypoints,
         };
-        let out = plan_scene(&scenes[i].1, &config(seed, a.time_limit, al), &options);
+        let config = config(seed, a.time_limit, al);
+        let out = match &benchmarks[i] {
+            Some(b) => b.plan(&config, &options),
+            None => plan_scene(&scenes[i].1, &config, &options),
+        };
         // A benchmark plan is also re-checked against the benchmark's PDDL model.
         let check = match (&benchmarks[i], &out) {
             (Some(b), Ok(SceneOutcome::Plan(p))) => Some(b.check_plan(p)),

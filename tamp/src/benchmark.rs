@@ -255,6 +255,8 @@ pub struct BenchmarkProblem {
     pub warnings: Vec<String>,
     /// How the robot was placed, in a sentence.
     pub placement: String,
+    /// Why no plan exists, when that was proved while reading.
+    pub infeasible: Option<String>,
     vocabulary: RestingVocabulary,
 }
 

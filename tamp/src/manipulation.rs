@@ -7,6 +7,7 @@
 mod base;
 mod blockers;
 mod capacity;
+mod clashes;
 mod disproof;
 mod grasps;
 pub(crate) mod placement;
@@ -24,6 +25,7 @@ mod written;
 pub use base::{BasePoseCandidate, BasePoses, BaseSampler, RankingStats};
 pub use blockers::{blockers, stages_clear_of_blockers};
 pub use capacity::stack_capacities;
+pub use clashes::{PointClash, point_clashes};
 pub use disproof::{ArmReach, arm_reach, disproof, ungraspable_from_base};
 pub use grasps::{TEMPLATE_TURNS, grasps, object_grasps, pre_grasp};
 pub use placement::footprint;

@@ -259,7 +259,8 @@ impl Rechecker {
 
 /// How deep two placed shapes overlap (m; 0 when apart or touching). One wholly inside a
 /// triangle mesh counts as deep as the smaller's bounding radius; a pair parry cannot
-/// measure counts as deep when its intersection test says they meet.
+/// measure counts as deep when its intersection test says they meet; where a triangle
+/// mesh's surface crosses the other, as deep as a point of either's surface lies inside the other.
 pub(crate) fn depth(
     pa: &parry3d::math::Isometry<f32>,
     a: &dyn parry3d::shape::Shape,
@@ -275,14 +276,18 @@ pub(crate) fn depth(
             )
         })
     };
-    match parry3d::query::contact(pa, a, pb, b, 0.0) {
+    let surface = match parry3d::query::contact(pa, a, pb, b, 0.0) {
         Ok(Some(c)) if c.dist < 0.0 => f64::from(-c.dist),
         Ok(_) => swallowed().unwrap_or(0.0),
         Err(_) => match parry3d::query::intersection_test(pa, a, pb, b) {
             Ok(false) => 0.0,
             _ => swallowed().unwrap_or(1.0),
         },
+    };
+    if surface <= 0.0 {
+        return 0.0;
     }
+    surface.max(migu_robots::solid::surface_depth(pa, a, pb, b))
 }
 
 fn touches(shapes: &LinkShapes, pose: &Isometry3<f64>, w: &WorldShape) -> bool {

@@ -602,6 +602,20 @@ impl Scene {
         })
     }
 
+    /// Where `object` stands on the point surface `point` (its foot on the point, turned as
+    /// it stands at the start); `None` for a region or an unknown name.
+    pub fn pose_on_point(&self, object: &str, point: &str) -> Option<Isometry3<f64>> {
+        let p = self.point_of(point)?;
+        let o = self
+            .objects
+            .iter()
+            .find(|o| o.name.eq_ignore_ascii_case(object))?;
+        Some(Isometry3::from_parts(
+            Translation3::new(p.x, p.y, p.z + o.origin_height()),
+            o.pose.isometry().rotation,
+        ))
+    }
+
     /// Whether `object` may be placed on `support` (a surface or another object).
     pub fn may_rest_on(&self, object: &Movable, support: &str) -> bool {
         match &object.rests_on {

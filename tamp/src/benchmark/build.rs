@@ -496,10 +496,45 @@ pub(super) fn build(
             files.xml.display()
         ));
     }
-    scene.stages =
-        stages::plan_stages(&domain, &problem, &statics, &init, &vocabulary, &capacities);
+    // Two objects that overlap on two points are never there at once.
+    let clashes = crate::manipulation::point_clashes(&scene);
+    for c in &clashes {
+        warnings.push(format!(
+            "{}: {c} at every turn the planner stands them at; the staging plan never has both there",
+            files.xml.display()
+        ));
+    }
+    let staging = stages::plan_stages(
+        &domain,
+        &problem,
+        &statics,
+        &init,
+        &vocabulary,
+        &capacities,
+        &clashes,
+    );
+    let infeasible = match staging {
+        stages::Staging::Planned(s) => {
+            scene.stages = s;
+            None
+        }
+        stages::Staging::Unsolvable if clashes.is_empty() => Some(
+            "the benchmark's PDDL task has no plan from the geometric start (the classical planner searched every state it reaches)"
+                .to_string(),
+        ),
+        stages::Staging::Unsolvable => Some(format!(
+            "no plan exists: the benchmark's PDDL task has none in which no two objects stand on points where they overlap (the classical planner searched every state it reaches), and {}",
+            clashes
+                .iter()
+                .map(|c| c.to_string())
+                .collect::<Vec<_>>()
+                .join("; ")
+        )),
+    };
     // Objects in the way of a move are parked first.
-    if let Ok(robot) = migu_robots::Robot::named("fetch") {
+    if infeasible.is_none()
+        && let Ok(robot) = migu_robots::Robot::named("fetch")
+    {
         let (stages, detours) = crate::manipulation::stages_clear_of_blockers(&robot, &scene, 0);
         scene.stages = stages;
         for d in detours {
@@ -521,6 +556,7 @@ pub(super) fn build(
         warnings,
         placement,
         vocabulary,
+        infeasible,
     })
 }
 
@@ -785,6 +821,24 @@ fn open_floor(scene: &Scene, reach: Option<&crate::manipulation::ArmReach>) -> F
 }
 
 impl BenchmarkProblem {
+    /// Plans the scene ([`plan_scene`](crate::manipulation::plan_scene)), or reports no plan
+    /// at once when reading the problem proved there is none.
+    pub fn plan(
+        &self,
+        config: &crate::solver::SolverConfig,
+        options: &crate::manipulation::PlanningOptions,
+    ) -> crate::Result<crate::manipulation::SceneOutcome> {
+        match &self.infeasible {
+            Some(reason) => Ok(crate::manipulation::SceneOutcome::NoPlan(
+                crate::solver::TampFailure {
+                    reason: reason.clone(),
+                    statistics: Default::default(),
+                },
+            )),
+            None => crate::manipulation::plan_scene(&self.scene, config, options),
+        }
+    }
+
     /// Re-checks a plan of the scene against the benchmark's PDDL model: the symbolic
     /// states the geometry passes through, joined by the benchmark's own actions (found
     /// by the classical planner), and the whole sequence validated from the geometric start

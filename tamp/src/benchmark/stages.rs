@@ -1,21 +1,36 @@
 //! The stages of a long benchmark task: the hand-empty states of a classical plan of the
 //! benchmark's own PDDL, made within the stack heights the arm can finish
-//! ([`stack_capacities`](crate::manipulation::stack_capacities)).
+//! ([`stack_capacities`](crate::manipulation::stack_capacities)) and never putting two
+//! objects on points where they overlap ([`point_clashes`](crate::manipulation::point_clashes)).
 
 use super::symbolic::{Fact, RestingVocabulary, problem_from};
+use crate::manipulation::PointClash;
+use migu_pddl::SearchOutcome;
 use migu_pddl::ast::{
     Atom, Condition, Derived, Domain, Effect, InitItem, Name, Problem, Signature, Term, Typed,
 };
+use migu_pddl::plan::PlanStep;
 use std::collections::{BTreeMap, BTreeSet};
 
 /// How many times the first search's expansions the search for a shorter plan may use.
 const IMPROVE: u64 = 10;
 
+/// What the classical planner made of the benchmark's task.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) enum Staging {
+    /// The stages, each the resting facts of a hand-empty state before the goal; none when
+    /// the task needs none or no plan was found within the planner's limit.
+    Planned(Vec<Vec<String>>),
+    /// The whole reachable space was searched: the task's model has no plan that keeps the
+    /// clashing pairs apart (none at all, when there are none), so no geometric plan exists.
+    Unsolvable,
+}
+
 /// The stages of a classical plan of the benchmark's task from the geometric start `init`:
 /// the resting facts of each state it passes through with the hand empty, as the domain's
-/// `(on x y)`, up to the last (the goal stands for it). The plan keeps every stack within
-/// `capacities` (surface: most objects), or, when no such plan is found, is made without
-/// them. Empty when the planner finds no plan within its limit.
+/// `(on x y)`, up to the last (the goal stands for it). The plan never has both objects of
+/// a clash on their points at once, and keeps every stack within `capacities` (surface:
+/// most objects), or, when no such plan is found, is made without the capacities.
 pub(super) fn plan_stages(
     domain: &Domain,
     problem: &Problem,
@@ -23,18 +38,28 @@ pub(super) fn plan_stages(
     init: &BTreeSet<Fact>,
     vocabulary: &RestingVocabulary,
     capacities: &BTreeMap<String, usize>,
-) -> Vec<Vec<String>> {
+    clashes: &[PointClash],
+) -> Staging {
     let p = problem_from(problem, statics, init, None);
+    let (domain, p) = apart(domain, &p, vocabulary, clashes);
     let config = migu_pddl::SearchConfig {
         time_limit: Some(std::time::Duration::from_secs(5)),
         ..Default::default()
     };
     // The first plan, then a shorter one within a multiple of the first search's
     // expansions (not the clock, so the same task gives the same stages): every move of the
-    // plan is a stage's pick and place to plan geometrically.
-    let solve = |d: &Domain, p: &Problem| {
-        let first = migu_pddl::solve(d, p, &config).ok()?;
-        let plan = first.plan?;
+    // plan is a stage's pick and place to plan geometrically. `Err` when the search proved
+    // there is none.
+    let solve = |d: &Domain, p: &Problem| -> Result<Option<Vec<PlanStep>>, ()> {
+        let Ok(first) = migu_pddl::solve(d, p, &config) else {
+            return Ok(None);
+        };
+        if first.outcome == SearchOutcome::Unsolvable {
+            return Err(());
+        }
+        let Some(plan) = first.plan else {
+            return Ok(None);
+        };
         let budget = IMPROVE * first.statistics.search.expansions.max(10_000);
         let shorter = migu_pddl::SearchConfig {
             anytime: true,
@@ -42,16 +67,23 @@ pub(super) fn plan_stages(
             ..config
         };
         let improved = migu_pddl::solve(d, p, &shorter).ok().and_then(|r| r.plan);
-        Some(improved.filter(|i| i.len() < plan.len()).unwrap_or(plan))
+        Ok(Some(
+            improved.filter(|i| i.len() < plan.len()).unwrap_or(plan),
+        ))
     };
     let bounded = (!capacities.is_empty())
-        .then(|| within(domain, &p, vocabulary, capacities))
-        .and_then(|(d, p)| solve(&d, &p));
-    let Some(plan) = bounded.or_else(|| solve(domain, &p)) else {
-        return Vec::new();
+        .then(|| within(&domain, &p, vocabulary, capacities))
+        .and_then(|(d, p)| solve(&d, &p).ok().flatten());
+    let plan = match bounded
+        .map(|b| Ok(Some(b)))
+        .unwrap_or_else(|| solve(&domain, &p))
+    {
+        Ok(Some(plan)) => plan,
+        Ok(None) => return Staging::Planned(Vec::new()),
+        Err(()) => return Staging::Unsolvable,
     };
-    let Ok(Ok(states)) = migu_pddl::validate::states(domain, &p, &plan) else {
-        return Vec::new();
+    let Ok(Ok(states)) = migu_pddl::validate::states(&domain, &p, &plan) else {
+        return Staging::Planned(Vec::new());
     };
     let mut out: Vec<Vec<String>> = Vec::new();
     for state in states.iter().skip(1) {
@@ -71,7 +103,111 @@ pub(super) fn plan_stages(
         }
     }
     out.pop();
-    out
+    Staging::Planned(out)
+}
+
+fn var(n: &str) -> Term {
+    Term::Var(Name::new(n))
+}
+
+fn typed(n: &str) -> Typed {
+    Typed {
+        name: Name::new(n),
+        types: vec![Name::new("object")],
+    }
+}
+
+fn atom(predicate: &str, args: Vec<Term>) -> Condition {
+    Condition::Atom(Atom {
+        predicate: Name::new(predicate),
+        args,
+        span: Default::default(),
+    })
+}
+
+fn signature(name: &str, params: &[&str]) -> Signature {
+    Signature {
+        name: Name::new(name),
+        params: params.iter().map(|n| typed(n)).collect(),
+    }
+}
+
+/// `x` rests on `on` by any of the domain's resting predicates.
+fn rests(vocabulary: &RestingVocabulary, x: Term, on: Term) -> Condition {
+    Condition::Or(
+        vocabulary
+            .resting
+            .iter()
+            .map(|r| atom(r, vec![x.clone(), on.clone()]))
+            .collect(),
+    )
+}
+
+/// Every action that makes something rest on `y` also needs `guard(y)`: the precondition
+/// gains the conjunct for each support the effect adds (supports and objects as terms).
+fn guard_resting(
+    domain: &mut Domain,
+    vocabulary: &RestingVocabulary,
+    guard: impl Fn(Term, Term) -> Condition,
+) {
+    for action in &mut domain.actions {
+        let mut added = Vec::new();
+        added_resting(&action.effect, vocabulary, &mut added);
+        if added.is_empty() {
+            continue;
+        }
+        let mut guards = vec![action.precondition.clone()];
+        guards.extend(added.into_iter().map(|(x, y)| guard(x, y)));
+        action.precondition = Condition::And(guards);
+    }
+}
+
+/// The domain and problem with every action that puts `x` on `y` also needing that no
+/// object clashing with `x` on `y` stands on its point, `(migu-clear-of x y)`: derived from
+/// the static facts `(migu-clash x y a b)` of each clash, both ways round.
+fn apart(
+    domain: &Domain,
+    problem: &Problem,
+    vocabulary: &RestingVocabulary,
+    clashes: &[PointClash],
+) -> (Domain, Problem) {
+    let (mut d, mut p) = (domain.clone(), problem.clone());
+    if clashes.is_empty() {
+        return (d, p);
+    }
+    d.predicates
+        .push(signature("migu-clash", &["?x", "?y", "?a", "?b"]));
+    d.predicates.push(signature("migu-clashes", &["?x", "?y"]));
+    d.derived.push(Derived {
+        head: signature("migu-clashes", &["?x", "?y"]),
+        body: Condition::Exists(
+            vec![typed("?a"), typed("?b")],
+            Box::new(Condition::And(vec![
+                atom(
+                    "migu-clash",
+                    vec![var("?x"), var("?y"), var("?a"), var("?b")],
+                ),
+                rests(vocabulary, var("?a"), var("?b")),
+            ])),
+        ),
+    });
+    let constant = |n: &str| Term::Const(Name::new(n.to_lowercase()));
+    for c in clashes {
+        for [x, y, a, b] in [
+            [&c.object, &c.point, &c.other, &c.other_point],
+            [&c.other, &c.other_point, &c.object, &c.point],
+        ] {
+            p.init.push(InitItem::Fact(Atom {
+                predicate: Name::new("migu-clash"),
+                args: vec![constant(x), constant(y), constant(a), constant(b)],
+                span: Default::default(),
+            }));
+        }
+    }
+    guard_resting(&mut d, vocabulary, |x, y| {
+        Condition::Not(Box::new(atom("migu-clashes", vec![x, y])))
+    });
+    (d, p)
 }
 
 /// The domain and problem with every action that makes something rest on `y` also needing
@@ -88,42 +224,17 @@ fn within(
     let (mut d, mut p) = (domain.clone(), problem.clone());
     let bound = |k: usize| format!("migu-holds-at-most-{k}");
     let level = |k: usize| format!("migu-level-{k}");
-    let var = |n: &str| Term::Var(Name::new(n));
-    let typed = |n: &str| Typed {
-        name: Name::new(n),
-        types: vec![Name::new("object")],
-    };
-    let atom = |predicate: &str, args: Vec<Term>| {
-        Condition::Atom(Atom {
-            predicate: Name::new(predicate),
-            args,
-            span: Default::default(),
-        })
-    };
-    let signature = |name: &str, params: &[&str]| Signature {
-        name: Name::new(name),
-        params: params.iter().map(|n| typed(n)).collect(),
-    };
-    let rests = |x: Term, on: Term| {
-        Condition::Or(
-            vocabulary
-                .resting
-                .iter()
-                .map(|r| atom(r, vec![x.clone(), on.clone()]))
-                .collect(),
-        )
-    };
     let bounds: BTreeSet<usize> = capacities.values().copied().collect();
     let deepest = bounds.iter().copied().max().unwrap_or(0);
     for k in 1..=deepest {
         d.predicates.push(signature(&level(k), &["?y", "?s"]));
         let body = if k == 1 {
-            rests(var("?y"), var("?s"))
+            rests(vocabulary, var("?y"), var("?s"))
         } else {
             Condition::Exists(
                 vec![typed("?z")],
                 Box::new(Condition::And(vec![
-                    rests(var("?y"), var("?z")),
+                    rests(vocabulary, var("?y"), var("?z")),
                     atom(&level(k - 1), vec![var("?z"), var("?s")]),
                 ])),
             )
@@ -159,30 +270,19 @@ fn within(
             span: Default::default(),
         }));
     }
-    for action in &mut d.actions {
-        let mut supports = Vec::new();
-        added_supports(&action.effect, vocabulary, &mut supports);
-        if supports.is_empty() {
-            continue;
-        }
-        let mut guards = vec![action.precondition.clone()];
-        guards.extend(
-            supports
-                .into_iter()
-                .map(|y| Condition::Not(Box::new(atom("migu-full", vec![y])))),
-        );
-        action.precondition = Condition::And(guards);
-    }
+    guard_resting(&mut d, vocabulary, |_, y| {
+        Condition::Not(Box::new(atom("migu-full", vec![y])))
+    });
     (d, p)
 }
 
-/// The supports `y` of the resting atoms `(r x y)` an effect adds.
-fn added_supports(effect: &Effect, vocabulary: &RestingVocabulary, out: &mut Vec<Term>) {
+/// The objects and supports `(x, y)` of the resting atoms `(r x y)` an effect adds.
+fn added_resting(effect: &Effect, vocabulary: &RestingVocabulary, out: &mut Vec<(Term, Term)>) {
     match effect {
-        Effect::And(es) => es.iter().for_each(|e| added_supports(e, vocabulary, out)),
-        Effect::Forall(_, e) | Effect::When(_, e) => added_supports(e, vocabulary, out),
+        Effect::And(es) => es.iter().for_each(|e| added_resting(e, vocabulary, out)),
+        Effect::Forall(_, e) | Effect::When(_, e) => added_resting(e, vocabulary, out),
         Effect::Add(a) if a.args.len() == 2 && vocabulary.resting.contains(&a.predicate.text) => {
-            out.push(a.args[1].clone());
+            out.push((a.args[0].clone(), a.args[1].clone()));
         }
         _ => {}
     }
@@ -240,16 +340,16 @@ mod tests {
                 &start,
                 &vocabulary,
                 &capacities,
+                &[],
             )
         };
         // Unbounded, b goes straight onto a where it stands: no stage before the goal.
-        assert!(stages(&[]).is_empty());
+        assert_eq!(stages(&[]), Staging::Planned(Vec::new()));
         // Under a low ceiling one block is all `low` holds: a goes to `high` first.
         let bounded = stages(&[("low", 1)]);
         assert!(
-            bounded
-                .first()
-                .is_some_and(|s| s.contains(&"(on a high)".to_string())),
+            matches!(&bounded, Staging::Planned(s)
+                if s.first().is_some_and(|s| s.contains(&"(on a high)".to_string()))),
             "{bounded:?}"
         );
     }

@@ -17,7 +17,7 @@ use super::grasps::{WayIn, object_grasps};
 use super::world::World;
 use crate::scene::{Pose, Scene};
 use migu_robots::Robot;
-use nalgebra::{Isometry3, Point3, Translation3};
+use nalgebra::{Isometry3, Point3};
 use std::collections::{BTreeMap, BTreeSet};
 
 /// Grasps tried per object: every `GRASP_STRIDE`-th of its grasps (a template's 16 turns
@@ -179,7 +179,7 @@ pub fn stages_clear_of_blockers(
             {
                 in_way.extend(b);
             }
-            let to = point_pose(scene, x, y);
+            let to = scene.pose_on_point(x, y);
             if let Some(to) = &to
                 && let Some(b) = blockers(robot, scene, x, to, &others, seed)
             {
@@ -245,7 +245,7 @@ pub fn stages_clear_of_blockers(
         for (x, y) in &atoms {
             if support.get(x) != Some(y) {
                 support.insert(x.clone(), y.clone());
-                match point_pose(scene, x, y) {
+                match scene.pose_on_point(x, y) {
                     Some(p) => known.insert(x.clone(), p),
                     None => known.remove(x),
                 };
@@ -265,19 +265,6 @@ fn set_atom(stage: &mut Vec<String>, x: &str, y: &str) {
     stage.retain(|a| on_atom(a).is_none_or(|(ax, _)| ax != x));
     stage.push(format!("(on {x} {y})"));
     stage.sort();
-}
-
-/// Where `x` stands on `y` when `y` is a point surface (a peg, a target).
-fn point_pose(scene: &Scene, x: &str, y: &str) -> Option<Isometry3<f64>> {
-    let p = scene.point_of(y)?;
-    let o = scene
-        .objects
-        .iter()
-        .find(|o| o.name.eq_ignore_ascii_case(x))?;
-    Some(Isometry3::from_parts(
-        Translation3::new(p.x, p.y, p.z + o.origin_height()),
-        o.pose.isometry().rotation,
-    ))
 }
 
 /// The region surface (not a point) `b` may rest on whose region's centre is nearest `at`.

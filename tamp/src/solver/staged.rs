@@ -6,9 +6,11 @@
 //! horizon, and one stage's failed tests and detours do not weigh on the next (a session
 //! carried over proposes its old values again, and each failure sends it on a longer detour).
 //!
-//! A stage that fails sends the solve back: the stage before is solved again with another
-//! seed (failing again, the two before, and so on, three times in all), since what one stage
-//! leaves, an object parked where no grasp reaches it again, may be what stops the next.
+//! A stage that fails sends the solve back, since what one stage leaves, an object parked
+//! where no grasp reaches it again, may be what stops a later one: to the stage that last
+//! moved an object the failed stage moves (that put it where it stands), solved again with
+//! another seed; failing again, one stage further back each time, six times in all. Once
+//! stages have been reached, one may take at most three times the slowest of them (and 5 s).
 //!
 //! Each stage's steps are validated from that stage's start by its session; the joined plan
 //! is replayed against the scene by the caller, as any plan is.
@@ -19,11 +21,18 @@ use super::{
     trace,
 };
 use crate::stream::Registry;
-use migu_pddl::ast::Condition;
+use migu_pddl::ast::{Condition, InitItem};
+use std::collections::BTreeSet;
 use std::time::Instant;
 
 /// Stages solved again, in all, when the one after them fails.
-const MAX_BACKTRACKS: u64 = 3;
+const MAX_BACKTRACKS: u64 = 6;
+
+/// A stage's time once others were reached: this many times the slowest of them...
+const SLOWEST_MULTIPLE: u32 = 3;
+
+/// ...but never less than this.
+const STAGE_FLOOR: std::time::Duration = std::time::Duration::from_secs(5);
 
 /// Solves the stages and then the goal, each from where the last ended, each within half of
 /// the time left (the other half kept for solving the task directly when a stage fails).
@@ -53,6 +62,8 @@ pub fn run<V: Clone + 'static>(
     // parked where no grasp reaches it again), and solved again with another seed it
     // leaves them elsewhere.
     let mut starts: Vec<(migu_pddl::ast::Problem, _, usize, usize, f64)> = Vec::new();
+    let moved = moved_per_stage(&task.problem.init, &goals);
+    let mut slowest: Option<std::time::Duration> = None;
     let mut backtracks = 0;
     let mut fails_at: std::collections::BTreeMap<usize, usize> = Default::default();
     let mut k = 0;
@@ -70,9 +81,16 @@ pub fn run<V: Clone + 'static>(
         let left = config.time_limit.saturating_sub(started.elapsed());
         // Half the time left, not an equal share of it: most stages take a fraction of their
         // share and a hard one may need many (the direct solve after a failed stage, which
-        // keeps the other half, seldom finds a long plan the stages did not).
+        // keeps the other half, seldom finds a long plan the stages did not). Once stages
+        // have been reached, at most a multiple of the slowest: one that takes far longer
+        // is stuck on what an earlier stage left, which going back repairs sooner.
+        let stage_limit = match slowest {
+            Some(t) => (left / 2).min((t * SLOWEST_MULTIPLE).max(STAGE_FLOOR)),
+            None => left / 2,
+        };
+        let stage_started = Instant::now();
         let stage_config = SolverConfig {
-            time_limit: left / 2,
+            time_limit: stage_limit,
             seed: config.seed.wrapping_add(backtracks),
             ..*config
         };
@@ -95,15 +113,16 @@ pub fn run<V: Clone + 'static>(
             Err(mut failure) => {
                 trace(|| format!("stage {} of {}: failed", k + 1, goals.len()));
                 if k > 0 && backtracks < MAX_BACKTRACKS {
-                    // Solve the stage before again, with another seed, from where it began;
-                    // failing again, the two before, and so on (what is in the way may have
-                    // been put there earlier).
+                    // Solve again, with another seed, from where it began, the stage that
+                    // put an object this one moves where it stands (or the stage before);
+                    // failing again, one stage further back each time.
                     backtracks += 1;
                     let failed = fails_at.entry(k).or_insert(0);
                     *failed += 1;
-                    let back = (*failed).min(k);
-                    starts.truncate(k + 1 - back);
-                    k -= back;
+                    let first = last_moved_before(&moved, k).unwrap_or(k - 1);
+                    let to = first.saturating_sub(*failed - 1);
+                    starts.truncate(to + 1);
+                    k = to;
                     let (p, v, c, steps, cost) = starts[k].clone();
                     (problem, values, counter) = (p, v, c);
                     joined.steps.truncate(steps);
@@ -120,6 +139,8 @@ pub fn run<V: Clone + 'static>(
                 return Ok(Err(failure));
             }
         };
+        let took = stage_started.elapsed();
+        slowest = Some(slowest.map_or(took, |t| t.max(took)));
         trace(|| {
             format!(
                 "stage {} of {}: reached at {:.2} s in {} steps",
@@ -144,6 +165,61 @@ pub fn run<V: Clone + 'static>(
         k += 1;
     }
     Ok(Ok(joined))
+}
+
+/// A ground atom: predicate and arguments.
+type GroundAtom = (String, Vec<String>);
+
+/// The positive ground atoms a conjunctive condition requires.
+fn required(c: &Condition) -> BTreeSet<GroundAtom> {
+    match c {
+        Condition::And(cs) => cs.iter().flat_map(required).collect(),
+        Condition::Atom(a) => [(
+            a.predicate.text.clone(),
+            a.args.iter().map(|t| t.name().text.clone()).collect(),
+        )]
+        .into(),
+        _ => BTreeSet::new(),
+    }
+}
+
+/// The objects each stage moves: the first arguments of the atoms its goal requires that
+/// the stage before did not, or for the first stage that the start does not hold (of the
+/// predicates the start lists: a derived one, such as the domains' `On`, is not known there).
+fn moved_per_stage(init: &[InitItem], goals: &[&Condition]) -> Vec<BTreeSet<String>> {
+    let mut before: BTreeSet<GroundAtom> = init
+        .iter()
+        .filter_map(|i| match i {
+            InitItem::Fact(a) => Some((
+                a.predicate.text.clone(),
+                a.args.iter().map(|t| t.name().text.clone()).collect(),
+            )),
+            _ => None,
+        })
+        .collect();
+    let mut listed: Option<BTreeSet<String>> = Some(before.iter().map(|a| a.0.clone()).collect());
+    goals
+        .iter()
+        .map(|g| {
+            let now = required(g);
+            let moved = now
+                .difference(&before)
+                .filter(|(p, _)| listed.as_ref().is_none_or(|l| l.contains(p)))
+                .filter_map(|(_, args)| args.first().cloned())
+                .collect();
+            before = now;
+            listed = None;
+            moved
+        })
+        .collect()
+}
+
+/// The earliest of the stages before `k` that last moved each object stage `k` moves.
+fn last_moved_before(moved: &[BTreeSet<String>], k: usize) -> Option<usize> {
+    moved[k]
+        .iter()
+        .filter_map(|o| (0..k).rev().find(|&j| moved[j].contains(o)))
+        .min()
 }
 
 /// Adds one stage's counters to the whole solve's.
