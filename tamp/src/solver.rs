@@ -80,7 +80,7 @@ impl Default for SolverConfig {
             seed: 0,
             time_limit: Duration::from_secs(60),
             max_depth: 6,
-            max_optimistic: 50_000,
+            max_optimistic: 200_000,
             attempts_per_search: 8,
         }
     }

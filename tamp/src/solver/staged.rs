@@ -7,10 +7,11 @@
 //! carried over proposes its old values again, and each failure sends it on a longer detour).
 //!
 //! A stage that fails sends the solve back, since what one stage leaves, an object parked
-//! where no grasp reaches it again, may be what stops a later one: to the stage that last
-//! moved an object the failed stage moves (that put it where it stands), solved again with
+//! where no grasp reaches it again, or a tower's foot where the arm cannot reach its top, may
+//! be what stops a later one: to the earliest stage that last moved an object the failed
+//! stage moves or puts something on (that put it where it stands), solved again with
 //! another seed; failing again, one stage further back each time, six times in all. Once
-//! stages have been reached, one may take at most three times the slowest of them (and 5 s).
+//! stages have been reached, one may take at most three times their median (and 5 s).
 //!
 //! Each stage's steps are validated from that stage's start by its session; the joined plan
 //! is replayed against the scene by the caller, as any plan is.
@@ -28,8 +29,8 @@ use std::time::Instant;
 /// Stages solved again, in all, when the one after them fails.
 const MAX_BACKTRACKS: u64 = 6;
 
-/// A stage's time once others were reached: this many times the slowest of them...
-const SLOWEST_MULTIPLE: u32 = 3;
+/// A stage's time once others were reached: this many times their median...
+const MEDIAN_MULTIPLE: u32 = 3;
 
 /// ...but never less than this.
 const STAGE_FLOOR: std::time::Duration = std::time::Duration::from_secs(5);
@@ -62,8 +63,13 @@ pub fn run<V: Clone + 'static>(
     // parked where no grasp reaches it again), and solved again with another seed it
     // leaves them elsewhere.
     let mut starts: Vec<(migu_pddl::ast::Problem, _, usize, usize, f64)> = Vec::new();
-    let moved = moved_per_stage(&task.problem.init, &goals);
-    let mut slowest: Option<std::time::Duration> = None;
+    let (moved, under) = moved_per_stage(&task.problem.init, &goals);
+    let movable: BTreeSet<String> = goals
+        .iter()
+        .flat_map(|g| newly_required(g, &BTreeSet::new()))
+        .filter_map(|(_, args)| (args.len() == 2).then(|| args[0].clone()))
+        .collect();
+    let mut took_each: Vec<std::time::Duration> = Vec::new();
     let mut backtracks = 0;
     let mut fails_at: std::collections::BTreeMap<usize, usize> = Default::default();
     let mut k = 0;
@@ -82,10 +88,11 @@ pub fn run<V: Clone + 'static>(
         // Half the time left, not an equal share of it: most stages take a fraction of their
         // share and a hard one may need many (the direct solve after a failed stage, which
         // keeps the other half, seldom finds a long plan the stages did not). Once stages
-        // have been reached, at most a multiple of the slowest: one that takes far longer
+        // have been reached, at most a multiple of their median (the first pays for caches
+        // the others share, so not of the slowest): one that takes far longer
         // is stuck on what an earlier stage left, which going back repairs sooner.
-        let stage_limit = match slowest {
-            Some(t) => (left / 2).min((t * SLOWEST_MULTIPLE).max(STAGE_FLOOR)),
+        let stage_limit = match median(&took_each) {
+            Some(t) => (left / 2).min((t * MEDIAN_MULTIPLE).max(STAGE_FLOOR)),
             None => left / 2,
         };
         let stage_started = Instant::now();
@@ -114,12 +121,12 @@ pub fn run<V: Clone + 'static>(
                 trace(|| format!("stage {} of {}: failed", k + 1, goals.len()));
                 if k > 0 && backtracks < MAX_BACKTRACKS {
                     // Solve again, with another seed, from where it began, the stage that
-                    // put an object this one moves where it stands (or the stage before);
-                    // failing again, one stage further back each time.
+                    // put an object this one moves, or one it builds on, where it stands (or
+                    // the stage before); failing again, one stage further back each time.
                     backtracks += 1;
                     let failed = fails_at.entry(k).or_insert(0);
                     *failed += 1;
-                    let first = last_moved_before(&moved, k).unwrap_or(k - 1);
+                    let first = last_moved_before(&moved, &movable, &under[k], k).unwrap_or(k - 1);
                     let to = first.saturating_sub(*failed - 1);
                     starts.truncate(to + 1);
                     k = to;
@@ -140,7 +147,7 @@ pub fn run<V: Clone + 'static>(
             }
         };
         let took = stage_started.elapsed();
-        slowest = Some(slowest.map_or(took, |t| t.max(took)));
+        took_each.push(took);
         trace(|| {
             format!(
                 "stage {} of {}: reached at {:.2} s in {} steps",
@@ -167,26 +174,50 @@ pub fn run<V: Clone + 'static>(
     Ok(Ok(joined))
 }
 
+/// The median of some durations (the upper of the middle two), `None` for none.
+fn median(of: &[std::time::Duration]) -> Option<std::time::Duration> {
+    let mut sorted = of.to_vec();
+    sorted.sort();
+    sorted.get(sorted.len() / 2).copied()
+}
+
 /// A ground atom: predicate and arguments.
 type GroundAtom = (String, Vec<String>);
 
-/// The positive ground atoms a conjunctive condition requires.
-fn required(c: &Condition) -> BTreeSet<GroundAtom> {
+/// The positive ground atoms a condition requires that `before` does not hold: of a
+/// disjunction, the disjunct that needs the fewest (the one a plan from `before` makes true).
+fn newly_required(c: &Condition, before: &BTreeSet<GroundAtom>) -> BTreeSet<GroundAtom> {
     match c {
-        Condition::And(cs) => cs.iter().flat_map(required).collect(),
-        Condition::Atom(a) => [(
-            a.predicate.text.clone(),
-            a.args.iter().map(|t| t.name().text.clone()).collect(),
-        )]
-        .into(),
+        Condition::And(cs) => cs.iter().flat_map(|c| newly_required(c, before)).collect(),
+        Condition::Or(cs) => cs
+            .iter()
+            .map(|c| newly_required(c, before))
+            .min_by_key(|atoms| atoms.len())
+            .unwrap_or_default(),
+        Condition::Atom(a) => {
+            let atom = (
+                a.predicate.text.clone(),
+                a.args.iter().map(|t| t.name().text.clone()).collect(),
+            );
+            if before.contains(&atom) {
+                BTreeSet::new()
+            } else {
+                [atom].into()
+            }
+        }
         _ => BTreeSet::new(),
     }
 }
 
-/// The objects each stage moves: the first arguments of the atoms its goal requires that
-/// the stage before did not, or for the first stage that the start does not hold (of the
-/// predicates the start lists: a derived one, such as the domains' `On`, is not known there).
-fn moved_per_stage(init: &[InitItem], goals: &[&Condition]) -> Vec<BTreeSet<String>> {
+/// What each stage moves and stands on: the objects it moves (the first arguments of the
+/// atoms its goal requires that the stage before left otherwise, or for the first stage that
+/// the start does not hold, of the predicates the start lists: a derived one, such as the
+/// domains' `On`, is not known there), and those with the objects below them (the second
+/// arguments of the atoms that hold where it ends, followed down).
+fn moved_per_stage(
+    init: &[InitItem],
+    goals: &[&Condition],
+) -> (Vec<BTreeSet<String>>, Vec<BTreeSet<String>>) {
     let mut before: BTreeSet<GroundAtom> = init
         .iter()
         .filter_map(|i| match i {
@@ -197,28 +228,52 @@ fn moved_per_stage(init: &[InitItem], goals: &[&Condition]) -> Vec<BTreeSet<Stri
             _ => None,
         })
         .collect();
-    let mut listed: Option<BTreeSet<String>> = Some(before.iter().map(|a| a.0.clone()).collect());
-    goals
-        .iter()
-        .map(|g| {
-            let now = required(g);
-            let moved = now
-                .difference(&before)
-                .filter(|(p, _)| listed.as_ref().is_none_or(|l| l.contains(p)))
-                .filter_map(|(_, args)| args.first().cloned())
-                .collect();
-            before = now;
-            listed = None;
-            moved
-        })
-        .collect()
+    let listed: BTreeSet<String> = before.iter().map(|a| a.0.clone()).collect();
+    let mut moved_in = Vec::new();
+    let mut under = Vec::new();
+    for (k, g) in goals.iter().enumerate() {
+        let new: BTreeSet<GroundAtom> = newly_required(g, &before)
+            .into_iter()
+            .filter(|(p, _)| k > 0 || listed.contains(p))
+            .collect();
+        let moved: BTreeSet<String> = new
+            .iter()
+            .filter_map(|(_, args)| args.first().cloned())
+            .collect();
+        // What the moved objects stood on before no longer holds.
+        before.retain(|(_, args)| args.first().is_none_or(|o| !moved.contains(o)));
+        before.extend(newly_required(g, &before));
+        let mut below = moved.clone();
+        let mut frontier: Vec<String> = moved.iter().cloned().collect();
+        while let Some(o) = frontier.pop() {
+            for (_, args) in &before {
+                if let [x, y] = args.as_slice()
+                    && x == &o
+                    && below.insert(y.clone())
+                {
+                    frontier.push(y.clone());
+                }
+            }
+        }
+        moved_in.push(moved);
+        under.push(below);
+    }
+    (moved_in, under)
 }
 
-/// The earliest of the stages before `k` that last moved each object stage `k` moves.
-fn last_moved_before(moved: &[BTreeSet<String>], k: usize) -> Option<usize> {
-    moved[k]
+/// The earliest of the stages before `k` that last moved each of `objects` that rests on
+/// something (`movable`): the first stage for one no later stage moved, which may have moved
+/// it unseen (its start is not known when the domain derives what rests where).
+fn last_moved_before(
+    moved: &[BTreeSet<String>],
+    movable: &BTreeSet<String>,
+    objects: &BTreeSet<String>,
+    k: usize,
+) -> Option<usize> {
+    objects
         .iter()
-        .filter_map(|o| (0..k).rev().find(|&j| moved[j].contains(o)))
+        .filter(|o| movable.contains(*o))
+        .map(|o| (1..k).rev().find(|&j| moved[j].contains(o)).unwrap_or(0))
         .min()
 }
 
