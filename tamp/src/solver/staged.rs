@@ -292,3 +292,52 @@ fn add_statistics(total: &mut SolverStatistics, part: &SolverStatistics) {
         e.1 += produced;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn goals(texts: &[&str]) -> (Vec<InitItem>, Vec<Condition>) {
+        let problem = |goal: &str| {
+            migu_pddl::parse_problem(
+                "p.pddl",
+                &format!(
+                    "(define (problem p) (:domain d) (:objects b g r bt gt table tray)
+                       (:init (on b bt) (on g table) (on r tray)) (:goal {goal}))"
+                ),
+            )
+            .unwrap()
+        };
+        let init = problem("(and)").init;
+        (init, texts.iter().map(|g| problem(g).goal).collect())
+    }
+
+    fn set(names: &[&str]) -> BTreeSet<String> {
+        names.iter().map(|n| n.to_string()).collect()
+    }
+
+    #[test]
+    fn a_failed_put_back_goes_back_to_the_stage_that_parked_the_object() {
+        // b is parked, g goes where b stood, r is moved, then b is put on g.
+        let (init, gs) = goals(&[
+            "(and (on b table) (on g table) (on r tray))",
+            "(and (on b table) (on g bt) (on r tray))",
+            "(and (on b table) (on g bt) (on r table))",
+            "(or (and (on b g) (on g bt) (on r tray)) (and (on b g) (on g bt) (on r table)))",
+        ]);
+        let refs: Vec<&Condition> = gs.iter().collect();
+        let (moved, under) = moved_per_stage(&init, &refs);
+        assert_eq!(moved, [set(&["b"]), set(&["g"]), set(&["r"]), set(&["b"])]);
+        // The last stage builds on g, which stands on bt.
+        assert_eq!(under[3], set(&["b", "g", "bt"]));
+        let movable = set(&["b", "g", "r"]);
+        // b was parked by the first stage and g moved by the second: back to the first.
+        assert_eq!(last_moved_before(&moved, &movable, &under[3], 3), Some(0));
+        // r alone was last moved by the stage before.
+        assert_eq!(
+            last_moved_before(&moved, &movable, &set(&["r"]), 3),
+            Some(2)
+        );
+        assert_eq!(last_moved_before(&moved, &movable, &set(&["bt"]), 3), None);
+    }
+}
