@@ -9,8 +9,8 @@
 //! A stage that fails sends the solve back, since what one stage leaves, an object parked
 //! where no grasp reaches it again, or a tower's foot where the arm cannot reach its top, may
 //! be what stops a later one: to the earliest stage that last moved an object the failed
-//! stage moves or puts something on (that put it where it stands), solved again with
-//! another seed; failing again, one stage further back each time, six times in all. Once
+//! stage moves or puts something on (that put it where it stands: what a reached stage
+//! moved is read from the facts its actions change), solved again with another seed; failing again, one stage further back each time, six times in all. Once
 //! stages have been reached, one may take at most three times their median (and 5 s).
 //!
 //! Each stage's steps are validated from that stage's start by its session; the joined plan
@@ -22,7 +22,7 @@ use super::{
     trace,
 };
 use crate::stream::Registry;
-use migu_pddl::ast::{Condition, InitItem};
+use migu_pddl::ast::{Condition, Effect, InitItem};
 use std::collections::BTreeSet;
 use std::time::Instant;
 
@@ -63,7 +63,14 @@ pub fn run<V: Clone + 'static>(
     // parked where no grasp reaches it again), and solved again with another seed it
     // leaves them elsewhere.
     let mut starts: Vec<(migu_pddl::ast::Problem, _, usize, usize, f64)> = Vec::new();
-    let (moved, under) = moved_per_stage(&task.problem.init, &goals);
+    let (_, under) = moved_per_stage(&task.problem.init, &goals);
+    // The objects each reached stage moved: those whose fluent facts (what actions change,
+    // such as where an object stands) differ between its start and its end.
+    let mut moved_by: Vec<BTreeSet<String>> = Vec::new();
+    let mut fluents = BTreeSet::new();
+    for a in &task.domain.actions {
+        changed_predicates(&a.effect, &mut fluents);
+    }
     let movable: BTreeSet<String> = goals
         .iter()
         .flat_map(|g| newly_required(g, &BTreeSet::new()))
@@ -126,7 +133,8 @@ pub fn run<V: Clone + 'static>(
                     backtracks += 1;
                     let failed = fails_at.entry(k).or_insert(0);
                     *failed += 1;
-                    let first = last_moved_before(&moved, &movable, &under[k], k).unwrap_or(k - 1);
+                    let first =
+                        last_moved_before(&moved_by, &movable, &under[k], k).unwrap_or(k - 1);
                     let to = first.saturating_sub(*failed - 1);
                     starts.truncate(to + 1);
                     k = to;
@@ -164,6 +172,17 @@ pub fn run<V: Clone + 'static>(
         };
         s.advance(&plan);
         (problem, values) = s.state_problem();
+        let (before, after) = (
+            fluent_facts(&starts[k].0.init, &fluents),
+            fluent_facts(&problem.init, &fluents),
+        );
+        moved_by.truncate(k);
+        moved_by.push(
+            before
+                .symmetric_difference(&after)
+                .filter_map(|(_, args)| args.first().filter(|o| movable.contains(*o)).cloned())
+                .collect(),
+        );
         counter = s.names_made();
         add_statistics(&mut joined.statistics, &solution.statistics);
         joined.steps.extend(solution.steps);
@@ -262,8 +281,7 @@ fn moved_per_stage(
 }
 
 /// The earliest of the stages before `k` that last moved each of `objects` that rests on
-/// something (`movable`): the first stage for one no later stage moved, which may have moved
-/// it unseen (its start is not known when the domain derives what rests where).
+/// something (`movable`) and was moved at all.
 fn last_moved_before(
     moved: &[BTreeSet<String>],
     movable: &BTreeSet<String>,
@@ -273,8 +291,37 @@ fn last_moved_before(
     objects
         .iter()
         .filter(|o| movable.contains(*o))
-        .map(|o| (1..k).rev().find(|&j| moved[j].contains(o)).unwrap_or(0))
+        .filter_map(|o| {
+            (0..k.min(moved.len()))
+                .rev()
+                .find(|&j| moved[j].contains(o))
+        })
         .min()
+}
+
+/// The predicates an effect adds or deletes.
+fn changed_predicates(effect: &Effect, out: &mut BTreeSet<String>) {
+    match effect {
+        Effect::And(es) => es.iter().for_each(|e| changed_predicates(e, out)),
+        Effect::Forall(_, e) | Effect::When(_, e) => changed_predicates(e, out),
+        Effect::Add(a) | Effect::Delete(a) => {
+            out.insert(a.predicate.text.clone());
+        }
+        Effect::Numeric(..) => {}
+    }
+}
+
+/// The facts of an `:init` of the given predicates.
+fn fluent_facts(init: &[InitItem], fluents: &BTreeSet<String>) -> BTreeSet<GroundAtom> {
+    init.iter()
+        .filter_map(|i| match i {
+            InitItem::Fact(a) if fluents.contains(&a.predicate.text) => Some((
+                a.predicate.text.clone(),
+                a.args.iter().map(|t| t.name().text.clone()).collect(),
+            )),
+            _ => None,
+        })
+        .collect()
 }
 
 /// Adds one stage's counters to the whole solve's.
