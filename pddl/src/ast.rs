@@ -96,6 +96,16 @@ pub struct Atom {
     pub span: Span,
 }
 
+impl Atom {
+    /// The predicate's and the arguments' names: the atom as a ground fact.
+    pub fn fact(&self) -> (String, Vec<String>) {
+        (
+            self.predicate.text.clone(),
+            self.args.iter().map(|t| t.name().text.clone()).collect(),
+        )
+    }
+}
+
 /// Comparison operators of numeric conditions.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Comparison {
@@ -262,6 +272,20 @@ pub enum Effect {
     Delete(Atom),
     /// `(increase (total-cost) 3)` and the other numeric updates.
     Numeric(Assign, Atom, NumExpr, Span),
+}
+
+impl Effect {
+    /// Calls `f` on every atom the effect adds (`true`) or deletes (`false`), under
+    /// conjunctions, quantifiers and conditions too.
+    pub fn for_each_literal<'a>(&'a self, f: &mut dyn FnMut(bool, &'a Atom)) {
+        match self {
+            Effect::And(es) => es.iter().for_each(|e| e.for_each_literal(f)),
+            Effect::Forall(_, e) | Effect::When(_, e) => e.for_each_literal(f),
+            Effect::Add(a) => f(true, a),
+            Effect::Delete(a) => f(false, a),
+            Effect::Numeric(..) => {}
+        }
+    }
 }
 
 /// An action schema.

@@ -460,10 +460,9 @@ pub(super) fn build(
         .init
         .iter()
         .filter_map(|i| match i {
-            migu_pddl::ast::InitItem::Fact(a) if vocabulary.decides(&a.predicate.text) => Some((
-                a.predicate.text.clone(),
-                a.args.iter().map(|t| t.name().text.clone()).collect(),
-            )),
+            migu_pddl::ast::InitItem::Fact(a) if vocabulary.decides(&a.predicate.text) => {
+                Some(a.fact())
+            }
             _ => None,
         })
         .collect();

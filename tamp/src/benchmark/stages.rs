@@ -278,14 +278,11 @@ fn within(
 
 /// The objects and supports `(x, y)` of the resting atoms `(r x y)` an effect adds.
 fn added_resting(effect: &Effect, vocabulary: &RestingVocabulary, out: &mut Vec<(Term, Term)>) {
-    match effect {
-        Effect::And(es) => es.iter().for_each(|e| added_resting(e, vocabulary, out)),
-        Effect::Forall(_, e) | Effect::When(_, e) => added_resting(e, vocabulary, out),
-        Effect::Add(a) if a.args.len() == 2 && vocabulary.resting.contains(&a.predicate.text) => {
+    effect.for_each_literal(&mut |added, a| {
+        if added && a.args.len() == 2 && vocabulary.resting.contains(&a.predicate.text) {
             out.push((a.args[0].clone(), a.args[1].clone()));
         }
-        _ => {}
-    }
+    });
 }
 
 #[cfg(test)]

@@ -129,21 +129,12 @@ impl Types {
 
 /// The predicates no action changes.
 fn statics(domain: &Domain) -> BTreeSet<String> {
-    fn changed(e: &Effect, out: &mut BTreeSet<String>) {
-        match e {
-            Effect::And(es) => es.iter().for_each(|e| changed(e, out)),
-            Effect::Forall(_, e) | Effect::When(_, e) => changed(e, out),
-            Effect::Add(a) | Effect::Delete(a) => {
-                out.insert(a.predicate.text.clone());
-            }
-            Effect::Numeric(..) => {}
-        }
-    }
     let mut dynamic = BTreeSet::new();
-    domain
-        .actions
-        .iter()
-        .for_each(|a| changed(&a.effect, &mut dynamic));
+    for a in &domain.actions {
+        a.effect.for_each_literal(&mut |_, atom| {
+            dynamic.insert(atom.predicate.text.clone());
+        });
+    }
     domain
         .predicates
         .iter()
@@ -183,17 +174,10 @@ pub(super) fn static_facts(domain: &Domain, problem: &Problem) -> BTreeSet<Fact>
         .init
         .iter()
         .filter_map(|i| match i {
-            InitItem::Fact(a) if statics.contains(&a.predicate.text) => Some(fact_of(a)),
+            InitItem::Fact(a) if statics.contains(&a.predicate.text) => Some(a.fact()),
             _ => None,
         })
         .collect()
-}
-
-fn fact_of(a: &Atom) -> Fact {
-    (
-        a.predicate.text.clone(),
-        a.args.iter().map(|t| t.name().text.clone()).collect(),
-    )
 }
 
 /// The supports among `candidates` that `x` may rest on: some action adds a resting fact of

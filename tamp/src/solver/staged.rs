@@ -22,7 +22,7 @@ use super::{
     trace,
 };
 use crate::stream::Registry;
-use migu_pddl::ast::{Condition, Effect, InitItem};
+use migu_pddl::ast::{Condition, InitItem};
 use std::collections::BTreeSet;
 use std::time::Instant;
 
@@ -69,7 +69,9 @@ pub fn run<V: Clone + 'static>(
     let mut moved_by: Vec<BTreeSet<String>> = Vec::new();
     let mut fluents = BTreeSet::new();
     for a in &task.domain.actions {
-        changed_predicates(&a.effect, &mut fluents);
+        a.effect.for_each_literal(&mut |_, atom| {
+            fluents.insert(atom.predicate.text.clone());
+        });
     }
     let movable: BTreeSet<String> = goals
         .iter()
@@ -214,10 +216,7 @@ fn newly_required(c: &Condition, before: &BTreeSet<GroundAtom>) -> BTreeSet<Grou
             .min_by_key(|atoms| atoms.len())
             .unwrap_or_default(),
         Condition::Atom(a) => {
-            let atom = (
-                a.predicate.text.clone(),
-                a.args.iter().map(|t| t.name().text.clone()).collect(),
-            );
+            let atom = a.fact();
             if before.contains(&atom) {
                 BTreeSet::new()
             } else {
@@ -240,10 +239,7 @@ fn moved_per_stage(
     let mut before: BTreeSet<GroundAtom> = init
         .iter()
         .filter_map(|i| match i {
-            InitItem::Fact(a) => Some((
-                a.predicate.text.clone(),
-                a.args.iter().map(|t| t.name().text.clone()).collect(),
-            )),
+            InitItem::Fact(a) => Some(a.fact()),
             _ => None,
         })
         .collect();
@@ -299,26 +295,11 @@ fn last_moved_before(
         .min()
 }
 
-/// The predicates an effect adds or deletes.
-fn changed_predicates(effect: &Effect, out: &mut BTreeSet<String>) {
-    match effect {
-        Effect::And(es) => es.iter().for_each(|e| changed_predicates(e, out)),
-        Effect::Forall(_, e) | Effect::When(_, e) => changed_predicates(e, out),
-        Effect::Add(a) | Effect::Delete(a) => {
-            out.insert(a.predicate.text.clone());
-        }
-        Effect::Numeric(..) => {}
-    }
-}
-
 /// The facts of an `:init` of the given predicates.
 fn fluent_facts(init: &[InitItem], fluents: &BTreeSet<String>) -> BTreeSet<GroundAtom> {
     init.iter()
         .filter_map(|i| match i {
-            InitItem::Fact(a) if fluents.contains(&a.predicate.text) => Some((
-                a.predicate.text.clone(),
-                a.args.iter().map(|t| t.name().text.clone()).collect(),
-            )),
+            InitItem::Fact(a) if fluents.contains(&a.predicate.text) => Some(a.fact()),
             _ => None,
         })
         .collect()
